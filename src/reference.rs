@@ -1,0 +1,185 @@
+//! Reference signals y_d(t) with their first two derivatives, all analytic.
+
+use serde::Deserialize;
+
+/// y_d, ẏ_d, ÿ_d at one instant (units of the channel: rad or m, per s, per s²).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferenceSample {
+    pub value: f64,
+    pub rate: f64,
+    pub acceleration: f64,
+}
+
+/// A reference trajectory for one channel. In a scenario: `reference = { kind = "...", ... }`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Reference {
+    /// y_d = value.
+    Constant {
+        /// Channel units. Default 0.
+        #[serde(default)]
+        value: f64,
+    },
+    /// y_d = offset + amplitude · sin(omega t + phase).
+    Sine {
+        /// Channel units. Default 0.
+        #[serde(default)]
+        offset: f64,
+        /// Channel units. Required.
+        amplitude: f64,
+        /// Angular frequency, rad/s. Required.
+        omega: f64,
+        /// rad. Default 0.
+        #[serde(default)]
+        phase: f64,
+    },
+    /// y_d = offset + amplitude · cos(omega t + phase) (the paper's references are cosines).
+    Cosine {
+        /// Channel units. Default 0.
+        #[serde(default)]
+        offset: f64,
+        /// Channel units. Required.
+        amplitude: f64,
+        /// Angular frequency, rad/s. Required.
+        omega: f64,
+        /// rad. Default 0.
+        #[serde(default)]
+        phase: f64,
+    },
+    /// y_d = from before `time`, `to` after; its derivatives are zero (the impulse at the step is
+    /// not fed forward).
+    Step {
+        /// Channel units. Default 0.
+        #[serde(default)]
+        from: f64,
+        /// Channel units. Required.
+        to: f64,
+        /// s. Default 0.
+        #[serde(default)]
+        time: f64,
+    },
+    /// A minimum-jerk (quintic) move from `from` to `to`, starting at `start` and lasting
+    /// `duration`: y_d, ẏ_d and ÿ_d are continuous and ẏ_d = ÿ_d = 0 at both ends.
+    MinimumJerk {
+        /// Channel units. Default 0.
+        #[serde(default)]
+        from: f64,
+        /// Channel units. Required.
+        to: f64,
+        /// s. Default 0.
+        #[serde(default)]
+        start: f64,
+        /// s, > 0. Required.
+        duration: f64,
+    },
+}
+
+impl Reference {
+    /// y_d, ẏ_d, ÿ_d at time `t` (s).
+    pub fn sample(&self, t: f64) -> ReferenceSample {
+        match *self {
+            Reference::Constant { value } => ReferenceSample {
+                value,
+                ..Default::default()
+            },
+            Reference::Sine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            } => {
+                let (s, c) = (omega * t + phase).sin_cos();
+                ReferenceSample {
+                    value: offset + amplitude * s,
+                    rate: amplitude * omega * c,
+                    acceleration: -amplitude * omega * omega * s,
+                }
+            }
+            Reference::Cosine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            } => {
+                let (s, c) = (omega * t + phase).sin_cos();
+                ReferenceSample {
+                    value: offset + amplitude * c,
+                    rate: -amplitude * omega * s,
+                    acceleration: -amplitude * omega * omega * c,
+                }
+            }
+            Reference::Step { from, to, time } => ReferenceSample {
+                value: if t < time { from } else { to },
+                ..Default::default()
+            },
+            Reference::MinimumJerk {
+                from,
+                to,
+                start,
+                duration,
+            } => {
+                let tau = ((t - start) / duration).clamp(0.0, 1.0);
+                let moving = t > start && t < start + duration;
+                let delta = to - from;
+                let (t2, t3) = (tau * tau, tau * tau * tau);
+                ReferenceSample {
+                    value: from + delta * t3 * (10.0 - 15.0 * tau + 6.0 * t2),
+                    rate: if moving {
+                        delta / duration * 30.0 * t2 * (1.0 - tau) * (1.0 - tau)
+                    } else {
+                        0.0
+                    },
+                    acceleration: if moving {
+                        delta / (duration * duration) * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+                    } else {
+                        0.0
+                    },
+                }
+            }
+        }
+    }
+
+    /// An upper bound on |y_d(t)| over all t, as the barrier h_b = h_c − sup|y_d| needs.
+    pub fn sup_abs(&self) -> f64 {
+        match *self {
+            Reference::Constant { value } => value.abs(),
+            Reference::Sine { offset, amplitude, .. } | Reference::Cosine { offset, amplitude, .. } => {
+                offset.abs() + amplitude.abs()
+            }
+            Reference::Step { from, to, .. } | Reference::MinimumJerk { from, to, .. } => from.abs().max(to.abs()),
+        }
+    }
+
+    /// The numbers a validator must check are finite, with their field names.
+    pub fn numbers(&self) -> Vec<(&'static str, f64)> {
+        match *self {
+            Reference::Constant { value } => vec![("value", value)],
+            Reference::Sine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            }
+            | Reference::Cosine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            } => vec![
+                ("offset", offset),
+                ("amplitude", amplitude),
+                ("omega", omega),
+                ("phase", phase),
+            ],
+            Reference::Step { from, to, time } => vec![("from", from), ("to", to), ("time", time)],
+            Reference::MinimumJerk {
+                from,
+                to,
+                start,
+                duration,
+            } => {
+                vec![("from", from), ("to", to), ("start", start), ("duration", duration)]
+            }
+        }
+    }
+}

@@ -1,0 +1,197 @@
+//! Scenario errors that point at the file, line, column and field, and say what would be valid.
+
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use toml_edit::{ImDocument, Item, Value};
+
+/// Why a scenario could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read (missing, a directory, unreadable, not UTF-8).
+    #[error("{}: cannot read scenario: {reason}", path.display())]
+    Read { path: PathBuf, reason: String },
+    /// The file was read but is not a valid scenario.
+    #[error("{0}")]
+    Invalid(Box<Diagnostic>),
+}
+
+/// One located problem in a scenario file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    pub file: PathBuf,
+    /// 1-based.
+    pub line: usize,
+    /// 1-based, in characters.
+    pub column: usize,
+    /// Dotted key path of the offending field, e.g. `channels.roll.gains.kappa`.
+    pub field: String,
+    /// What is wrong and what would be valid.
+    pub message: String,
+    /// The offending source line, for display.
+    source_line: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let field = if self.field.is_empty() {
+            "(top level)"
+        } else {
+            &self.field
+        };
+        writeln!(
+            f,
+            "{}:{}:{}: error in `{field}`: {}",
+            self.file.display(),
+            self.line,
+            self.column,
+            self.message
+        )?;
+        let gutter = self.line.to_string().len();
+        writeln!(f, "{:gutter$} |", "")?;
+        writeln!(f, "{} | {}", self.line, self.source_line)?;
+        write!(f, "{:gutter$} | {:>col$}", "", "^", col = self.column)
+    }
+}
+
+/// One step of a key path into a TOML document.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Segment {
+    Key(String),
+    Index(usize),
+}
+
+/// A key path, built with [`path!`](crate::scenario) style helpers in the validator.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct FieldPath(pub Vec<Segment>);
+
+impl FieldPath {
+    pub fn key(mut self, key: &str) -> Self {
+        self.0.push(Segment::Key(key.to_owned()));
+        self
+    }
+
+    pub fn index(mut self, index: usize) -> Self {
+        self.0.push(Segment::Index(index));
+        self
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, segment) in self.0.iter().enumerate() {
+            match segment {
+                Segment::Key(key) if i == 0 => write!(f, "{key}")?,
+                Segment::Key(key) => write!(f, ".{key}")?,
+                Segment::Index(index) => write!(f, "[{index}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Turns spans and key paths of one parsed document into [`Diagnostic`]s.
+pub struct Locator<'a> {
+    pub file: &'a Path,
+    pub text: &'a str,
+    pub document: Option<&'a ImDocument<String>>,
+}
+
+impl Locator<'_> {
+    /// A diagnostic at byte offset `at`.
+    pub fn at(&self, at: usize, field: String, message: String) -> ScenarioError {
+        let at = at.min(self.text.len());
+        let line_start = self.text[..at].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = self.text[at..].find('\n').map_or(self.text.len(), |i| at + i);
+        let line = self.text[..at].matches('\n').count() + 1;
+        let column = self.text[line_start..at].chars().count() + 1;
+        ScenarioError::Invalid(Box::new(Diagnostic {
+            file: self.file.to_owned(),
+            line,
+            column,
+            field,
+            message,
+            source_line: self.text[line_start..line_end].trim_end_matches('\r').to_owned(),
+        }))
+    }
+
+    /// A diagnostic at the value of `path`, or at its nearest ancestor present in the file.
+    pub fn field(&self, path: &FieldPath, message: impl Into<String>) -> ScenarioError {
+        let at = self
+            .document
+            .and_then(|doc| span_of(doc.as_item(), &path.0))
+            .map_or(0, |s| s.start);
+        self.at(at, path.to_string(), message.into())
+    }
+
+    /// The dotted path of the innermost key or value whose span contains `at`.
+    pub fn path_at(&self, at: usize) -> String {
+        let mut path = FieldPath::default();
+        if let Some(doc) = self.document {
+            find_path(doc.as_item(), at, &mut path);
+        }
+        path.to_string()
+    }
+}
+
+fn span_of(item: &Item, path: &[Segment]) -> Option<Range<usize>> {
+    let Some((first, rest)) = path.split_first() else {
+        return item.span();
+    };
+    let child = match first {
+        Segment::Key(key) => item.get(key.as_str()),
+        Segment::Index(index) => item.get(*index),
+    };
+    match child {
+        Some(child) => span_of(child, rest)
+            .or_else(|| key_span(item, first))
+            .or_else(|| child.span()),
+        None => item.span(),
+    }
+}
+
+fn key_span(item: &Item, segment: &Segment) -> Option<Range<usize>> {
+    let Segment::Key(key) = segment else { return None };
+    item.as_table_like()?.get_key_value(key).and_then(|(k, _)| k.span())
+}
+
+/// Descend into the child whose key or value span contains `at`.
+fn find_path(item: &Item, at: usize, path: &mut FieldPath) {
+    let contains = |span: Option<Range<usize>>| span.is_some_and(|s| s.start <= at && at < s.end.max(s.start + 1));
+    if let Some(table) = item.as_table_like() {
+        for (key, child) in table.iter() {
+            let key_span = table.get_key_value(key).and_then(|(k, _)| k.span());
+            if contains(key_span) {
+                path.0.push(Segment::Key(key.to_owned()));
+                return;
+            }
+            if contains(child.span()) || child.is_table() && contains_any(child, at) {
+                path.0.push(Segment::Key(key.to_owned()));
+                return find_path(child, at, path);
+            }
+        }
+    } else if let Some(tables) = item.as_array_of_tables() {
+        for (i, table) in tables.iter().enumerate() {
+            if contains(table.span()) || contains_any(&Item::Table(table.clone()), at) {
+                path.0.push(Segment::Index(i));
+                return find_path(&Item::Table(table.clone()), at, path);
+            }
+        }
+    } else if let Some(Value::Array(array)) = item.as_value() {
+        for (i, value) in array.iter().enumerate() {
+            if contains(value.span()) {
+                path.0.push(Segment::Index(i));
+                return find_path(&Item::Value(value.clone()), at, path);
+            }
+        }
+    }
+}
+
+/// Whether any key or value below a (header) table spans `at`: a table's own span may cover only
+/// its header.
+fn contains_any(item: &Item, at: usize) -> bool {
+    let mut probe = FieldPath::default();
+    find_path(item, at, &mut probe);
+    !probe.0.is_empty()
+}

@@ -1,0 +1,106 @@
+//! One run end to end: the simulation thread feeding the recorder, until the scenario ends or a
+//! stop is requested. Used by the binary and by tests.
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use rerun::RecordingStream;
+use serde::Serialize;
+
+use crate::metrics::Metrics;
+use crate::record::Recorder;
+use crate::scenario::Scenario;
+use crate::sim::{self, Pacing, PacingStats};
+
+/// How a run is driven.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub pacing: Pacing,
+    /// Set from outside (a signal handler) to stop the run early, cleanly.
+    pub stop: Arc<AtomicBool>,
+    /// Rows per series buffered before the recorder sends a block.
+    pub flush_rows: usize,
+}
+
+impl RunOptions {
+    pub fn new(pacing: Pacing) -> Self {
+        Self {
+            pacing,
+            stop: Arc::new(AtomicBool::new(false)),
+            flush_rows: crate::record::DEFAULT_FLUSH_ROWS,
+        }
+    }
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    pub metrics: Metrics,
+    pub pacing: PacingStats,
+    /// Wall-clock time of the whole run, s.
+    pub wall_time: f64,
+    /// Frames recorded (every step of every controller's run is one frame).
+    pub frames: u64,
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("could not start the simulation thread: {0}")]
+    Thread(#[from] std::io::Error),
+    #[error("the simulation thread panicked")]
+    Panicked,
+    #[error("recording failed: {0}")]
+    Record(#[from] rerun::RecordingStreamError),
+}
+
+/// Simulate `scenario`, recording into `rec` if given, and return the report. The stream is
+/// handed back so the caller decides when it is dropped (which finalises an `.rrd`).
+pub fn run(
+    scenario: &Scenario,
+    rec: Option<RecordingStream>,
+    options: &RunOptions,
+) -> Result<(RunReport, Option<RecordingStream>), RunError> {
+    let started = Instant::now();
+    let live = matches!(options.pacing, Pacing::RealTime { .. });
+    // Live viewers want small blocks (low latency); files want large ones (low overhead).
+    let block_len = if live { 10 } else { 500 };
+    let (receiver, handle) = sim::spawn(scenario.clone(), options.pacing, options.stop.clone(), block_len, 64)?;
+    let mut recorder = rec
+        .map(|rec| Recorder::new(rec, scenario, options.flush_rows))
+        .transpose()?;
+    let mut frames = 0u64;
+    let mut last_send = Instant::now();
+    let mut failure = None;
+    for block in receiver.iter() {
+        frames += block.len() as u64;
+        if let Some(recorder) = recorder.as_mut() {
+            let result = recorder.record(&block).and_then(|()| {
+                if live && last_send.elapsed() > Duration::from_millis(50) {
+                    last_send = Instant::now();
+                    recorder.send()
+                } else {
+                    Ok(())
+                }
+            });
+            if let Err(e) = result {
+                failure = Some(e);
+                break;
+            }
+        }
+    }
+    drop(receiver);
+    let outcome = handle.join().map_err(|_| RunError::Panicked)?;
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    let rec = recorder.map(Recorder::finish).transpose()?;
+    let report = RunReport {
+        metrics: outcome.metrics,
+        pacing: outcome.pacing,
+        wall_time: started.elapsed().as_secs_f64(),
+        frames,
+    };
+    Ok((report, rec))
+}

@@ -1,0 +1,269 @@
+//! Lockstep simulation: every controller closes its own loop on its own copy of the plant, from
+//! the same initial state, under the same disturbance, one step at a time.
+
+mod pacing;
+mod thread;
+
+pub use pacing::{Pacer, Pacing, PacingStats};
+pub use thread::{Block, RunOutcome, spawn};
+
+use std::fmt;
+
+use crate::channel::Channel;
+use crate::control::{BarrierFault, Command, Controller};
+use crate::disturbance::DisturbanceSource;
+use crate::integrate::rk4_step;
+use crate::metrics::Metrics;
+use crate::model::{self, Coefficients, Inputs, State, Vehicle};
+use crate::reference::{Reference, ReferenceSample};
+use crate::scenario::Scenario;
+
+/// States beyond this magnitude (rad, m, per s) count as divergence.
+pub const DIVERGENCE_LIMIT: f64 = 1e6;
+
+/// Why a controller's run stopped before the end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fault {
+    /// The error reached the barrier, where the SMC-BLF law is undefined.
+    Barrier(BarrierFault),
+    /// A NaN or infinity appeared in the input or the state.
+    NonFinite,
+    /// The state grew beyond [`DIVERGENCE_LIMIT`].
+    Diverged,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::Barrier(b) => write!(
+                f,
+                "{}: |η1| = {:.6} {} reached the barrier h_b = {} {}",
+                b.channel.name(),
+                b.outside.eta1.abs(),
+                b.channel.unit(),
+                b.outside.barrier,
+                b.channel.unit()
+            ),
+            Fault::NonFinite => write!(f, "non-finite value (NaN or ∞) in the input or state"),
+            Fault::Diverged => write!(f, "the state diverged beyond {DIVERGENCE_LIMIT:e}"),
+        }
+    }
+}
+
+/// One controller's vehicle at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleFrame {
+    /// Plant state at the frame's time.
+    pub state: State,
+    /// What the controller commands from this state (held over the next step).
+    pub command: Command,
+    /// Rotor speeds Ω1..Ω4 realising the command, rad/s.
+    pub rotor_speeds: [f64; 4],
+    /// Rotors clamped at Ω² = 0 for this command.
+    pub clamped: u32,
+    /// False once the controller has stopped on a fault: the frame is stale and not recorded.
+    pub active: bool,
+}
+
+/// Everything that happened at one instant of a run: what the recorder and metrics see.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Step index k; time = k · dt.
+    pub step: u64,
+    /// s.
+    pub time: f64,
+    /// Per channel.
+    pub references: [ReferenceSample; 4],
+    /// δ per channel at this instant.
+    pub disturbance: [f64; 4],
+    /// One per controller, in scenario order.
+    pub vehicles: Vec<VehicleFrame>,
+    /// A controller that stopped at this instant, with the cause.
+    pub faults: Vec<(usize, Fault)>,
+}
+
+struct Run {
+    controller: Controller,
+    /// The input held over the current step (the command, or what clamped rotors realise).
+    applied: Inputs,
+    /// Ωr of the rotor speeds held over the current step.
+    omega_r: f64,
+    stopped: bool,
+}
+
+/// A whole scenario's runs, advanced together.
+pub struct Simulation {
+    vehicle: Vehicle,
+    coefficients: Coefficients,
+    dt: f64,
+    steps: u64,
+    references: [Reference; 4],
+    disturbance: DisturbanceSource,
+    runs: Vec<Run>,
+    frame: Frame,
+    metrics: Metrics,
+}
+
+impl Simulation {
+    /// Set up every controller's plant at the scenario's initial state and compute frame 0.
+    pub fn new(scenario: &Scenario) -> Self {
+        let mut x0 = State::zeros();
+        for channel in Channel::ALL {
+            let (y, rate) = scenario.channels[channel as usize].initial;
+            x0[channel.state_index()] = y;
+            x0[channel.state_index() + 1] = rate;
+        }
+        x0[model::X] = scenario.start.x;
+        x0[model::X_DOT] = scenario.start.vx;
+        x0[model::Y] = scenario.start.y;
+        x0[model::Y_DOT] = scenario.start.vy;
+        let runs: Vec<Run> = scenario
+            .controllers
+            .iter()
+            .map(|spec| Run {
+                controller: spec.controller.clone(),
+                applied: Inputs::zeros(),
+                omega_r: 0.0,
+                stopped: false,
+            })
+            .collect();
+        let vehicles = vec![
+            VehicleFrame {
+                state: x0,
+                command: Command::default(),
+                rotor_speeds: [0.0; 4],
+                clamped: 0,
+                active: true
+            };
+            runs.len()
+        ];
+        let mut simulation = Simulation {
+            vehicle: scenario.vehicle,
+            coefficients: scenario.vehicle.coefficients(),
+            dt: scenario.dt,
+            steps: scenario.steps,
+            references: scenario.channels.map(|c| c.reference),
+            disturbance: DisturbanceSource::new(scenario.channels.map(|c| c.disturbance), scenario.seed),
+            runs,
+            frame: Frame {
+                step: 0,
+                time: 0.0,
+                references: [ReferenceSample::default(); 4],
+                disturbance: [0.0; 4],
+                vehicles,
+                faults: Vec::new(),
+            },
+            metrics: Metrics::new(scenario),
+        };
+        simulation.compute_frame();
+        simulation
+    }
+
+    /// The frame at the current step.
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// The metrics over every frame so far.
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// True once the frame at the final time has been computed, or every controller stopped.
+    pub fn is_done(&self) -> bool {
+        self.frame.step >= self.steps || self.runs.iter().all(|r| r.stopped)
+    }
+
+    /// Number of steps in the whole run.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Integrate every active plant over one step with its held input, then compute the next
+    /// frame. Does nothing once [`Self::is_done`].
+    pub fn advance(&mut self) {
+        if self.is_done() {
+            return;
+        }
+        let (t, dt) = (self.frame.time, self.dt);
+        let (coefficients, disturbance) = (&self.coefficients, &self.disturbance);
+        for (run, vehicle) in self.runs.iter().zip(self.frame.vehicles.iter_mut()) {
+            if run.stopped {
+                continue;
+            }
+            let (u, omega_r) = (run.applied, run.omega_r);
+            vehicle.state = rk4_step(t, &vehicle.state, dt, |time, x| {
+                coefficients.derivative(x, &u, omega_r, &disturbance.at(time))
+            });
+        }
+        self.frame.step += 1;
+        self.frame.time = self.frame.step as f64 * dt;
+        self.disturbance.draw_noise();
+        self.compute_frame();
+    }
+
+    /// References, disturbance and every controller's command at the current step.
+    fn compute_frame(&mut self) {
+        let t = self.frame.time;
+        self.frame.references = self.references.map(|r| r.sample(t));
+        self.frame.disturbance = self.disturbance.at(t);
+        self.frame.faults.clear();
+        for (i, (run, vehicle)) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()).enumerate() {
+            if run.stopped {
+                vehicle.active = false;
+                continue;
+            }
+            match command(
+                &self.vehicle,
+                &self.coefficients,
+                run,
+                &vehicle.state,
+                &self.frame.references,
+            ) {
+                Ok((command, rotors)) => {
+                    vehicle.command = command;
+                    vehicle.rotor_speeds = rotors.speeds;
+                    vehicle.clamped = rotors.clamped;
+                }
+                Err(fault) => {
+                    run.stopped = true;
+                    vehicle.active = false;
+                    self.frame.faults.push((i, fault));
+                }
+            }
+        }
+        self.metrics.observe(&self.frame);
+    }
+}
+
+/// One controller's command at state `x`, and the rotor speeds that realise it. Updates the run's
+/// held input and Ωr for the coming step.
+fn command(
+    vehicle: &Vehicle,
+    coefficients: &Coefficients,
+    run: &mut Run,
+    x: &State,
+    references: &[ReferenceSample; 4],
+) -> Result<(Command, model::RotorSpeeds), Fault> {
+    if !x.iter().all(|v| v.is_finite()) {
+        return Err(Fault::NonFinite);
+    }
+    if x.amax() > DIVERGENCE_LIMIT {
+        return Err(Fault::Diverged);
+    }
+    let command = run
+        .controller
+        .command(coefficients, x, references, run.omega_r)
+        .map_err(Fault::Barrier)?;
+    if !command.inputs.iter().all(|v| v.is_finite()) {
+        return Err(Fault::NonFinite);
+    }
+    let rotors = vehicle.rotor_speeds(&command.inputs);
+    run.applied = if rotors.clamped == 0 {
+        command.inputs
+    } else {
+        vehicle.inputs_from_rotor_speeds(&rotors.speeds)
+    };
+    run.omega_r = rotors.residual();
+    Ok((command, rotors))
+}
