@@ -38,6 +38,9 @@ pub struct ChannelMetrics {
     pub rms_error: f64,
     /// Total variation of the channel's input per second of run, input units per s.
     pub chattering: f64,
+    /// The same over the steady-state window (from `metrics.steady_from`), input units per s:
+    /// chattering once the transient is over.
+    pub steady_chattering: f64,
     #[serde(skip)]
     state: Accumulator,
 }
@@ -47,6 +50,7 @@ struct Accumulator {
     samples: u64,
     sum_sq_error: f64,
     total_variation: f64,
+    steady_variation: f64,
     previous_input: Option<f64>,
     previous_sigma: Option<f64>,
     last_outside_band: Option<f64>,
@@ -86,6 +90,8 @@ pub struct Metrics {
     /// Whether the run was stopped (signal) before its end.
     pub interrupted: bool,
     pub controllers: Vec<ControllerMetrics>,
+    /// Start of the steady-state window, s.
+    pub steady_from: f64,
     #[serde(skip)]
     dt: f64,
 }
@@ -117,6 +123,7 @@ impl Metrics {
                             settling_band: scenario.metrics.settling_band * c.barrier,
                             rms_error: 0.0,
                             chattering: 0.0,
+                            steady_chattering: 0.0,
                             state: Accumulator::default(),
                         }
                     })
@@ -132,6 +139,7 @@ impl Metrics {
             simulated_time: 0.0,
             interrupted: false,
             controllers,
+            steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             dt: scenario.dt,
         }
     }
@@ -183,7 +191,11 @@ impl Metrics {
                 acc.samples += 1;
                 acc.sum_sq_error += e.eta1 * e.eta1;
                 if let Some(previous) = acc.previous_input {
-                    acc.total_variation += (signals.input - previous).abs();
+                    let variation = (signals.input - previous).abs();
+                    acc.total_variation += variation;
+                    if t > self.steady_from {
+                        acc.steady_variation += variation;
+                    }
                 }
                 acc.previous_input = Some(signals.input);
                 acc.last_time = t;
@@ -201,6 +213,12 @@ impl Metrics {
             m.rms_error = (acc.sum_sq_error / acc.samples as f64).sqrt();
             let span = acc.last_time - acc.first_time;
             m.chattering = if span > 0.0 { acc.total_variation / span } else { 0.0 };
+            let steady_span = acc.last_time - self.steady_from;
+            m.steady_chattering = if steady_span > 0.0 {
+                acc.steady_variation / steady_span
+            } else {
+                0.0
+            };
             m.settling_time = match acc.last_outside_band {
                 None => Some(acc.first_time),
                 Some(last) if last < acc.last_time => Some(last + self.dt),
@@ -217,7 +235,7 @@ impl Metrics {
         let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
         let _ = writeln!(
             out,
-            "{:<14} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11}",
+            "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11}",
             "controller",
             "channel",
             "max|y|",
@@ -235,7 +253,7 @@ impl Metrics {
             for m in &c.channels {
                 let _ = writeln!(
                     out,
-                    "{:<14} {:<8} {:>9.4} {:>7.3} {:>5} {:>9.4} {:>7.3} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4}",
+                    "{:<16} {:<8} {:>9.4} {:>7.3} {:>5} {:>9.4} {:>7.3} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4} {:>11.4}",
                     c.name,
                     m.channel,
                     m.max_abs_output,
@@ -247,24 +265,30 @@ impl Metrics {
                     m.reaching_bound,
                     opt(m.settling_time),
                     m.rms_error,
-                    m.chattering
+                    m.chattering,
+                    m.steady_chattering
                 );
             }
             if c.clamped_steps > 0 {
                 let _ = writeln!(
                     out,
-                    "{:<14} rotors clamped at Ω = 0 in {} steps",
+                    "{:<16} rotors clamped at Ω = 0 in {} steps",
                     c.name, c.clamped_steps
                 );
             }
             if let Some(fault) = &c.fault {
                 let _ = writeln!(
                     out,
-                    "{:<14} STOPPED at t = {:.3} s: {}",
+                    "{:<16} STOPPED at t = {:.3} s: {}",
                     c.name, fault.time, fault.cause
                 );
             }
         }
+        let _ = writeln!(
+            out,
+            "TV(u)/s: total variation of the channel's input per second (chattering); steady: from t = {} s",
+            self.steady_from
+        );
         if self.interrupted {
             let _ = writeln!(
                 out,

@@ -133,6 +133,23 @@ impl Locator<'_> {
         }
         path.to_string()
     }
+
+    /// Where `key` is, and its dotted path, in the table that [`path_at`](Self::path_at)`(at)`
+    /// names.
+    pub fn key_in_table_at(&self, at: usize, key: &str) -> Option<(usize, String)> {
+        let doc = self.document?;
+        let mut path = FieldPath::default();
+        find_path(doc.as_item(), at, &mut path);
+        let mut item = doc.as_item();
+        for segment in &path.0 {
+            item = match segment {
+                Segment::Key(k) => item.get(k.as_str())?,
+                Segment::Index(i) => item.get(*i)?,
+            };
+        }
+        let (k, _) = item.as_table_like()?.get_key_value(key)?;
+        Some((k.span()?.start, path.key(key).to_string()))
+    }
 }
 
 fn span_of(item: &Item, path: &[Segment]) -> Option<Range<usize>> {

@@ -125,11 +125,17 @@ pub struct MetricsSettings {
     /// Settling band as a fraction of the channel's barrier h_b: a channel has settled once |η1|
     /// stays below `settling_band · h_b`. Default 0.05.
     pub settling_band: f64,
+    /// Start of the steady-state window over which `steady_chattering` is measured, s.
+    /// Default: half the duration.
+    pub steady_from: Option<f64>,
 }
 
 impl Default for MetricsSettings {
     fn default() -> Self {
-        Self { settling_band: 0.05 }
+        Self {
+            settling_band: 0.05,
+            steady_from: None,
+        }
     }
 }
 
@@ -271,20 +277,47 @@ impl Scenario {
         }
         let document = ImDocument::parse(text.to_owned()).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
-            locator.at(at, String::new(), format!("TOML syntax: {}", e.message().trim()))
+            // toml_edit puts its "expected ..." on a line of its own: keep the message on one line.
+            let lines: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+            let message = match lines.join("; ") {
+                // toml_edit says nothing when the file ends after a `key =`.
+                m if m.is_empty() && at >= text.trim_end().len() => {
+                    "the file ends where a value is expected after `=`".to_owned()
+                }
+                m if m.is_empty() => "unexpected text".to_owned(),
+                m => m,
+            };
+            let field = duplicate_key_field(&message).unwrap_or_default();
+            locator.at(at, field, format!("TOML syntax: {message}"))
         })?;
         locator.document = Some(&document);
         check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
         let raw: RawScenario = toml_edit::de::from_document(document.clone()).map_err(|e| {
             let at = e.span().map_or(0, |s| s.start);
             let message = explain_serde(e.message());
-            let mut field = locator.path_at(at);
+            // An error about the root table (a missing top-level field) has the root's span, which
+            // starts at the first key: that key is not the field.
+            let about_root = e.span().is_none() || e.span() == document.as_item().span();
+            let mut field = if about_root {
+                String::new()
+            } else {
+                locator.path_at(at)
+            };
             if let Some(missing) = quoted_after(e.message(), "missing field") {
                 field = if field.is_empty() {
                     missing
                 } else {
                     format!("{field}.{missing}")
                 };
+            }
+            // Internally tagged enums (`reference`) are buffered by serde, which loses the span of
+            // an unknown key: the error points at the table, so find the key in it.
+            if let Some(unknown) = quoted_after(e.message(), "unknown field")
+                && field != unknown
+                && !field.ends_with(&format!(".{unknown}"))
+                && let Some((key_at, key_field)) = locator.key_in_table_at(at, &unknown)
+            {
+                return locator.at(key_at, key_field, message);
             }
             locator.at(at, field, message)
         })?;
@@ -338,6 +371,17 @@ fn check_finite(locator: &Locator, item: &Item, path: &mut FieldPath) -> Result<
     Ok(())
 }
 
+/// The dotted key a toml_edit "duplicate key `K` in table `T`" (or "in document root") names.
+fn duplicate_key_field(message: &str) -> Option<String> {
+    let marker = "duplicate key `";
+    let (key, rest) = message[message.find(marker)? + marker.len()..].split_once('`')?;
+    if rest.starts_with(" in document root") {
+        return Some(key.to_owned());
+    }
+    let (table, _) = rest.strip_prefix(" in table `")?.split_once('`')?;
+    Some(format!("{table}.{key}"))
+}
+
 /// The first back-quoted word after `marker` in a serde message.
 fn quoted_after(message: &str, marker: &str) -> Option<String> {
     let rest = &message[message.find(marker)? + marker.len()..];
@@ -358,7 +402,8 @@ fn explain_serde(message: &str) -> String {
         .iter()
         .map(|c| (strsim::damerau_levenshtein(&unknown, c), *c))
         .min()
-        .filter(|(distance, c)| *distance <= 2.max(c.len() / 3));
+        // Not when every character would change: `x` is not a misspelt `dt`.
+        .filter(|(distance, c)| *distance <= 2.max(c.len() / 3) && *distance < unknown.chars().count());
     match best {
         Some((_, suggestion)) => format!("{message}; did you mean `{suggestion}`?"),
         None => message.to_owned(),
@@ -464,6 +509,18 @@ fn validate(raw: RawScenario, default_name: String, locator: &Locator) -> Result
         );
     }
 
+    if let Some(from) = raw.metrics.steady_from
+        && !(0.0..raw.duration).contains(&from)
+    {
+        return fail(
+            locator,
+            root.clone().key("metrics").key("steady_from"),
+            format!(
+                "steady_from must be in [0, duration) = [0, {}) s, got {from}",
+                raw.duration
+            ),
+        );
+    }
     if raw.controllers.is_empty() {
         return fail(
             locator,

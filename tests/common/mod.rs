@@ -1,0 +1,111 @@
+//! Helpers shared by the end-to-end tests: running the binary and reading recordings back.
+#![allow(dead_code)] // each test binary uses its own subset
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use rerun::dataframe::external::arrow::array::{Array, AsArray};
+use rerun::dataframe::external::arrow::datatypes::{DurationNanosecondType, Float64Type};
+use rerun::dataframe::{ChunkStoreConfig, EntityPath, QueryEngine, QueryExpression, ViewContentsSelector};
+
+pub fn quadviz() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_quadviz"))
+}
+
+pub fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
+}
+
+pub fn run_ok(command: &mut Command) -> Output {
+    let output = command.output().expect("quadviz runs");
+    assert!(
+        output.status.success(),
+        "quadviz failed ({:?}):\nstdout:\n{}\nstderr:\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// `rerun rrd verify FILE`: the recording is complete (it has its footer) and decodes.
+pub fn assert_rrd_verifies(path: &Path) {
+    let output = Command::new("rerun").args(["rrd", "verify"]).arg(path).output().expect(
+        "the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (.ci/run does)",
+    );
+    assert!(
+        output.status.success(),
+        "rerun rrd verify {} failed:\n{}{}",
+        path.display(),
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// A recording read back with Rerun's own query engine.
+pub struct Recording {
+    engine: QueryEngine<rerun::dataframe::StorageEngine>,
+}
+
+impl Recording {
+    pub fn open(path: &Path) -> Self {
+        let engines = QueryEngine::from_rrd_filepath(&ChunkStoreConfig::DEFAULT, path).expect("the .rrd decodes");
+        let engine = engines
+            .into_iter()
+            .find_map(|(id, engine)| id.is_recording().then_some(engine))
+            .expect("the .rrd holds a recording");
+        Self { engine }
+    }
+
+    /// Every entity path that has data.
+    pub fn entities(&self) -> Vec<String> {
+        self.engine.iter_entity_paths_sorted(&rerun::dataframe::EntityPathFilter::all()).map(|p| p.to_string()).collect()
+    }
+
+    /// Rows of `entity`'s scalars on `sim_time`: (time in ns, values).
+    pub fn scalars(&self, entity: &str) -> Vec<(i64, Vec<f64>)> {
+        self.column(entity, "Scalars:scalars", |array| {
+            array.as_primitive::<Float64Type>().values().to_vec()
+        })
+    }
+
+    /// Rows of `entity`'s translations (Transform3D) on `sim_time`.
+    pub fn translations(&self, entity: &str) -> Vec<(i64, Vec<f32>)> {
+        self.column(entity, "Transform3D:translation", |array| {
+            let fixed = array.as_fixed_size_list();
+            fixed.values().as_primitive::<rerun::dataframe::external::arrow::datatypes::Float32Type>().values().to_vec()
+        })
+    }
+
+    fn column<T>(&self, entity: &str, component: &str, decode: impl Fn(&dyn Array) -> Vec<T>) -> Vec<(i64, Vec<T>)> {
+        let entity_path = EntityPath::from(entity);
+        let query = QueryExpression {
+            view_contents: Some(ViewContentsSelector(BTreeMap::from([(entity_path, None)]))),
+            filtered_index: Some("sim_time".into()),
+            ..Default::default()
+        };
+        let mut handle = self.engine.query(query);
+        let schema = handle.selected_contents().to_vec();
+        let time_index = schema
+            .iter()
+            .position(|(_, c)| c.display_name() == "sim_time")
+            .expect("a sim_time column");
+        let value_index = schema
+            .iter()
+            .position(|(_, c)| c.display_name().ends_with(component))
+            .unwrap_or_else(|| panic!("no {component} column for {entity}: {:?}", schema.iter().map(|(_, c)| c.display_name()).collect::<Vec<_>>()));
+        let mut rows = Vec::new();
+        while let Some(row) = handle.next_row() {
+            let times = row[time_index].as_primitive::<DurationNanosecondType>();
+            let lists = row[value_index].as_list::<i32>();
+            for i in 0..times.len() {
+                if lists.is_null(i) {
+                    continue;
+                }
+                rows.push((times.value(i), decode(lists.value(i).as_ref())));
+            }
+        }
+        rows
+    }
+}

@@ -1,0 +1,138 @@
+//! The binary, end to end: record a scenario headless, read the `.rrd` back with Rerun's query
+//! engine, and check what a user would look for.
+
+mod common;
+
+use common::{Recording, assert_rrd_verifies, quadviz, run_ok, scenario};
+
+#[test]
+fn records_the_paper_scenario_with_every_stream_at_1khz() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("paper.rrd");
+    let summary = dir.path().join("summary.json");
+    let output = run_ok(quadviz().arg(scenario("paper.toml")).arg("--save").arg(&rrd).arg("--summary").arg(&summary));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("SMC-BLF") && stdout.contains("held"), "summary table printed:\n{stdout}");
+    assert_rrd_verifies(&rrd);
+
+    let recording = Recording::open(&rrd);
+    let entities = recording.entities();
+    for controller in ["SMC", "SMC-BLF"] {
+        for channel in ["roll", "pitch", "yaw", "altitude"] {
+            for quantity in ["output", "sigma", "lyapunov", "input"] {
+                let entity = format!("/plots/{channel}/{quantity}/{controller}");
+                let rows = recording.scalars(&entity);
+                assert_eq!(rows.len(), 10_001, "{entity}: one row per step, t = 0..10 s");
+                assert_eq!(rows[0].0, 0);
+                assert_eq!(rows[10_000].0, 10_000_000_000, "{entity}: last row at 10 s");
+                assert!(rows.iter().all(|(_, v)| v.len() == 1 && v[0].is_finite()));
+            }
+        }
+        let rotors = recording.scalars(&format!("/plots/rotors/{controller}"));
+        assert_eq!(rotors.len(), 10_001);
+        assert!(rotors.iter().all(|(_, v)| v.len() == 4 && v.iter().all(|w| w.is_finite() && *w >= 0.0)));
+        let last_second = &rotors[9_000..];
+        let mean = last_second.iter().flat_map(|(_, v)| v).sum::<f64>() / (4 * last_second.len()) as f64;
+        assert!((mean - 225.7).abs() < 0.1 * 225.7, "{controller}: mean Ω over the last second {mean}, hover is 225.7 rad/s");
+        let poses = recording.translations(&format!("/world/{controller}/body"));
+        assert_eq!(poses.len(), 10_001);
+        assert!((poses[0].1[2] - 1.30).abs() < 1e-6, "body starts at z = 1.30 m");
+        assert!(entities.contains(&format!("/world/{controller}/body/airframe")), "airframe geometry logged");
+        assert!(entities.contains(&format!("/world/{controller}/trail")), "trail logged");
+    }
+    for channel in ["roll", "pitch", "yaw", "altitude"] {
+        let band = recording.scalars(&format!("/plots/{channel}/output/barrier"));
+        let reference = recording.scalars(&format!("/plots/{channel}/output/reference"));
+        let constraint = recording.scalars(&format!("/plots/{channel}/output/constraint"));
+        assert_eq!(band.len(), 10_001);
+        for ((_, b), (_, r)) in band.iter().zip(&reference) {
+            assert!((b[0] - b[1] - 2.0 * (b[0] - r[0])).abs() < 1e-12, "{channel}: band symmetric about y_d");
+        }
+        assert!(constraint.iter().all(|(_, c)| c.len() == 2 && c[0] == -c[1] && c[0] > 0.0));
+        assert_eq!(recording.scalars(&format!("/plots/{channel}/disturbance")).len(), 10_001);
+    }
+    // Values: the roll output starts at its initial condition; its reference at 0.1 cos 0 = 0.1.
+    assert_eq!(recording.scalars("/plots/roll/output/SMC")[0].1[0], 0.25);
+    assert_eq!(recording.scalars("/plots/roll/output/reference")[0].1[0], 0.1);
+    // The barrier band of roll is y_d ± 0.25.
+    let band0 = &recording.scalars("/plots/roll/output/barrier")[0].1;
+    assert!((band0[0] - 0.35).abs() < 1e-12 && (band0[1] + 0.15).abs() < 1e-12, "{band0:?}");
+
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let controllers = json["metrics"]["controllers"].as_array().unwrap();
+    assert_eq!(controllers.len(), 2);
+    assert_eq!(controllers[1]["channels"][0]["constraint_held"], true);
+    assert_eq!(controllers[0]["channels"][0]["constraint_held"], false);
+}
+
+#[test]
+fn the_same_scenario_recorded_twice_gives_identical_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let paths = [dir.path().join("a.rrd"), dir.path().join("b.rrd")];
+    let summaries = [dir.path().join("a.json"), dir.path().join("b.json")];
+    for (rrd, summary) in paths.iter().zip(&summaries) {
+        run_ok(quadviz().arg(scenario("paper.toml")).arg("--save").arg(rrd).arg("--summary").arg(summary).arg("-q"));
+    }
+    let [a, b] = paths.map(|p| Recording::open(&p));
+    let entities = a.entities();
+    assert_eq!(entities, b.entities());
+    let mut compared = 0;
+    for entity in entities.iter().filter(|e| e.starts_with("/plots/")) {
+        let (ra, rb) = (a.scalars(entity), b.scalars(entity));
+        assert!(!ra.is_empty(), "{entity} has rows");
+        assert_eq!(ra, rb, "{entity} differs between two runs");
+        compared += ra.len();
+    }
+    assert!(compared > 400_000, "compared {compared} rows");
+    let strip_wall_time = |path: &std::path::Path| {
+        let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        json.as_object_mut().unwrap().remove("wall_time");
+        json
+    };
+    assert_eq!(strip_wall_time(&summaries[0]), strip_wall_time(&summaries[1]));
+}
+
+#[test]
+fn check_accepts_every_shipped_scenario() {
+    for entry in std::fs::read_dir(scenario("")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let output = run_ok(quadviz().arg("check").arg(&path));
+            assert!(String::from_utf8_lossy(&output.stdout).contains(": ok"), "{}", path.display());
+        }
+    }
+}
+
+#[test]
+fn every_shipped_scenario_runs_headless() {
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(scenario("")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let rrd = dir.path().join(path.file_stem().unwrap()).with_extension("rrd");
+            run_ok(quadviz().arg(&path).arg("--save").arg(&rrd).arg("-q"));
+            assert_rrd_verifies(&rrd);
+        }
+    }
+}
+
+#[test]
+fn help_explains_every_flag() {
+    let output = run_ok(quadviz().arg("--help"));
+    let help = String::from_utf8_lossy(&output.stdout);
+    for flag in ["--save", "--connect", "--spawn", "--stdout", "--realtime", "--speed", "--fast", "--summary", "check"] {
+        assert!(help.contains(flag), "--help mentions {flag}:\n{help}");
+    }
+}
+
+#[test]
+fn without_a_display_or_a_sink_flag_the_run_still_completes() {
+    let output = quadviz()
+        .arg(scenario("hover.toml"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--save"), "says how to record headless");
+}

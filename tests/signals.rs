@@ -1,0 +1,66 @@
+//! Ctrl-C and SIGTERM stop a run cleanly: the `.rrd` keeps every step up to the signal and its
+//! footer, the summary covers what ran, and the exit code is 128 + the signal number.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{Recording, assert_rrd_verifies, quadviz, scenario};
+
+fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json::Value) {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let summary = dir.path().join("summary.json");
+    // Real-time pacing makes the 10 s paper run last 10 s of wall time.
+    let mut child = quadviz()
+        .arg(scenario("paper.toml"))
+        .args(["--realtime", "--save"])
+        .arg(&rrd)
+        .arg("--summary")
+        .arg(&summary)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(after);
+    let status = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap();
+    assert!(status.success(), "kill -{signal}");
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(started.elapsed() < Duration::from_secs(5), "quadviz did not stop within 5 s of SIG{signal}");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_rrd_verifies(&rrd);
+    let json = serde_json::from_str(&std::fs::read_to_string(&summary).expect("summary written")).unwrap();
+    (status.code().expect("exited, not killed"), Recording::open(&rrd), json)
+}
+
+fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde_json::Value) {
+    let stopped_at = summary["metrics"]["simulated_time"].as_f64().unwrap();
+    assert!(summary["metrics"]["interrupted"].as_bool().unwrap());
+    assert!((0.3..9.0).contains(&stopped_at), "stopped at {stopped_at} s of simulated time");
+    let rows = recording.scalars("/plots/roll/output/SMC-BLF");
+    let expected = (stopped_at * 1000.0).round() as usize + 1;
+    assert_eq!(rows.len(), expected, "every step from 0 to {stopped_at} s");
+    for (k, (time, _)) in rows.iter().enumerate() {
+        assert_eq!(*time, k as i64 * 1_000_000, "no gap in the steps");
+    }
+}
+
+#[test]
+fn sigint_leaves_a_valid_recording_of_what_ran_and_exits_130() {
+    let (code, recording, summary) = interrupt_after("INT", Duration::from_millis(1500));
+    assert_eq!(code, 130);
+    assert_holds_every_step_up_to_the_stop(&recording, &summary);
+}
+
+#[test]
+fn sigterm_leaves_a_valid_recording_of_what_ran_and_exits_143() {
+    let (code, recording, summary) = interrupt_after("TERM", Duration::from_millis(1200));
+    assert_eq!(code, 143);
+    assert_holds_every_step_up_to_the_stop(&recording, &summary);
+}
