@@ -47,7 +47,11 @@ fn simulate(
     delta: impl Fn(f64, &Errors) -> f64,
 ) -> Trace {
     let mut x = x0;
-    let mut trace = Trace { reaching_time: None, max_abs_eta1: 0.0, tail_mean_eta1: 0.0 };
+    let mut trace = Trace {
+        reaching_time: None,
+        max_abs_eta1: 0.0,
+        tail_mean_eta1: 0.0,
+    };
     let tail_from = duration - 1.0;
     let mut tail_samples = 0;
     let mut previous_sigma: Option<f64> = None;
@@ -87,7 +91,10 @@ fn reference() -> Reference {
 }
 
 /// Disturbances with |δ| = L_δ = 1 that a law must survive.
-fn worst_cases() -> Vec<(&'static str, Box<dyn Fn(f64, &Errors) -> f64>)> {
+/// δ(t, errors).
+type DisturbanceFn = Box<dyn Fn(f64, &Errors) -> f64>;
+
+fn worst_cases() -> Vec<(&'static str, DisturbanceFn)> {
     vec![
         ("δ = +L", Box::new(|_, _| 1.0)),
         ("δ = −L", Box::new(|_, _| -1.0)),
@@ -182,8 +189,16 @@ fn sign_variant_converges_exactly_where_the_printed_law_leaves_a_residual() {
     let rigorous = simulate(&law(Law::SmcBlf, DisturbanceTerm::Sign), reference(), x0, 6.0, constant);
     // Under δ = +L the printed law settles where L_δ σ + κ√|2σ| + κ|η1|/√(h_b² − η1²) = L_δ,
     // η1 ≈ 0.006; the rigorous one chatters about η1 = 0.
-    assert!(rigorous.tail_mean_eta1.abs() < 5e-4, "rigorous mean η1 = {}", rigorous.tail_mean_eta1);
-    assert!(printed.tail_mean_eta1 > 0.003, "printed mean η1 = {}", printed.tail_mean_eta1);
+    assert!(
+        rigorous.tail_mean_eta1.abs() < 5e-4,
+        "rigorous mean η1 = {}",
+        rigorous.tail_mean_eta1
+    );
+    assert!(
+        printed.tail_mean_eta1 > 0.003,
+        "printed mean η1 = {}",
+        printed.tail_mean_eta1
+    );
 }
 
 #[test]

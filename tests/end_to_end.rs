@@ -10,9 +10,19 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("paper.rrd");
     let summary = dir.path().join("summary.json");
-    let output = run_ok(quadviz().arg(scenario("paper.toml")).arg("--save").arg(&rrd).arg("--summary").arg(&summary));
+    let output = run_ok(
+        quadviz()
+            .arg(scenario("paper.toml"))
+            .arg("--save")
+            .arg(&rrd)
+            .arg("--summary")
+            .arg(&summary),
+    );
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(stdout.contains("SMC-BLF") && stdout.contains("held"), "summary table printed:\n{stdout}");
+    assert!(
+        stdout.contains("SMC-BLF") && stdout.contains("held"),
+        "summary table printed:\n{stdout}"
+    );
     assert_rrd_verifies(&rrd);
 
     let recording = Recording::open(&rrd);
@@ -30,14 +40,24 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
         }
         let rotors = recording.scalars(&format!("/plots/rotors/{controller}"));
         assert_eq!(rotors.len(), 10_001);
-        assert!(rotors.iter().all(|(_, v)| v.len() == 4 && v.iter().all(|w| w.is_finite() && *w >= 0.0)));
+        assert!(
+            rotors
+                .iter()
+                .all(|(_, v)| v.len() == 4 && v.iter().all(|w| w.is_finite() && *w >= 0.0))
+        );
         let last_second = &rotors[9_000..];
         let mean = last_second.iter().flat_map(|(_, v)| v).sum::<f64>() / (4 * last_second.len()) as f64;
-        assert!((mean - 225.7).abs() < 0.1 * 225.7, "{controller}: mean Ω over the last second {mean}, hover is 225.7 rad/s");
+        assert!(
+            (mean - 225.7).abs() < 0.1 * 225.7,
+            "{controller}: mean Ω over the last second {mean}, hover is 225.7 rad/s"
+        );
         let poses = recording.translations(&format!("/world/{controller}/body"));
         assert_eq!(poses.len(), 10_001);
         assert!((poses[0].1[2] - 1.30).abs() < 1e-6, "body starts at z = 1.30 m");
-        assert!(entities.contains(&format!("/world/{controller}/body/airframe")), "airframe geometry logged");
+        assert!(
+            entities.contains(&format!("/world/{controller}/body/airframe")),
+            "airframe geometry logged"
+        );
         assert!(entities.contains(&format!("/world/{controller}/trail")), "trail logged");
     }
     for channel in ["roll", "pitch", "yaw", "altitude"] {
@@ -46,17 +66,30 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
         let constraint = recording.scalars(&format!("/plots/{channel}/output/constraint"));
         assert_eq!(band.len(), 10_001);
         for ((_, b), (_, r)) in band.iter().zip(&reference) {
-            assert!((b[0] - b[1] - 2.0 * (b[0] - r[0])).abs() < 1e-12, "{channel}: band symmetric about y_d");
+            assert!(
+                (b[0] - b[1] - 2.0 * (b[0] - r[0])).abs() < 1e-12,
+                "{channel}: band symmetric about y_d"
+            );
         }
-        assert!(constraint.iter().all(|(_, c)| c.len() == 2 && c[0] == -c[1] && c[0] > 0.0));
-        assert_eq!(recording.scalars(&format!("/plots/{channel}/disturbance")).len(), 10_001);
+        assert!(
+            constraint
+                .iter()
+                .all(|(_, c)| c.len() == 2 && c[0] == -c[1] && c[0] > 0.0)
+        );
+        assert_eq!(
+            recording.scalars(&format!("/plots/{channel}/disturbance")).len(),
+            10_001
+        );
     }
     // Values: the roll output starts at its initial condition; its reference at 0.1 cos 0 = 0.1.
     assert_eq!(recording.scalars("/plots/roll/output/SMC")[0].1[0], 0.25);
     assert_eq!(recording.scalars("/plots/roll/output/reference")[0].1[0], 0.1);
     // The barrier band of roll is y_d ± 0.25.
     let band0 = &recording.scalars("/plots/roll/output/barrier")[0].1;
-    assert!((band0[0] - 0.35).abs() < 1e-12 && (band0[1] + 0.15).abs() < 1e-12, "{band0:?}");
+    assert!(
+        (band0[0] - 0.35).abs() < 1e-12 && (band0[1] + 0.15).abs() < 1e-12,
+        "{band0:?}"
+    );
 
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let controllers = json["metrics"]["controllers"].as_array().unwrap();
@@ -71,7 +104,15 @@ fn the_same_scenario_recorded_twice_gives_identical_numbers() {
     let paths = [dir.path().join("a.rrd"), dir.path().join("b.rrd")];
     let summaries = [dir.path().join("a.json"), dir.path().join("b.json")];
     for (rrd, summary) in paths.iter().zip(&summaries) {
-        run_ok(quadviz().arg(scenario("paper.toml")).arg("--save").arg(rrd).arg("--summary").arg(summary).arg("-q"));
+        run_ok(
+            quadviz()
+                .arg(scenario("paper.toml"))
+                .arg("--save")
+                .arg(rrd)
+                .arg("--summary")
+                .arg(summary)
+                .arg("-q"),
+        );
     }
     let [a, b] = paths.map(|p| Recording::open(&p));
     let entities = a.entities();
@@ -98,7 +139,11 @@ fn check_accepts_every_shipped_scenario() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
             let output = run_ok(quadviz().arg("check").arg(&path));
-            assert!(String::from_utf8_lossy(&output.stdout).contains(": ok"), "{}", path.display());
+            assert!(
+                String::from_utf8_lossy(&output.stdout).contains(": ok"),
+                "{}",
+                path.display()
+            );
         }
     }
 }
@@ -120,7 +165,17 @@ fn every_shipped_scenario_runs_headless() {
 fn help_explains_every_flag() {
     let output = run_ok(quadviz().arg("--help"));
     let help = String::from_utf8_lossy(&output.stdout);
-    for flag in ["--save", "--connect", "--spawn", "--stdout", "--realtime", "--speed", "--fast", "--summary", "check"] {
+    for flag in [
+        "--save",
+        "--connect",
+        "--spawn",
+        "--stdout",
+        "--realtime",
+        "--speed",
+        "--fast",
+        "--summary",
+        "check",
+    ] {
         assert!(help.contains(flag), "--help mentions {flag}:\n{help}");
     }
 }
@@ -134,5 +189,8 @@ fn without_a_display_or_a_sink_flag_the_run_still_completes() {
         .output()
         .unwrap();
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-    assert!(String::from_utf8_lossy(&output.stderr).contains("--save"), "says how to record headless");
+    assert!(
+        String::from_utf8_lossy(&output.stderr).contains("--save"),
+        "says how to record headless"
+    );
 }

@@ -7,7 +7,8 @@ use quadviz::scenario::Scenario;
 use quadviz::sim::Simulation;
 
 fn paper() -> Scenario {
-    Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))).expect("paper.toml is valid")
+    Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")))
+        .expect("paper.toml is valid")
 }
 
 fn run(scenario: &Scenario) -> Metrics {
@@ -21,20 +22,40 @@ fn run(scenario: &Scenario) -> Metrics {
 }
 
 fn controller<'a>(metrics: &'a Metrics, name: &str) -> &'a ControllerMetrics {
-    metrics.controllers.iter().find(|c| c.name == name).expect("controller in paper.toml")
+    metrics
+        .controllers
+        .iter()
+        .find(|c| c.name == name)
+        .expect("controller in paper.toml")
 }
 
 fn pairs(metrics: &Metrics) -> impl Iterator<Item = (&ChannelMetrics, &ChannelMetrics)> {
-    controller(metrics, "SMC").channels.iter().zip(&controller(metrics, "SMC-BLF").channels)
+    controller(metrics, "SMC")
+        .channels
+        .iter()
+        .zip(&controller(metrics, "SMC-BLF").channels)
 }
 
 #[test]
 fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
     let metrics = run(&paper());
     for (smc, blf) in pairs(&metrics) {
-        assert!(!smc.constraint_held, "SMC {}: max|y| = {} ≤ h_c = {}", smc.channel, smc.max_abs_output, smc.constraint);
-        assert!(blf.constraint_held, "SMC-BLF {}: max|y| = {} > h_c = {}", blf.channel, blf.max_abs_output, blf.constraint);
-        assert!(blf.max_abs_error < blf.barrier, "SMC-BLF {}: max|η1| = {} ≥ h_b", blf.channel, blf.max_abs_error);
+        assert!(
+            !smc.constraint_held,
+            "SMC {}: max|y| = {} ≤ h_c = {}",
+            smc.channel, smc.max_abs_output, smc.constraint
+        );
+        assert!(
+            blf.constraint_held,
+            "SMC-BLF {}: max|y| = {} > h_c = {}",
+            blf.channel, blf.max_abs_output, blf.constraint
+        );
+        assert!(
+            blf.max_abs_error < blf.barrier,
+            "SMC-BLF {}: max|η1| = {} ≥ h_b",
+            blf.channel,
+            blf.max_abs_error
+        );
     }
     for c in &metrics.controllers {
         assert!(c.fault.is_none(), "{} stopped: {:?}", c.name, c.fault);
@@ -46,9 +67,20 @@ fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
 fn both_controllers_settle_within_half_a_second_of_each_other() {
     let metrics = run(&paper());
     for (smc, blf) in pairs(&metrics) {
-        let (a, b) = (smc.settling_time.expect("SMC settles"), blf.settling_time.expect("SMC-BLF settles"));
-        assert!((a - b).abs() <= 0.5, "{}: SMC settles at {a} s, SMC-BLF at {b} s", smc.channel);
-        assert!((1.0..3.0).contains(&a) && (1.0..3.0).contains(&b), "{}: ≈ 2 s, set by c1 = 2", smc.channel);
+        let (a, b) = (
+            smc.settling_time.expect("SMC settles"),
+            blf.settling_time.expect("SMC-BLF settles"),
+        );
+        assert!(
+            (a - b).abs() <= 0.5,
+            "{}: SMC settles at {a} s, SMC-BLF at {b} s",
+            smc.channel
+        );
+        assert!(
+            (1.0..3.0).contains(&a) && (1.0..3.0).contains(&b),
+            "{}: ≈ 2 s, set by c1 = 2",
+            smc.channel
+        );
     }
 }
 
@@ -71,8 +103,16 @@ fn every_measured_reaching_time_is_within_its_bound() {
     let metrics = run(&paper());
     for c in &metrics.controllers {
         for m in &c.channels {
-            let reached = m.reaching_time.unwrap_or_else(|| panic!("{} {}: σ never reached 0", c.name, m.channel));
-            assert!(reached <= m.reaching_bound, "{} {}: {reached} s > bound {} s", c.name, m.channel, m.reaching_bound);
+            let reached = m
+                .reaching_time
+                .unwrap_or_else(|| panic!("{} {}: σ never reached 0", c.name, m.channel));
+            assert!(
+                reached <= m.reaching_bound,
+                "{} {}: {reached} s > bound {} s",
+                c.name,
+                m.channel,
+                m.reaching_bound
+            );
         }
     }
 }
@@ -98,7 +138,10 @@ fn seeded_noise_is_reproducible_and_the_seed_matters() {
     let noisy = |seed: u64| {
         let text = text
             .replace("duration = 10.0", &format!("duration = 2.0\nseed = {seed}"))
-            .replace("disturbance = { amplitude = 1.0, omega = 1.0 }", "disturbance = { amplitude = 0.5, omega = 1.0, noise = 0.4 }");
+            .replace(
+                "disturbance = { amplitude = 1.0, omega = 1.0 }",
+                "disturbance = { amplitude = 0.5, omega = 1.0, noise = 0.4 }",
+            );
         run(&Scenario::parse(&text, Path::new("noisy.toml")).unwrap())
     };
     let (first, again, other) = (noisy(7), noisy(7), noisy(8));

@@ -342,6 +342,30 @@ fn key_without_a_value_at_the_end_of_the_file_says_a_value_is_expected() {
 }
 
 #[test]
+fn unknown_key_in_a_reference_points_at_the_key() {
+    // `reference` is an internally tagged enum, which serde reads without spans.
+    let text = edit("amplitude = 0.2, omega = 0.5", "amplitude = 0.2, omgea = 0.5");
+    assert_invalid(
+        &text,
+        position(&text, "omgea = 0.5", "omgea"),
+        "channels.yaw.reference.omgea",
+        &["unknown field `omgea`", "expected one of", "did you mean `omega`?"],
+    );
+}
+
+#[test]
+fn unknown_key_in_a_controller_gain_override_names_the_controller() {
+    // A table below the second [[controllers]] entry, apart from its header.
+    let text = format!("{BASE}\n[controllers.gains.roll]\nkapa = 3.0\n");
+    assert_invalid(
+        &text,
+        position(&text, "kapa = 3.0", "kapa"),
+        "controllers[1].gains.roll.kapa",
+        &["unknown field `kapa`", "did you mean `kappa`?"],
+    );
+}
+
+#[test]
 fn wrong_type_names_the_expected_type() {
     let text = edit("duration = 10.0", "duration = \"10\"");
     assert_invalid(

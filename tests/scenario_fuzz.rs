@@ -9,7 +9,7 @@ use proptest::sample::Index;
 use quadviz::scenario::{Scenario, ScenarioError};
 
 const BASE: &str = include_str!("../scenarios/paper.toml");
-const CASES: u32 = 2000;
+const CASES: u32 = 5000;
 
 /// Parse `text` and check the outcome: `Ok`, or a well-formed located diagnostic.
 fn check(text: &str) -> Result<(), TestCaseError> {
@@ -49,7 +49,8 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             for marker in ["unknown field `", "missing field `", "duplicate key `"] {
                 if let Some(rest) = d.message.split_once(marker).map(|(_, rest)| rest)
                     && let Some((key, table)) = rest.split_once('`')
-                    && (marker != "duplicate key `" || table.starts_with(" in "))
+                    && (table.starts_with(" in ")
+                        || marker != "duplicate key `" && (table.is_empty() || table.starts_with(", ")))
                     && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
                 {
                     prop_assert!(

@@ -24,14 +24,21 @@ fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json
         .spawn()
         .unwrap();
     std::thread::sleep(after);
-    let status = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap();
+    let status = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
     assert!(status.success(), "kill -{signal}");
     let started = Instant::now();
     let status = loop {
         if let Some(status) = child.try_wait().unwrap() {
             break status;
         }
-        assert!(started.elapsed() < Duration::from_secs(5), "quadviz did not stop within 5 s of SIG{signal}");
+        assert!(
+            started.elapsed() < Duration::from_secs(5),
+            "quadviz did not stop within 5 s of SIG{signal}"
+        );
         std::thread::sleep(Duration::from_millis(20));
     };
     assert_rrd_verifies(&rrd);
@@ -42,7 +49,10 @@ fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json
 fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde_json::Value) {
     let stopped_at = summary["metrics"]["simulated_time"].as_f64().unwrap();
     assert!(summary["metrics"]["interrupted"].as_bool().unwrap());
-    assert!((0.3..9.0).contains(&stopped_at), "stopped at {stopped_at} s of simulated time");
+    assert!(
+        (0.3..9.0).contains(&stopped_at),
+        "stopped at {stopped_at} s of simulated time"
+    );
     let rows = recording.scalars("/plots/roll/output/SMC-BLF");
     let expected = (stopped_at * 1000.0).round() as usize + 1;
     assert_eq!(rows.len(), expected, "every step from 0 to {stopped_at} s");

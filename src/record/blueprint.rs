@@ -1,4 +1,4 @@
-//! The default viewer layout: the 3D scene and rotor speeds on the left, one column of plots per
+//! The default viewer layout: the 3D scene, rotor speeds, drift and events on the left, one column of plots per
 //! channel on the right (output with its bands, σ, V, input).
 
 use rerun::blueprint::components::PanelState;
@@ -16,11 +16,14 @@ pub fn blueprint() -> Blueprint {
         TimeSeriesView::new("rotor speeds Ω (rad/s)")
             .with_origin(format!("/{}", layout::ROTORS))
             .into(),
+        TimeSeriesView::new("horizontal drift x, y (m)")
+            .with_origin(format!("/{}", layout::HORIZONTAL))
+            .into(),
         TextLogView::new("events")
             .with_origin(format!("/{}", layout::EVENTS))
             .into(),
     ])
-    .with_row_shares([3.0, 1.2, 0.8]);
+    .with_row_shares([3.0, 1.2, 1.0, 0.8]);
     let columns = Channel::ALL.map(|channel| {
         let root = format!("/{}", layout::channel_plots(channel));
         let (unit, input) = (channel.unit(), channel.input_name());

@@ -9,6 +9,8 @@ pub const WORLD: &str = "world";
 pub const EVENTS: &str = "events";
 /// Rotor speed plots, one entity per controller.
 pub const ROTORS: &str = "plots/rotors";
+/// Horizontal position x, y plots (not controlled), one entity per controller.
+pub const HORIZONTAL: &str = "plots/horizontal";
 
 /// Plots of one channel (output with bands, σ, V, input, disturbance).
 pub fn channel_plots(channel: Channel) -> String {

@@ -17,7 +17,7 @@ use rerun::{
 
 use crate::channel::Channel;
 use crate::model;
-use crate::scenario::Scenario;
+use crate::scenario::{HorizontalDisplay, Scenario};
 use crate::sim::Frame;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
@@ -116,6 +116,8 @@ struct VehicleColumns {
     /// Per channel: output, σ, V, input.
     channels: [[ScalarColumn; 4]; 4],
     rotors: ScalarColumn,
+    /// x, y (uncontrolled).
+    horizontal: ScalarColumn,
     body: PoseColumn,
     reference: PoseColumn,
     trail: VecDeque<[f32; 3]>,
@@ -135,6 +137,7 @@ pub struct Recorder {
     pose_every: u64,
     trail_every: u64,
     trail_len: usize,
+    horizontal: HorizontalDisplay,
     flush_rows: usize,
     buffered_rows: usize,
 }
@@ -190,11 +193,20 @@ impl Recorder {
                     .with_names((1..=4).map(|k| format!("{} Ω{k}", spec.name)))
                     .with_widths([1.0]),
             )?;
+            let horizontal = ScalarColumn::new(format!("{}/{}", layout::HORIZONTAL, spec.name), 2);
+            rec.log_static(
+                horizontal.entity.as_str(),
+                &SeriesLines::new()
+                    .with_colors([color, shades[2]])
+                    .with_names([format!("{} x", spec.name), format!("{} y", spec.name)])
+                    .with_widths([1.0]),
+            )?;
             vehicles.push(VehicleColumns {
                 name: spec.name.clone(),
                 color,
                 channels,
                 rotors,
+                horizontal,
                 body: PoseColumn::new(format!("{lane}/body")),
                 reference: PoseColumn::new(format!("{lane}/reference")),
                 trail: VecDeque::new(),
@@ -256,6 +268,7 @@ impl Recorder {
             pose_every: crate::scenario::RecordSettings::every(scenario.record.pose_rate, dt),
             trail_every,
             trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
+            horizontal: scenario.record.horizontal,
             flush_rows,
             buffered_rows: 0,
         })
@@ -282,6 +295,7 @@ impl Recorder {
                 column.send(&self.rec)?;
             }
             v.rotors.send(&self.rec)?;
+            v.horizontal.send(&self.rec)?;
             v.body.send(&self.rec)?;
             v.reference.send(&self.rec)?;
         }
@@ -336,6 +350,8 @@ impl Recorder {
                     input.push(time, &[signals.input]);
                 }
                 v.rotors.push(time, &vehicle.rotor_speeds);
+                v.horizontal
+                    .push(time, &[vehicle.state[model::X], vehicle.state[model::Y]]);
             }
         }
         let pose_due = frame.step.is_multiple_of(self.pose_every);
@@ -346,7 +362,11 @@ impl Recorder {
                 continue;
             }
             let x = &vehicle.state;
-            let position = [x[model::X], x[model::Y], x[6]];
+            let (px, py) = match self.horizontal {
+                HorizontalDisplay::Pinned => (0.0, 0.0),
+                HorizontalDisplay::Free => (x[model::X], x[model::Y]),
+            };
+            let position = [px, py, x[6]];
             if pose_due {
                 v.body.push(time, position, [x[0], x[2], x[4]]);
                 let r = &frame.references;

@@ -183,7 +183,9 @@ fn find_path(item: &Item, at: usize, path: &mut FieldPath) {
                 path.0.push(Segment::Key(key.to_owned()));
                 return;
             }
-            if contains(child.span()) || child.is_table() && contains_any(child, at) {
+            // Header tables, and the entries of arrays of tables, may be spread over the file.
+            let spread = child.is_table() || child.is_array_of_tables();
+            if contains(child.span()) || spread && contains_any(child, at) {
                 path.0.push(Segment::Key(key.to_owned()));
                 return find_path(child, at, path);
             }

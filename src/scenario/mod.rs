@@ -98,6 +98,20 @@ pub struct RecordSettings {
     pub trail: f64,
     /// Sideways distance between controllers in the 3D view (display only), m. Default 1.
     pub spacing: f64,
+    /// Where the 3D view draws the vehicles horizontally. Default: pinned.
+    pub horizontal: HorizontalDisplay,
+}
+
+/// x and y are not controlled, so a vehicle drifts (tens of metres in the paper's run); the 3D
+/// view can follow that or keep each vehicle over its lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HorizontalDisplay {
+    /// Each vehicle over its lane's origin: attitude and altitude as simulated, x = y = 0.
+    #[default]
+    Pinned,
+    /// Each vehicle at its simulated x and y.
+    Free,
 }
 
 impl Default for RecordSettings {
@@ -107,6 +121,7 @@ impl Default for RecordSettings {
             pose_rate: None,
             trail: 3.0,
             spacing: 1.0,
+            horizontal: HorizontalDisplay::Pinned,
         }
     }
 }
@@ -298,11 +313,7 @@ impl Scenario {
             // An error about the root table (a missing top-level field) has the root's span, which
             // starts at the first key: that key is not the field.
             let about_root = e.span().is_none() || e.span() == document.as_item().span();
-            let mut field = if about_root {
-                String::new()
-            } else {
-                locator.path_at(at)
-            };
+            let mut field = if about_root { String::new() } else { locator.path_at(at) };
             if let Some(missing) = quoted_after(e.message(), "missing field") {
                 field = if field.is_empty() {
                     missing

@@ -31,9 +31,11 @@ pub fn run_ok(command: &mut Command) -> Output {
 
 /// `rerun rrd verify FILE`: the recording is complete (it has its footer) and decodes.
 pub fn assert_rrd_verifies(path: &Path) {
-    let output = Command::new("rerun").args(["rrd", "verify"]).arg(path).output().expect(
-        "the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (.ci/run does)",
-    );
+    let output = Command::new("rerun")
+        .args(["rrd", "verify"])
+        .arg(path)
+        .output()
+        .expect("the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (.ci/run does)");
     assert!(
         output.status.success(),
         "rerun rrd verify {} failed:\n{}{}",
@@ -60,7 +62,10 @@ impl Recording {
 
     /// Every entity path that has data.
     pub fn entities(&self) -> Vec<String> {
-        self.engine.iter_entity_paths_sorted(&rerun::dataframe::EntityPathFilter::all()).map(|p| p.to_string()).collect()
+        self.engine
+            .iter_entity_paths_sorted(&rerun::dataframe::EntityPathFilter::all())
+            .map(|p| p.to_string())
+            .collect()
     }
 
     /// Rows of `entity`'s scalars on `sim_time`: (time in ns, values).
@@ -74,7 +79,11 @@ impl Recording {
     pub fn translations(&self, entity: &str) -> Vec<(i64, Vec<f32>)> {
         self.column(entity, "Transform3D:translation", |array| {
             let fixed = array.as_fixed_size_list();
-            fixed.values().as_primitive::<rerun::dataframe::external::arrow::datatypes::Float32Type>().values().to_vec()
+            fixed
+                .values()
+                .as_primitive::<rerun::dataframe::external::arrow::datatypes::Float32Type>()
+                .values()
+                .to_vec()
         })
     }
 
@@ -94,7 +103,12 @@ impl Recording {
         let value_index = schema
             .iter()
             .position(|(_, c)| c.display_name().ends_with(component))
-            .unwrap_or_else(|| panic!("no {component} column for {entity}: {:?}", schema.iter().map(|(_, c)| c.display_name()).collect::<Vec<_>>()));
+            .unwrap_or_else(|| {
+                panic!(
+                    "no {component} column for {entity}: {:?}",
+                    schema.iter().map(|(_, c)| c.display_name()).collect::<Vec<_>>()
+                )
+            });
         let mut rows = Vec::new();
         while let Some(row) = handle.next_row() {
             let times = row[time_index].as_primitive::<DurationNanosecondType>();
