@@ -80,12 +80,41 @@ impl Channel {
     }
 
     /// g(ξ) of MODEL.md's table: how the input enters the acceleration.
-    pub fn input_gain(self, c: &Coefficients, x: &State) -> f64 {
+    pub fn input_gain(self, c: &Coefficients, attitude: &Attitude) -> f64 {
         match self {
             Channel::Roll => c.b1,
             Channel::Pitch => c.b2,
             Channel::Yaw => c.b3,
-            Channel::Altitude => -x[0].cos() * x[2].cos() / c.mass,
+            Channel::Altitude => -attitude.cos_phi * attitude.cos_theta / c.mass,
+        }
+    }
+}
+
+/// Sines and cosines of φ, θ, ψ: computed once per evaluation of the plant or a controller, as
+/// the trigonometry dominates the cost of a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attitude {
+    pub sin_phi: f64,
+    pub cos_phi: f64,
+    pub sin_theta: f64,
+    pub cos_theta: f64,
+    pub sin_psi: f64,
+    pub cos_psi: f64,
+}
+
+impl Attitude {
+    pub fn of(x: &State) -> Self {
+        // libm's sincos shares one argument reduction; `f64::sin_cos` makes two libm calls.
+        let (sin_phi, cos_phi) = libm::sincos(x[0]);
+        let (sin_theta, cos_theta) = libm::sincos(x[2]);
+        let (sin_psi, cos_psi) = libm::sincos(x[4]);
+        Self {
+            sin_phi,
+            cos_phi,
+            sin_theta,
+            cos_theta,
+            sin_psi,
+            cos_psi,
         }
     }
 }

@@ -253,10 +253,12 @@ fn run(scenario: &Scenario, args: &RunArgs, sink: Sink, pacing: Pacing) -> anyho
             match pacing {
                 Pacing::AsFastAsPossible => String::new(),
                 Pacing::RealTime { .. } => format!(
-                    "; pacing: {} missed deadlines of {}, worst lateness {:.0} µs",
+                    "; real-time pacing: {} missed deadlines in {} steps, step-period error p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs",
                     report.pacing.missed_deadlines,
                     report.pacing.steps,
-                    report.pacing.max_lateness * 1e6
+                    report.pacing.p50_period_error * 1e6,
+                    report.pacing.p99_period_error * 1e6,
+                    report.pacing.max_period_error * 1e6
                 ),
             }
         );

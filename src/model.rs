@@ -8,7 +8,7 @@
 use nalgebra::{SVector, Vector4};
 use serde::Deserialize;
 
-use crate::channel::Channel;
+use crate::channel::{Attitude, Channel};
 
 /// The 12-state plant state `[φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ]`.
 pub type State = SVector<f64, 12>;
@@ -161,18 +161,35 @@ impl Coefficients {
     /// (the same f and g the controllers use), x and y follow the thrust direction (NED).
     /// `omega_r` is Ωr (rad/s), `disturbance` is δ per channel in [`Channel::ALL`] order.
     pub fn derivative(&self, x: &State, u: &Inputs, omega_r: f64, disturbance: &[f64; 4]) -> State {
+        self.derivative_with(x, &Attitude::of(x), u, omega_r, disturbance)
+    }
+
+    /// [`Self::derivative`] with the attitude's trigonometry already computed for `x`.
+    pub fn derivative_with(
+        &self,
+        x: &State,
+        attitude: &Attitude,
+        u: &Inputs,
+        omega_r: f64,
+        disturbance: &[f64; 4],
+    ) -> State {
         let mut dx = State::zeros();
         for channel in Channel::ALL {
             let i = channel.state_index();
             let k = channel as usize;
             dx[i] = x[i + 1];
             dx[i + 1] = channel.drift(self, x, omega_r)
-                + channel.input_gain(self, x) * u[channel.input_index()]
+                + channel.input_gain(self, attitude) * u[channel.input_index()]
                 + disturbance[k];
         }
-        let (sin_phi, cos_phi) = x[0].sin_cos();
-        let (sin_theta, _) = x[2].sin_cos();
-        let (sin_psi, cos_psi) = x[4].sin_cos();
+        let Attitude {
+            sin_phi,
+            cos_phi,
+            sin_theta,
+            sin_psi,
+            cos_psi,
+            ..
+        } = *attitude;
         let specific_thrust = u[0] / self.mass;
         dx[X] = x[X_DOT];
         dx[X_DOT] = -(sin_phi * sin_psi + cos_phi * sin_theta * cos_psi) * specific_thrust;

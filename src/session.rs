@@ -40,8 +40,10 @@ pub struct RunReport {
     pub pacing: PacingStats,
     /// Wall-clock time of the whole run, s.
     pub wall_time: f64,
-    /// Frames recorded (every step of every controller's run is one frame).
+    /// Frames simulated (one per step, covering every controller).
     pub frames: u64,
+    /// Numbers written to the recording (scalars, pose components, trail coordinates).
+    pub values_logged: u64,
 }
 
 /// Why a run failed.
@@ -95,12 +97,16 @@ pub fn run(
     if let Some(e) = failure {
         return Err(e.into());
     }
-    let rec = recorder.map(Recorder::finish).transpose()?;
+    let (rec, values_logged) = match recorder.map(Recorder::finish).transpose()? {
+        Some((rec, values)) => (Some(rec), values),
+        None => (None, 0),
+    };
     let report = RunReport {
         metrics: outcome.metrics,
         pacing: outcome.pacing,
         wall_time: started.elapsed().as_secs_f64(),
         frames,
+        values_logged,
     };
     Ok((report, rec))
 }

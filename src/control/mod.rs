@@ -6,7 +6,7 @@ pub use law::{DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, s
 
 use serde::Deserialize;
 
-use crate::channel::Channel;
+use crate::channel::{Attitude, Channel};
 use crate::model::{Coefficients, Inputs, State};
 use crate::reference::ReferenceSample;
 
@@ -57,12 +57,13 @@ pub struct Controller {
 }
 
 impl Controller {
-    /// The inputs for plant state `x`, references per channel and the previous sample's Ωr
+    /// The inputs for plant state `x` (whose trigonometry is `attitude`), references per channel and the previous sample's Ωr
     /// (rad/s; Ωr depends on U, so using the current one would be an algebraic loop).
     pub fn command(
         &self,
         coefficients: &Coefficients,
         x: &State,
+        attitude: &Attitude,
         references: &[ReferenceSample; 4],
         omega_r: f64,
     ) -> Result<Command, BarrierFault> {
@@ -72,7 +73,7 @@ impl Controller {
             let law = &self.laws[k];
             let (y, y_rate) = channel.output(x);
             let errors = Errors::new(y, y_rate, &references[k], law.gains.c1);
-            let (f, g) = self.model_terms(channel, coefficients, x, omega_r);
+            let (f, g) = self.model_terms(channel, coefficients, x, attitude, omega_r);
             let input = law
                 .input(&errors, f, g, references[k].acceleration)
                 .map_err(|outside| BarrierFault { channel, outside })?;
@@ -87,8 +88,15 @@ impl Controller {
     }
 
     /// The f and g this controller believes in: the plant's own, or the printed typos.
-    fn model_terms(&self, channel: Channel, c: &Coefficients, x: &State, omega_r: f64) -> (f64, f64) {
-        let corrected = (channel.drift(c, x, omega_r), channel.input_gain(c, x));
+    fn model_terms(
+        &self,
+        channel: Channel,
+        c: &Coefficients,
+        x: &State,
+        attitude: &Attitude,
+        omega_r: f64,
+    ) -> (f64, f64) {
+        let corrected = (channel.drift(c, x, omega_r), channel.input_gain(c, attitude));
         if self.equations == Equations::Corrected {
             return corrected;
         }
@@ -99,7 +107,7 @@ impl Controller {
             Channel::Roll => (printed_roll_drift, corrected.1),
             Channel::Pitch if self.laws[channel as usize].law == Law::SmcBlf => (printed_roll_drift, corrected.1),
             // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
-            Channel::Altitude => (corrected.0, -x[4].cos() * x[0].cos() / c.mass),
+            Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
             _ => corrected,
         }
     }

@@ -19,11 +19,14 @@ pub fn blueprint() -> Blueprint {
         TimeSeriesView::new("horizontal drift x, y (m)")
             .with_origin(format!("/{}", layout::HORIZONTAL))
             .into(),
+        TimeSeriesView::new("real-time pacing (µs)")
+            .with_origin(format!("/{}", layout::PACING))
+            .into(),
         TextLogView::new("events")
             .with_origin(format!("/{}", layout::EVENTS))
             .into(),
     ])
-    .with_row_shares([3.0, 1.2, 1.0, 0.8]);
+    .with_row_shares([3.0, 1.2, 1.0, 0.7, 0.8]);
     let columns = Channel::ALL.map(|channel| {
         let root = format!("/{}", layout::channel_plots(channel));
         let (unit, input) = (channel.unit(), channel.input_name());

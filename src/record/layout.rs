@@ -9,6 +9,8 @@ pub const WORLD: &str = "world";
 pub const EVENTS: &str = "events";
 /// Rotor speed plots, one entity per controller.
 pub const ROTORS: &str = "plots/rotors";
+/// Real-time pacing: lateness and step-period error, µs.
+pub const PACING: &str = "plots/pacing";
 /// Horizontal position x, y plots (not controlled), one entity per controller.
 pub const HORIZONTAL: &str = "plots/horizontal";
 

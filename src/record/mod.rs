@@ -131,6 +131,14 @@ pub struct Recorder {
     vehicles: Vec<VehicleColumns>,
     /// Per channel: y_d, y_d ± h_b, ±h_c, δ.
     shared: [[ScalarColumn; 4]; 4],
+    /// Lateness and period error of each release, µs (real-time runs only).
+    pacing: ScalarColumn,
+    /// Deadline misses not yet reported in the events log, and when the last report was.
+    unreported_misses: u64,
+    last_miss_report: f64,
+    pacing_styled: bool,
+    /// Numbers logged so far (scalars, pose components, trail coordinates).
+    values_logged: u64,
     barriers: [f64; 4],
     constraints: [f64; 4],
     scalar_every: u64,
@@ -256,12 +264,18 @@ impl Recorder {
             )?;
         }
         log_constraint_planes(&rec, scenario)?;
+        let pacing = ScalarColumn::new(layout::PACING.to_owned(), 2);
         let dt = scenario.dt;
         let trail_every = (1.0 / (TRAIL_RATE * dt)).round().max(1.0) as u64;
         Ok(Self {
             rec,
             vehicles,
             shared,
+            pacing,
+            unreported_misses: 0,
+            last_miss_report: f64::NEG_INFINITY,
+            pacing_styled: false,
+            values_logged: 0,
             barriers: scenario.channels.map(|c| c.barrier),
             constraints: scenario.channels.map(|c| c.constraint),
             scalar_every: crate::scenario::RecordSettings::every(scenario.record.scalar_rate, dt),
@@ -288,14 +302,22 @@ impl Recorder {
     /// Send whatever is buffered.
     pub fn send(&mut self) -> RecordResult<()> {
         for column in self.shared.iter_mut().flatten() {
+            self.values_logged += column.values.len() as u64;
             column.send(&self.rec)?;
         }
+        self.values_logged += self.pacing.values.len() as u64;
+        self.pacing.send(&self.rec)?;
         for v in &mut self.vehicles {
-            for column in v.channels.iter_mut().flatten() {
+            for column in v
+                .channels
+                .iter_mut()
+                .flatten()
+                .chain([&mut v.rotors, &mut v.horizontal])
+            {
+                self.values_logged += column.values.len() as u64;
                 column.send(&self.rec)?;
             }
-            v.rotors.send(&self.rec)?;
-            v.horizontal.send(&self.rec)?;
+            self.values_logged += 7 * (v.body.times.len() + v.reference.times.len()) as u64;
             v.body.send(&self.rec)?;
             v.reference.send(&self.rec)?;
         }
@@ -303,16 +325,29 @@ impl Recorder {
         Ok(())
     }
 
-    /// Send the rest, and hand back the stream (dropping it writes the file's footer).
-    pub fn finish(mut self) -> RecordResult<RecordingStream> {
+    /// Send the rest, and hand back the stream (dropping it writes the file's footer) with the
+    /// count of numbers logged.
+    pub fn finish(mut self) -> RecordResult<(RecordingStream, u64)> {
         self.send()?;
-        Ok(self.rec)
+        Ok((self.rec, self.values_logged))
     }
 
     /// Log a free-form event on the events log at simulated time `time`, s.
     pub fn event(&self, time: f64, level: &str, text: &str) -> RecordResult<()> {
         self.rec.set_duration_secs(TIMELINE, time);
         self.rec.log(layout::EVENTS, &TextLog::new(text).with_level(level))
+    }
+
+    /// Styling of the pacing plot, logged with the first real-time release (fast runs have none).
+    fn style_pacing(&mut self) -> RecordResult<()> {
+        self.pacing_styled = true;
+        self.rec.log_static(
+            layout::PACING,
+            &SeriesLines::new()
+                .with_colors([Color::from_rgb(200, 150, 30), Color::from_rgb(120, 120, 120)])
+                .with_names(["lateness (µs)", "period error (µs)"])
+                .with_widths([1.0]),
+        )
     }
 
     fn record_frame(&mut self, frame: &Frame) -> RecordResult<()> {
@@ -322,6 +357,20 @@ impl Recorder {
             v.stopped = true;
             let text = format!("{} stopped: {fault}", v.name);
             self.event(frame.time, "ERROR", &text)?;
+        }
+        if let Some(release) = frame.release {
+            self.pacing
+                .push(time, &[release.lateness * 1e6, release.period_error * 1e6]);
+            self.unreported_misses += u64::from(release.missed);
+            if self.unreported_misses > 0 && frame.time - self.last_miss_report >= 1.0 {
+                let text = format!(
+                    "{} real-time deadline(s) missed (the last {:.0} µs late): the run fell behind the wall clock",
+                    self.unreported_misses,
+                    release.lateness * 1e6
+                );
+                self.event(frame.time, "WARN", &text)?;
+                (self.unreported_misses, self.last_miss_report) = (0, frame.time);
+            }
         }
         if frame.step.is_multiple_of(self.scalar_every) {
             self.buffered_rows += 1;
@@ -378,6 +427,7 @@ impl Recorder {
             }
             if trail_due {
                 v.trail.push_back(position.map(|p| p as f32));
+                self.values_logged += 3 * v.trail.len() as u64;
                 if v.trail.len() > self.trail_len {
                     v.trail.pop_front();
                 }

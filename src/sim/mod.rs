@@ -4,12 +4,12 @@
 mod pacing;
 mod thread;
 
-pub use pacing::{Pacer, Pacing, PacingStats};
+pub use pacing::{Pacer, Pacing, PacingStats, Release};
 pub use thread::{Block, RunOutcome, spawn};
 
 use std::fmt;
 
-use crate::channel::Channel;
+use crate::channel::{Attitude, Channel};
 use crate::control::{BarrierFault, Command, Controller};
 use crate::disturbance::DisturbanceSource;
 use crate::integrate::rk4_step;
@@ -80,6 +80,8 @@ pub struct Frame {
     pub vehicles: Vec<VehicleFrame>,
     /// A controller that stopped at this instant, with the cause.
     pub faults: Vec<(usize, Fault)>,
+    /// How the wall clock kept up with this step, in a real-time run.
+    pub release: Option<Release>,
 }
 
 struct Run {
@@ -88,6 +90,9 @@ struct Run {
     applied: Inputs,
     /// Ωr of the rotor speeds held over the current step.
     omega_r: f64,
+    /// Trigonometry of the attitude at the current state, shared by the controller and the
+    /// plant's first RK4 stage.
+    attitude: Attitude,
     stopped: bool,
 }
 
@@ -124,6 +129,7 @@ impl Simulation {
                 controller: spec.controller.clone(),
                 applied: Inputs::zeros(),
                 omega_r: 0.0,
+                attitude: Attitude::of(&x0),
                 stopped: false,
             })
             .collect();
@@ -152,6 +158,7 @@ impl Simulation {
                 disturbance: [0.0; 4],
                 vehicles,
                 faults: Vec::new(),
+                release: None,
             },
             metrics: Metrics::new(scenario),
         };
@@ -186,19 +193,21 @@ impl Simulation {
             return;
         }
         let (t, dt) = (self.frame.time, self.dt);
-        let (coefficients, disturbance) = (&self.coefficients, &self.disturbance);
+        let coefficients = &self.coefficients;
+        let disturbance = self.disturbance.step(t, dt);
         for (run, vehicle) in self.runs.iter().zip(self.frame.vehicles.iter_mut()) {
             if run.stopped {
                 continue;
             }
-            let (u, omega_r) = (run.applied, run.omega_r);
+            let (u, omega_r, attitude) = (run.applied, run.omega_r, run.attitude);
             vehicle.state = rk4_step(t, &vehicle.state, dt, |time, x| {
-                coefficients.derivative(x, &u, omega_r, &disturbance.at(time))
+                // Only the first stage is evaluated at the step's start, on the current state.
+                let attitude = if time == t { attitude } else { Attitude::of(x) };
+                coefficients.derivative_with(x, &attitude, &u, omega_r, disturbance.at(time))
             });
         }
         self.frame.step += 1;
         self.frame.time = self.frame.step as f64 * dt;
-        self.disturbance.draw_noise();
         self.compute_frame();
     }
 
@@ -206,7 +215,7 @@ impl Simulation {
     fn compute_frame(&mut self) {
         let t = self.frame.time;
         self.frame.references = self.references.map(|r| r.sample(t));
-        self.frame.disturbance = self.disturbance.at(t);
+        self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
         for (i, (run, vehicle)) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()).enumerate() {
             if run.stopped {
@@ -245,15 +254,18 @@ fn command(
     x: &State,
     references: &[ReferenceSample; 4],
 ) -> Result<(Command, model::RotorSpeeds), Fault> {
-    if !x.iter().all(|v| v.is_finite()) {
-        return Err(Fault::NonFinite);
+    // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
+    if !x.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
+        return Err(if x.iter().all(|v| v.is_finite()) {
+            Fault::Diverged
+        } else {
+            Fault::NonFinite
+        });
     }
-    if x.amax() > DIVERGENCE_LIMIT {
-        return Err(Fault::Diverged);
-    }
+    run.attitude = Attitude::of(x);
     let command = run
         .controller
-        .command(coefficients, x, references, run.omega_r)
+        .command(coefficients, x, &run.attitude, references, run.omega_r)
         .map_err(Fault::Barrier)?;
     if !command.inputs.iter().all(|v| v.is_finite()) {
         return Err(Fault::NonFinite);

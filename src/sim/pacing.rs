@@ -3,6 +3,8 @@
 
 use std::time::{Duration, Instant};
 
+use serde::Serialize;
+
 /// How fast simulated time runs against the wall clock.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Pacing {
@@ -12,64 +14,122 @@ pub enum Pacing {
     RealTime { speed: f64 },
 }
 
-/// Sleep until this close to a deadline, then spin.
-const SPIN_MARGIN: Duration = Duration::from_micros(1500);
+/// Sleep until this close to a deadline, then spin: more than the usual sleep overshoot here
+/// (~60 µs of timer slack), far less than a 1 ms period.
+const SPIN_MARGIN: Duration = Duration::from_micros(250);
 
-/// How well the deadlines were kept.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+/// Histogram resolution and range for step-period errors: 1 µs buckets up to 50 ms.
+const BUCKETS: usize = 50_000;
+
+/// How one step's release went, in a real-time run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Release {
+    /// Wall time after the step's deadline at which it was released, s.
+    pub lateness: f64,
+    /// |wall period since the previous release − nominal period|, s.
+    pub period_error: f64,
+    /// Released more than one period late: the previous step overran its slot.
+    pub missed: bool,
+}
+
+/// How well the deadlines were kept over a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct PacingStats {
     /// Steps released.
     pub steps: u64,
-    /// Steps released later than one nominal period after their deadline.
+    /// Steps released more than one nominal period after their deadline.
     pub missed_deadlines: u64,
+    /// Median step-period error, s (1 µs resolution).
+    pub p50_period_error: f64,
+    /// 99th-percentile step-period error, s (1 µs resolution).
+    pub p99_period_error: f64,
+    /// Worst step-period error, s.
+    pub max_period_error: f64,
     /// Worst lateness of a release after its deadline, s.
     pub max_lateness: f64,
 }
 
-/// Releases steps at their deadlines.
+/// Releases steps at their deadlines and keeps O(1)-memory statistics of how well it did.
 pub struct Pacer {
     pacing: Pacing,
     start: Instant,
+    /// Nominal wall period, s.
     period: f64,
+    previous: Option<Instant>,
+    histogram: Vec<u32>,
     stats: PacingStats,
 }
 
 impl Pacer {
-    /// A pacer whose clock starts now; `period` is the simulated step, s.
-    pub fn new(pacing: Pacing, period: f64) -> Self {
+    /// A pacer whose clock starts now; `dt` is the simulated step, s.
+    pub fn new(pacing: Pacing, dt: f64) -> Self {
+        let (period, histogram) = match pacing {
+            Pacing::RealTime { speed } => (dt / speed, vec![0; BUCKETS + 1]),
+            Pacing::AsFastAsPossible => (0.0, Vec::new()),
+        };
         Self {
             pacing,
             start: Instant::now(),
             period,
+            previous: None,
+            histogram,
             stats: PacingStats::default(),
         }
     }
 
-    /// Wait until the wall-clock deadline of simulated time `sim_time` (s); returns how late the
-    /// release was, s (0 when not pacing).
-    pub fn release(&mut self, sim_time: f64) -> f64 {
+    /// Wait until the wall-clock deadline of simulated time `sim_time` (s). Returns how the
+    /// release went, or none when not pacing.
+    pub fn release(&mut self, sim_time: f64) -> Option<Release> {
+        self.stats.steps += 1;
         let Pacing::RealTime { speed } = self.pacing else {
-            self.stats.steps += 1;
-            return 0.0;
+            return None;
         };
         let deadline = self.start + Duration::from_secs_f64(sim_time / speed);
         let now = Instant::now();
         if deadline > now + SPIN_MARGIN {
             std::thread::sleep(deadline - now - SPIN_MARGIN);
         }
-        while Instant::now() < deadline {
+        let mut now = Instant::now();
+        while now < deadline {
             std::hint::spin_loop();
+            now = Instant::now();
         }
-        let lateness = Instant::now().saturating_duration_since(deadline).as_secs_f64();
-        self.stats.steps += 1;
-        if lateness > self.period / speed {
-            self.stats.missed_deadlines += 1;
-        }
+        let lateness = now.duration_since(deadline).as_secs_f64();
+        let period_error = self
+            .previous
+            .map_or(0.0, |p| (now.duration_since(p).as_secs_f64() - self.period).abs());
+        self.previous = Some(now);
+        let missed = lateness > self.period;
+        self.stats.missed_deadlines += u64::from(missed);
         self.stats.max_lateness = self.stats.max_lateness.max(lateness);
-        lateness
+        self.stats.max_period_error = self.stats.max_period_error.max(period_error);
+        self.histogram[((period_error * 1e6) as usize).min(BUCKETS)] += 1;
+        Some(Release {
+            lateness,
+            period_error,
+            missed,
+        })
     }
 
+    /// The statistics so far, percentiles included.
     pub fn stats(&self) -> PacingStats {
-        self.stats
+        let mut stats = self.stats;
+        let total: u64 = self.histogram.iter().map(|&n| u64::from(n)).sum();
+        let percentile = |p: f64| {
+            let rank = (p * total as f64).ceil() as u64;
+            let mut seen = 0;
+            for (us, &n) in self.histogram.iter().enumerate() {
+                seen += u64::from(n);
+                if seen >= rank.max(1) {
+                    return us as f64 * 1e-6;
+                }
+            }
+            0.0
+        };
+        if total > 0 {
+            stats.p50_period_error = percentile(0.50);
+            stats.p99_period_error = percentile(0.99);
+        }
+        stats
     }
 }

@@ -38,8 +38,11 @@ pub fn spawn(
         let mut block = Vec::with_capacity(block_len);
         let mut receiver_alive = true;
         loop {
-            pacer.release(simulation.frame().time);
-            block.push(simulation.frame().clone());
+            let release = pacer.release(simulation.frame().time);
+            block.push(Frame {
+                release,
+                ..simulation.frame().clone()
+            });
             let interrupted = stop.load(Ordering::SeqCst);
             let last = simulation.is_done() || interrupted;
             if block.len() >= block_len || last {

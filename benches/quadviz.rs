@@ -1,0 +1,182 @@
+//! `cargo bench` (or `cargo bench -- sim record live long` for a subset): the four figures of
+//! quadviz's speed, each a median over several runs where a run is short.
+//!
+//! 1. sim:    simulation only, closed-loop controller-steps per second on scenarios/paper.toml.
+//! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
+//! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
+//!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
+//! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
+//!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use quadviz::scenario::Scenario;
+use quadviz::session::{self, RunOptions};
+use quadviz::sim::{Pacing, Simulation};
+
+fn paper_text() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
+}
+
+fn paper() -> Scenario {
+    Scenario::parse(&paper_text(), Path::new("paper.toml")).expect("paper.toml is valid")
+}
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+fn main() {
+    let selected: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    let wants = |name: &str| selected.is_empty() || selected.iter().any(|s| s == name);
+    println!(
+        "quadviz benchmarks ({} cores)",
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    );
+    if wants("sim") {
+        simulation_only();
+    }
+    if wants("record") {
+        headless_record();
+    }
+    if wants("live") {
+        live_pacing();
+    }
+    if wants("long") {
+        long_runs();
+    }
+}
+
+fn simulation_only() {
+    let scenario = paper();
+    let controller_steps = (scenario.steps * scenario.controllers.len() as u64) as f64;
+    let rates: Vec<f64> = (0..15)
+        .map(|_| {
+            let started = Instant::now();
+            let mut simulation = Simulation::new(&scenario);
+            while !simulation.is_done() {
+                simulation.advance();
+            }
+            std::hint::black_box(simulation.metrics());
+            controller_steps / started.elapsed().as_secs_f64()
+        })
+        .collect();
+    let (lo, hi) = (
+        rates.iter().copied().fold(f64::MAX, f64::min),
+        rates.iter().copied().fold(0.0, f64::max),
+    );
+    println!(
+        "1. sim only, paper.toml: median {:.2} M controller-steps/s over 15 runs (min {:.2}, max {:.2}); target ≥ 3 M",
+        median(rates) / 1e6,
+        lo / 1e6,
+        hi / 1e6
+    );
+}
+
+fn record(scenario: &Scenario, path: &Path, pacing: Pacing) -> session::RunReport {
+    let rec = rerun::RecordingStreamBuilder::new("quadviz")
+        .save(path)
+        .expect("open the .rrd");
+    let (report, rec) = session::run(scenario, Some(rec), &RunOptions::new(pacing)).expect("run");
+    drop(rec); // writes the footer: part of the cost
+    report
+}
+
+fn headless_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("paper.rrd");
+    let scenario = paper();
+    let mut walls = Vec::new();
+    let mut per_value = Vec::new();
+    for _ in 0..9 {
+        let started = Instant::now();
+        let report = record(&scenario, &path, Pacing::AsFastAsPossible);
+        walls.push(started.elapsed().as_secs_f64());
+        per_value.push(std::fs::metadata(&path).unwrap().len() as f64 / report.values_logged as f64);
+    }
+    let report = record(&scenario, &path, Pacing::AsFastAsPossible);
+    println!(
+        "2. headless record, paper.toml → .rrd: median {:.1} ms wall over 9 runs (target ≤ 50 ms); {:.2} bytes per logged number ({} numbers, {:.1} MB; target ≤ 10)",
+        median(walls) * 1e3,
+        median(per_value),
+        report.values_logged,
+        std::fs::metadata(&path).unwrap().len() as f64 / 1e6
+    );
+}
+
+fn live_pacing() {
+    let seconds: f64 = std::env::var("QUADVIZ_BENCH_LIVE_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(60.0);
+    let text = paper_text().replace("duration = 10.0", &format!("duration = {seconds}"));
+    let scenario = Scenario::parse(&text, Path::new("live.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let report = record(&scenario, &dir.path().join("live.rrd"), Pacing::RealTime { speed: 1.0 });
+    let p = report.pacing;
+    println!(
+        "3. live pacing at 1 kHz for {seconds} s, recording: {} missed deadlines in {} steps; step-period error p50 {:.0} µs, p99 {:.0} µs, max {:.0} µs; worst lateness {:.0} µs (targets: 0 missed, p99 ≤ 100 µs)",
+        p.missed_deadlines,
+        p.steps,
+        p.p50_period_error * 1e6,
+        p.p99_period_error * 1e6,
+        p.max_period_error * 1e6,
+        p.max_lateness * 1e6
+    );
+}
+
+/// Peak RSS (bytes) and wall time (s) of one `quadviz` child process.
+fn child_run(args: &[&std::ffi::OsStr]) -> (u64, f64) {
+    let started = Instant::now();
+    let child = Command::new(env!("CARGO_BIN_EXE_quadviz"))
+        .args(args)
+        .spawn()
+        .expect("spawn quadviz");
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value for wait4 to fill in.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: wait4 on our own child's pid, with valid pointers to locals.
+    let pid = unsafe { libc::wait4(child.id() as libc::pid_t, &mut status, 0, &mut usage) };
+    assert_eq!(pid, child.id() as libc::pid_t, "wait4");
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "quadviz failed: status {status}"
+    );
+    (usage.ru_maxrss as u64 * 1024, started.elapsed().as_secs_f64())
+}
+
+fn long_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut results = Vec::new();
+    for seconds in [600.0, 3600.0] {
+        let text = paper_text().replace(
+            "duration = 10.0",
+            &format!("duration = {seconds}\n[record]\nscalar_rate = 100.0\npose_rate = 30.0\n"),
+        );
+        let scenario: PathBuf = dir.path().join(format!("long{seconds}.toml"));
+        std::fs::write(&scenario, text).unwrap();
+        let rrd = dir.path().join(format!("long{seconds}.rrd"));
+        let (rss, wall) = child_run(&[scenario.as_os_str(), "--save".as_ref(), rrd.as_os_str(), "-q".as_ref()]);
+        let size = std::fs::metadata(&rrd).unwrap().len();
+        println!(
+            "4. long run, {:.0} min simulated (scalars 100 Hz, poses 30 Hz): {:.1} s wall, {:.1} MB recording, peak RSS {:.0} MB (target ≤ 200 MB)",
+            seconds / 60.0,
+            wall,
+            size as f64 / 1e6,
+            rss as f64 / 1e6
+        );
+        results.push((seconds, wall));
+        std::fs::remove_file(&rrd).ok();
+    }
+    let ((s1, w1), (s2, w2)) = (results[0], results[1]);
+    println!(
+        "   time per simulated hour: {:.1} s at {:.0} min, {:.1} s at {:.0} min (linear if equal)",
+        w1 * 3600.0 / s1,
+        s1 / 60.0,
+        w2 * 3600.0 / s2,
+        s2 / 60.0
+    );
+}
