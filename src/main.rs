@@ -207,7 +207,10 @@ fn run(scenario: &Scenario, args: &RunArgs, sink: Sink, pacing: Pacing) -> anyho
             );
             None
         }
-        _ => match args.rerun.init_with_blueprint("quadviz", blueprint()) {
+        _ => match args
+            .rerun
+            .init_with_blueprint("quadviz", blueprint(matches!(pacing, Pacing::RealTime { .. })))
+        {
             Ok((rec, _guard)) => Some(rec),
             Err(e) if matches!(sink, Sink::Live { spawn: true }) => {
                 eprintln!(

@@ -27,30 +27,55 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
 
     let recording = Recording::open(&rrd);
     let entities = recording.entities();
-    for controller in ["SMC", "SMC-BLF"] {
-        for channel in ["roll", "pitch", "yaw", "altitude"] {
-            for quantity in ["output", "sigma", "lyapunov", "input"] {
-                let entity = format!("/plots/{channel}/{quantity}/{controller}");
-                let rows = recording.scalars(&entity);
-                assert_eq!(rows.len(), 10_001, "{entity}: one row per step, t = 0..10 s");
-                assert_eq!(rows[0].0, 0);
-                assert_eq!(rows[10_000].0, 10_000_000_000, "{entity}: last row at 10 s");
-                assert!(rows.iter().all(|(_, v)| v.len() == 1 && v[0].is_finite()));
-            }
+    // Per channel and quantity one entity, one value per series: (series count, columns to check).
+    for channel in ["roll", "pitch", "yaw", "altitude"] {
+        for (quantity, width) in [
+            ("output", 7),
+            ("sigma", 2),
+            ("lyapunov", 2),
+            ("input", 2),
+            ("disturbance", 1),
+        ] {
+            let entity = format!("/plots/{channel}/{quantity}");
+            let rows = recording.scalars(&entity);
+            assert_eq!(rows.len(), 10_001, "{entity}: one row per step, t = 0..10 s");
+            assert_eq!(rows[0].0, 0);
+            assert_eq!(rows[10_000].0, 10_000_000_000, "{entity}: last row at 10 s");
+            assert!(
+                rows.iter()
+                    .all(|(_, v)| v.len() == width && v.iter().all(|x| x.is_finite())),
+                "{entity}"
+            );
         }
-        let rotors = recording.scalars(&format!("/plots/rotors/{controller}"));
-        assert_eq!(rotors.len(), 10_001);
-        assert!(
-            rotors
-                .iter()
-                .all(|(_, v)| v.len() == 4 && v.iter().all(|w| w.is_finite() && *w >= 0.0))
-        );
-        let last_second = &rotors[9_000..];
-        let mean = last_second.iter().flat_map(|(_, v)| v).sum::<f64>() / (4 * last_second.len()) as f64;
-        assert!(
-            (mean - 225.7).abs() < 0.1 * 225.7,
-            "{controller}: mean Ω over the last second {mean}, hover is 225.7 rad/s"
-        );
+        // y_d, y_d + h_b, y_d − h_b, +h_c, −h_c, SMC, SMC-BLF.
+        for (_, row) in recording.scalars(&format!("/plots/{channel}/output")) {
+            assert!(
+                (row[1] - row[0] - (row[0] - row[2])).abs() < 1e-12,
+                "{channel}: band symmetric about y_d"
+            );
+            assert!(row[3] > 0.0 && row[3] == -row[4], "{channel}: ±h_c");
+        }
+    }
+    let rotors = recording.scalars("/plots/rotors");
+    assert_eq!(rotors.len(), 10_001);
+    assert!(
+        rotors
+            .iter()
+            .all(|(_, v)| v.len() == 8 && v.iter().all(|w| w.is_finite() && *w >= 0.0)),
+        "Ω1..Ω4 per controller"
+    );
+    let last_second = &rotors[9_000..];
+    let mean = last_second.iter().flat_map(|(_, v)| v).sum::<f64>() / (8 * last_second.len()) as f64;
+    assert!(
+        (mean - 225.7).abs() < 0.1 * 225.7,
+        "mean Ω over the last second {mean}, hover is 225.7 rad/s"
+    );
+    assert_eq!(
+        recording.scalars("/plots/horizontal")[0].1.len(),
+        4,
+        "x, y per controller"
+    );
+    for controller in ["SMC", "SMC-BLF"] {
         let poses = recording.translations(&format!("/world/{controller}/body"));
         assert_eq!(poses.len(), 10_001);
         assert!((poses[0].1[2] - 1.30).abs() < 1e-6, "body starts at z = 1.30 m");
@@ -58,38 +83,21 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
             entities.contains(&format!("/world/{controller}/body/airframe")),
             "airframe geometry logged"
         );
+        assert!(
+            entities.contains(&format!("/world/{controller}/reference/airframe")),
+            "reference ghost logged"
+        );
         assert!(entities.contains(&format!("/world/{controller}/trail")), "trail logged");
     }
-    for channel in ["roll", "pitch", "yaw", "altitude"] {
-        let band = recording.scalars(&format!("/plots/{channel}/output/barrier"));
-        let reference = recording.scalars(&format!("/plots/{channel}/output/reference"));
-        let constraint = recording.scalars(&format!("/plots/{channel}/output/constraint"));
-        assert_eq!(band.len(), 10_001);
-        for ((_, b), (_, r)) in band.iter().zip(&reference) {
-            assert!(
-                (b[0] - b[1] - 2.0 * (b[0] - r[0])).abs() < 1e-12,
-                "{channel}: band symmetric about y_d"
-            );
-        }
-        assert!(
-            constraint
-                .iter()
-                .all(|(_, c)| c.len() == 2 && c[0] == -c[1] && c[0] > 0.0)
-        );
-        assert_eq!(
-            recording.scalars(&format!("/plots/{channel}/disturbance")).len(),
-            10_001
-        );
-    }
-    // Values: the roll output starts at its initial condition; its reference at 0.1 cos 0 = 0.1.
-    assert_eq!(recording.scalars("/plots/roll/output/SMC")[0].1[0], 0.25);
-    assert_eq!(recording.scalars("/plots/roll/output/reference")[0].1[0], 0.1);
-    // The barrier band of roll is y_d ± 0.25.
-    let band0 = &recording.scalars("/plots/roll/output/barrier")[0].1;
+    // Values: roll starts at its initial condition 0.25 for both controllers; y_d = 0.1 cos 0 = 0.1;
+    // the barrier band is y_d ± 0.25 and the constraint ±0.35.
+    let roll0 = &recording.scalars("/plots/roll/output")[0].1;
+    assert_eq!(roll0[0], 0.1);
     assert!(
-        (band0[0] - 0.35).abs() < 1e-12 && (band0[1] + 0.15).abs() < 1e-12,
-        "{band0:?}"
+        (roll0[1] - 0.35).abs() < 1e-12 && (roll0[2] + 0.15).abs() < 1e-12,
+        "{roll0:?}"
     );
+    assert_eq!((roll0[3], roll0[4], roll0[5], roll0[6]), (0.35, -0.35, 0.25, 0.25));
 
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let controllers = json["metrics"]["controllers"].as_array().unwrap();
@@ -124,7 +132,7 @@ fn the_same_scenario_recorded_twice_gives_identical_numbers() {
         assert_eq!(ra, rb, "{entity} differs between two runs");
         compared += ra.len();
     }
-    assert!(compared > 400_000, "compared {compared} rows");
+    assert_eq!(compared, 22 * 10_001, "every plot entity, every step: {compared} rows");
     let strip_wall_time = |path: &std::path::Path| {
         let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         json.as_object_mut().unwrap().remove("wall_time");

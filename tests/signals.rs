@@ -53,7 +53,7 @@ fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde
         (0.3..9.0).contains(&stopped_at),
         "stopped at {stopped_at} s of simulated time"
     );
-    let rows = recording.scalars("/plots/roll/output/SMC-BLF");
+    let rows = recording.scalars("/plots/roll/output");
     let expected = (stopped_at * 1000.0).round() as usize + 1;
     assert_eq!(rows.len(), expected, "every step from 0 to {stopped_at} s");
     for (k, (time, _)) in rows.iter().enumerate() {

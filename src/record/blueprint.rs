@@ -7,11 +7,12 @@ use rerun::blueprint::{
     TimeSeriesView, Vertical,
 };
 
-use super::layout;
+use super::layout::{self, Quantity};
 use crate::channel::Channel;
 
-pub fn blueprint() -> Blueprint {
-    let left = Vertical::new([
+/// The layout; `paced` adds the real-time pacing plot (runs as fast as possible have none).
+pub fn blueprint(paced: bool) -> Blueprint {
+    let mut left = vec![
         ContainerLike::from(Spatial3DView::new("3D (NED: z down)").with_origin(format!("/{}", layout::WORLD))),
         TimeSeriesView::new("rotor speeds Ω (rad/s)")
             .with_origin(format!("/{}", layout::ROTORS))
@@ -19,31 +20,36 @@ pub fn blueprint() -> Blueprint {
         TimeSeriesView::new("horizontal drift x, y (m)")
             .with_origin(format!("/{}", layout::HORIZONTAL))
             .into(),
-        TimeSeriesView::new("real-time pacing (µs)")
-            .with_origin(format!("/{}", layout::PACING))
-            .into(),
+    ];
+    let mut shares = vec![3.0, 1.2, 1.0];
+    if paced {
+        left.push(
+            TimeSeriesView::new("real-time pacing (µs)")
+                .with_origin(format!("/{}", layout::PACING))
+                .into(),
+        );
+        shares.push(0.7);
+    }
+    left.push(
         TextLogView::new("events")
             .with_origin(format!("/{}", layout::EVENTS))
             .into(),
-    ])
-    .with_row_shares([3.0, 1.2, 1.0, 0.7, 0.8]);
+    );
+    shares.push(0.8);
+    let left = Vertical::new(left).with_row_shares(shares);
     let columns = Channel::ALL.map(|channel| {
-        let root = format!("/{}", layout::channel_plots(channel));
-        let (unit, input) = (channel.unit(), channel.input_name());
-        ContainerLike::from(Vertical::new([
-            TimeSeriesView::new(format!("{} ({unit}) with y_d ± h_b and ±h_c", channel.name()))
-                .with_origin(format!("{root}/{}", layout::OUTPUT))
-                .into(),
-            TimeSeriesView::new(format!("{}: σ", channel.name()))
-                .with_origin(format!("{root}/{}", layout::SIGMA))
-                .into(),
-            TimeSeriesView::new(format!("{}: V", channel.name()))
-                .with_origin(format!("{root}/{}", layout::LYAPUNOV))
-                .into(),
-            TimeSeriesView::new(format!("{}: {input} ({})", channel.name(), channel.input_unit()))
-                .with_origin(format!("{root}/{}", layout::INPUT))
-                .into(),
-        ]))
+        let (name, unit) = (channel.name(), channel.unit());
+        let title = |quantity| match quantity {
+            Quantity::Output => format!("{name} ({unit}) with y_d ± h_b and ±h_c"),
+            Quantity::Sigma => format!("{name}: σ"),
+            Quantity::Lyapunov => format!("{name}: V"),
+            Quantity::Input => format!("{name}: {} ({})", channel.input_name(), channel.input_unit()),
+            Quantity::Disturbance => format!("{name}: δ"),
+        };
+        let views = [Quantity::Output, Quantity::Sigma, Quantity::Lyapunov, Quantity::Input].map(|q| {
+            ContainerLike::from(TimeSeriesView::new(title(q)).with_origin(format!("/{}", layout::plot(channel, q))))
+        });
+        ContainerLike::from(Vertical::new(views))
     });
     Blueprint::new(
         Horizontal::new([ContainerLike::from(left), Horizontal::new(columns).into()]).with_column_shares([1.0, 2.4]),

@@ -1,45 +1,64 @@
 //! Entity paths of a quadviz recording. They are a public interface (documented in the README):
 //! keep them stable.
+//!
+//! Series that are plotted together share one entity, one value per series per row (all
+//! controllers of a quantity, the reference with its bands): a row costs a row id and a time
+//! stamp however many values it holds, so this keeps recordings small and fast to write.
 
 use crate::channel::Channel;
 
 /// Root of the 3D scene, in the model's NED axes (x forward, y right, z down).
 pub const WORLD: &str = "world";
-/// Fault and actuator events, as a text log.
+/// Fault, actuator and pacing events, as a text log.
 pub const EVENTS: &str = "events";
-/// Rotor speed plots, one entity per controller.
+/// Rotor speeds Ω1..Ω4 of every controller.
 pub const ROTORS: &str = "plots/rotors";
+/// Horizontal position x, y of every controller (not controlled).
+pub const HORIZONTAL: &str = "plots/horizontal";
 /// Real-time pacing: lateness and step-period error, µs.
 pub const PACING: &str = "plots/pacing";
-/// Horizontal position x, y plots (not controlled), one entity per controller.
-pub const HORIZONTAL: &str = "plots/horizontal";
 
-/// Plots of one channel (output with bands, σ, V, input, disturbance).
-pub fn channel_plots(channel: Channel) -> String {
-    format!("plots/{}", channel.name())
+/// What each per-channel plot shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// y_d, y_d + h_b, y_d − h_b, +h_c, −h_c, then y of each controller.
+    Output,
+    /// σ of each controller.
+    Sigma,
+    /// V of each controller.
+    Lyapunov,
+    /// The channel's input (U2, U3, U4 or U1) of each controller.
+    Input,
+    /// δ.
+    Disturbance,
+}
+
+impl Quantity {
+    pub const ALL: [Quantity; 5] = [
+        Quantity::Output,
+        Quantity::Sigma,
+        Quantity::Lyapunov,
+        Quantity::Input,
+        Quantity::Disturbance,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Output => "output",
+            Quantity::Sigma => "sigma",
+            Quantity::Lyapunov => "lyapunov",
+            Quantity::Input => "input",
+            Quantity::Disturbance => "disturbance",
+        }
+    }
+}
+
+/// The entity of one channel's plot of `quantity`.
+pub fn plot(channel: Channel, quantity: Quantity) -> String {
+    format!("plots/{}/{}", channel.name(), quantity.name())
 }
 
 /// A controller's lane in the 3D view (displaced sideways so that vehicles do not overlap).
 pub fn lane(controller: &str) -> String {
     format!("{WORLD}/{controller}")
-}
-
-/// Per-channel series; `quantity` is one of [`OUTPUT`], [`SIGMA`], [`LYAPUNOV`], [`INPUT`].
-pub fn series(channel: Channel, quantity: &str, name: &str) -> String {
-    format!("plots/{}/{quantity}/{name}", channel.name())
-}
-
-pub const OUTPUT: &str = "output";
-pub const SIGMA: &str = "sigma";
-pub const LYAPUNOV: &str = "lyapunov";
-pub const INPUT: &str = "input";
-
-/// Names of the shared series under a channel's [`OUTPUT`] plot.
-pub const REFERENCE: &str = "reference";
-pub const BARRIER_BAND: &str = "barrier";
-pub const CONSTRAINT_BAND: &str = "constraint";
-
-/// The disturbance δ of one channel.
-pub fn disturbance(channel: Channel) -> String {
-    format!("plots/{}/disturbance", channel.name())
 }

@@ -18,7 +18,8 @@ use rerun::{
 use crate::channel::Channel;
 use crate::model;
 use crate::scenario::{HorizontalDisplay, Scenario};
-use crate::sim::Frame;
+use crate::sim::{Frame, Release};
+use layout::Quantity;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
 pub const TIMELINE: &str = "sim_time";
@@ -109,43 +110,41 @@ impl PoseColumn {
     }
 }
 
-/// Everything recorded about one controller.
-struct VehicleColumns {
+/// The 3D state of one controller.
+struct Vehicle3d {
     name: String,
     color: Color,
-    /// Per channel: output, σ, V, input.
-    channels: [[ScalarColumn; 4]; 4],
-    rotors: ScalarColumn,
-    /// x, y (uncontrolled).
-    horizontal: ScalarColumn,
     body: PoseColumn,
     reference: PoseColumn,
     trail: VecDeque<[f32; 3]>,
     was_clamped: bool,
-    stopped: bool,
 }
 
 /// Writes frames to a [`RecordingStream`].
 pub struct Recorder {
     rec: RecordingStream,
-    vehicles: Vec<VehicleColumns>,
-    /// Per channel: y_d, y_d ± h_b, ±h_c, δ.
-    shared: [[ScalarColumn; 4]; 4],
+    vehicles: Vec<Vehicle3d>,
+    /// Per channel, per [`Quantity`]: one entity whose rows hold every series of that plot.
+    plots: [[ScalarColumn; 5]; 4],
+    rotors: ScalarColumn,
+    horizontal: ScalarColumn,
     /// Lateness and period error of each release, µs (real-time runs only).
     pacing: ScalarColumn,
+    pacing_styled: bool,
     /// Deadline misses not yet reported in the events log, and when the last report was.
     unreported_misses: u64,
     last_miss_report: f64,
-    pacing_styled: bool,
     /// Numbers logged so far (scalars, pose components, trail coordinates).
     values_logged: u64,
+    /// Scratch row, reused.
+    row: Vec<f64>,
     barriers: [f64; 4],
     constraints: [f64; 4],
     scalar_every: u64,
     pose_every: u64,
     trail_every: u64,
     trail_len: usize,
-    horizontal: HorizontalDisplay,
+    horizontal_display: HorizontalDisplay,
     flush_rows: usize,
     buffered_rows: usize,
 }
@@ -157,17 +156,21 @@ impl Recorder {
         let arm = scenario.vehicle.arm_length as f32;
         let count = scenario.controllers.len();
         let spacing = scenario.record.spacing;
+        let colors: Vec<Color> = scenario
+            .controllers
+            .iter()
+            .map(|c| Color::from_rgb(c.color[0], c.color[1], c.color[2]))
+            .collect();
+        let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
         let mut vehicles = Vec::with_capacity(count);
         for (i, spec) in scenario.controllers.iter().enumerate() {
-            let [r, g, b] = spec.color;
-            let color = Color::from_rgb(r, g, b);
             let lane = layout::lane(&spec.name);
             let offset = (i as f64 - (count as f64 - 1.0) / 2.0) * spacing;
             rec.log_static(lane.as_str(), &Transform3D::from_translation([0.0, offset as f32, 0.0]))?;
             rec.log_static(
                 format!("{lane}/body/airframe"),
                 &LineStrips3D::new(airframe::strips(arm))
-                    .with_colors([color])
+                    .with_colors([colors[i]])
                     .with_radii([0.006]),
             )?;
             rec.log_static(
@@ -176,113 +179,98 @@ impl Recorder {
                     .with_colors([Color::from_unmultiplied_rgba(160, 160, 160, 140)])
                     .with_radii([0.003]),
             )?;
-            let channels = Channel::ALL.map(|channel| {
-                [layout::OUTPUT, layout::SIGMA, layout::LYAPUNOV, layout::INPUT]
-                    .map(|quantity| ScalarColumn::new(layout::series(channel, quantity, &spec.name), 1))
-            });
-            for channel in Channel::ALL {
-                for quantity in [layout::OUTPUT, layout::SIGMA, layout::LYAPUNOV, layout::INPUT] {
-                    rec.log_static(
-                        layout::series(channel, quantity, &spec.name),
-                        &SeriesLines::new()
-                            .with_colors([color])
-                            .with_names([spec.name.as_str()])
-                            .with_widths([1.5]),
-                    )?;
-                }
-            }
-            let rotors = ScalarColumn::new(format!("{}/{}", layout::ROTORS, spec.name), 4);
-            let shades = [1.0, 0.8, 0.6, 0.4]
-                .map(|k: f32| Color::from_rgb((r as f32 * k) as u8, (g as f32 * k) as u8, (b as f32 * k) as u8));
-            rec.log_static(
-                rotors.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors(shades)
-                    .with_names((1..=4).map(|k| format!("{} Ω{k}", spec.name)))
-                    .with_widths([1.0]),
-            )?;
-            let horizontal = ScalarColumn::new(format!("{}/{}", layout::HORIZONTAL, spec.name), 2);
-            rec.log_static(
-                horizontal.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors([color, shades[2]])
-                    .with_names([format!("{} x", spec.name), format!("{} y", spec.name)])
-                    .with_widths([1.0]),
-            )?;
-            vehicles.push(VehicleColumns {
+            vehicles.push(Vehicle3d {
                 name: spec.name.clone(),
-                color,
-                channels,
-                rotors,
-                horizontal,
+                color: colors[i],
                 body: PoseColumn::new(format!("{lane}/body")),
                 reference: PoseColumn::new(format!("{lane}/reference")),
                 trail: VecDeque::new(),
                 was_clamped: false,
-                stopped: false,
             });
         }
-        let grey = Color::from_rgb(120, 120, 120);
-        let shared = Channel::ALL.map(|channel| {
-            [
-                ScalarColumn::new(layout::series(channel, layout::OUTPUT, layout::REFERENCE), 1),
-                ScalarColumn::new(layout::series(channel, layout::OUTPUT, layout::BARRIER_BAND), 2),
-                ScalarColumn::new(layout::series(channel, layout::OUTPUT, layout::CONSTRAINT_BAND), 2),
-                ScalarColumn::new(layout::disturbance(channel), 1),
-            ]
+
+        let (black, grey, red) = (
+            Color::from_rgb(20, 20, 20),
+            Color::from_rgb(120, 120, 120),
+            Color::from_rgb(200, 30, 30),
+        );
+        let plots = Channel::ALL.map(|channel| {
+            Quantity::ALL.map(|quantity| {
+                let width = match quantity {
+                    Quantity::Output => 5 + count,
+                    Quantity::Disturbance => 1,
+                    _ => count,
+                };
+                ScalarColumn::new(layout::plot(channel, quantity), width)
+            })
         });
         for channel in Channel::ALL {
-            let [reference, barrier, constraint, disturbance] = &shared[channel as usize];
-            rec.log_static(
-                reference.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors([Color::from_rgb(20, 20, 20)])
-                    .with_names(["y_d"])
-                    .with_widths([1.0]),
-            )?;
-            rec.log_static(
-                barrier.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors([grey, grey])
-                    .with_names(["y_d + h_b", "y_d − h_b"])
-                    .with_widths([1.0]),
-            )?;
-            let red = Color::from_rgb(200, 30, 30);
-            rec.log_static(
-                constraint.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors([red, red])
-                    .with_names(["+h_c", "−h_c"])
-                    .with_widths([2.0]),
-            )?;
-            rec.log_static(
-                disturbance.entity.as_str(),
-                &SeriesLines::new()
-                    .with_colors([grey])
-                    .with_names(["δ"])
-                    .with_widths([1.0]),
-            )?;
+            for quantity in Quantity::ALL {
+                let style = match quantity {
+                    Quantity::Output => SeriesLines::new()
+                        .with_colors([black, grey, grey, red, red].into_iter().chain(colors.iter().copied()))
+                        .with_names(
+                            ["y_d", "y_d + h_b", "y_d − h_b", "+h_c", "−h_c"]
+                                .into_iter()
+                                .chain(names.iter().copied()),
+                        )
+                        .with_widths(
+                            [1.0, 1.0, 1.0, 2.0, 2.0]
+                                .into_iter()
+                                .chain(std::iter::repeat_n(1.5, count)),
+                        ),
+                    Quantity::Disturbance => SeriesLines::new()
+                        .with_colors([grey])
+                        .with_names(["δ"])
+                        .with_widths([1.0]),
+                    _ => SeriesLines::new()
+                        .with_colors(colors.iter().copied())
+                        .with_names(names.iter().copied())
+                        .with_widths([1.5]),
+                };
+                rec.log_static(layout::plot(channel, quantity), &style)?;
+            }
         }
+        let shade = |c: Color, k: f32| {
+            let [r, g, b, _] = c.to_array();
+            Color::from_rgb((r as f32 * k) as u8, (g as f32 * k) as u8, (b as f32 * k) as u8)
+        };
+        rec.log_static(
+            layout::ROTORS,
+            &SeriesLines::new()
+                .with_colors(colors.iter().flat_map(|&c| [1.0, 0.8, 0.6, 0.4].map(|k| shade(c, k))))
+                .with_names(names.iter().flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k}"))))
+                .with_widths([1.0]),
+        )?;
+        rec.log_static(
+            layout::HORIZONTAL,
+            &SeriesLines::new()
+                .with_colors(colors.iter().flat_map(|&c| [c, shade(c, 0.6)]))
+                .with_names(names.iter().flat_map(|n| [format!("{n} x"), format!("{n} y")]))
+                .with_widths([1.0]),
+        )?;
         log_constraint_planes(&rec, scenario)?;
-        let pacing = ScalarColumn::new(layout::PACING.to_owned(), 2);
         let dt = scenario.dt;
         let trail_every = (1.0 / (TRAIL_RATE * dt)).round().max(1.0) as u64;
         Ok(Self {
             rec,
             vehicles,
-            shared,
-            pacing,
+            plots,
+            rotors: ScalarColumn::new(layout::ROTORS.to_owned(), 4 * count),
+            horizontal: ScalarColumn::new(layout::HORIZONTAL.to_owned(), 2 * count),
+            pacing: ScalarColumn::new(layout::PACING.to_owned(), 2),
+            pacing_styled: false,
             unreported_misses: 0,
             last_miss_report: f64::NEG_INFINITY,
-            pacing_styled: false,
             values_logged: 0,
+            row: Vec::with_capacity(5 + 4 * count),
             barriers: scenario.channels.map(|c| c.barrier),
             constraints: scenario.channels.map(|c| c.constraint),
             scalar_every: crate::scenario::RecordSettings::every(scenario.record.scalar_rate, dt),
             pose_every: crate::scenario::RecordSettings::every(scenario.record.pose_rate, dt),
             trail_every,
             trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
-            horizontal: scenario.record.horizontal,
+            horizontal_display: scenario.record.horizontal,
             flush_rows,
             buffered_rows: 0,
         })
@@ -301,22 +289,16 @@ impl Recorder {
 
     /// Send whatever is buffered.
     pub fn send(&mut self) -> RecordResult<()> {
-        for column in self.shared.iter_mut().flatten() {
+        let columns = self
+            .plots
+            .iter_mut()
+            .flatten()
+            .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
+        for column in columns {
             self.values_logged += column.values.len() as u64;
             column.send(&self.rec)?;
         }
-        self.values_logged += self.pacing.values.len() as u64;
-        self.pacing.send(&self.rec)?;
         for v in &mut self.vehicles {
-            for column in v
-                .channels
-                .iter_mut()
-                .flatten()
-                .chain([&mut v.rotors, &mut v.horizontal])
-            {
-                self.values_logged += column.values.len() as u64;
-                column.send(&self.rec)?;
-            }
             self.values_logged += 7 * (v.body.times.len() + v.reference.times.len()) as u64;
             v.body.send(&self.rec)?;
             v.reference.send(&self.rec)?;
@@ -353,55 +335,15 @@ impl Recorder {
     fn record_frame(&mut self, frame: &Frame) -> RecordResult<()> {
         let time = nanos(frame.time);
         for (i, fault) in &frame.faults {
-            let v = &mut self.vehicles[*i];
-            v.stopped = true;
-            let text = format!("{} stopped: {fault}", v.name);
+            let text = format!("{} stopped: {fault}", self.vehicles[*i].name);
             self.event(frame.time, "ERROR", &text)?;
         }
         if let Some(release) = frame.release {
-            self.pacing
-                .push(time, &[release.lateness * 1e6, release.period_error * 1e6]);
-            self.unreported_misses += u64::from(release.missed);
-            if self.unreported_misses > 0 && frame.time - self.last_miss_report >= 1.0 {
-                let text = format!(
-                    "{} real-time deadline(s) missed (the last {:.0} µs late): the run fell behind the wall clock",
-                    self.unreported_misses,
-                    release.lateness * 1e6
-                );
-                self.event(frame.time, "WARN", &text)?;
-                (self.unreported_misses, self.last_miss_report) = (0, frame.time);
-            }
+            self.record_release(frame.time, time, release)?;
         }
         if frame.step.is_multiple_of(self.scalar_every) {
             self.buffered_rows += 1;
-            for channel in Channel::ALL {
-                let k = channel as usize;
-                let reference = frame.references[k].value;
-                let (h_b, h_c) = (self.barriers[k], self.constraints[k]);
-                let [ref_col, barrier, constraint, disturbance] = &mut self.shared[k];
-                ref_col.push(time, &[reference]);
-                barrier.push(time, &[reference + h_b, reference - h_b]);
-                constraint.push(time, &[h_c, -h_c]);
-                disturbance.push(time, &[frame.disturbance[k]]);
-            }
-            for (v, vehicle) in self.vehicles.iter_mut().zip(&frame.vehicles) {
-                if !vehicle.active {
-                    continue;
-                }
-                for channel in Channel::ALL {
-                    let k = channel as usize;
-                    let signals = &vehicle.command.channels[k];
-                    let (y, _) = channel.output(&vehicle.state);
-                    let [output, sigma, lyapunov, input] = &mut v.channels[k];
-                    output.push(time, &[y]);
-                    sigma.push(time, &[signals.errors.sigma]);
-                    lyapunov.push(time, &[signals.lyapunov]);
-                    input.push(time, &[signals.input]);
-                }
-                v.rotors.push(time, &vehicle.rotor_speeds);
-                v.horizontal
-                    .push(time, &[vehicle.state[model::X], vehicle.state[model::Y]]);
-            }
+            self.record_scalars(frame, time);
         }
         let pose_due = frame.step.is_multiple_of(self.pose_every);
         let trail_due = frame.step.is_multiple_of(self.trail_every);
@@ -411,26 +353,23 @@ impl Recorder {
                 continue;
             }
             let x = &vehicle.state;
-            let (px, py) = match self.horizontal {
+            let (px, py) = match self.horizontal_display {
                 HorizontalDisplay::Pinned => (0.0, 0.0),
                 HorizontalDisplay::Free => (x[model::X], x[model::Y]),
             };
             let position = [px, py, x[6]];
             if pose_due {
-                v.body.push(time, position, [x[0], x[2], x[4]]);
                 let r = &frame.references;
-                v.reference.push(
-                    time,
-                    [x[model::X], x[model::Y], r[3].value],
-                    [r[0].value, r[1].value, r[2].value],
-                );
+                v.body.push(time, position, [x[0], x[2], x[4]]);
+                v.reference
+                    .push(time, [px, py, r[3].value], [r[0].value, r[1].value, r[2].value]);
             }
             if trail_due {
                 v.trail.push_back(position.map(|p| p as f32));
-                self.values_logged += 3 * v.trail.len() as u64;
                 if v.trail.len() > self.trail_len {
                     v.trail.pop_front();
                 }
+                self.values_logged += 3 * v.trail.len() as u64;
                 self.rec.set_duration_secs(TIMELINE, frame.time);
                 self.rec.log(
                     format!("{}/trail", layout::lane(&v.name)),
@@ -453,8 +392,69 @@ impl Recorder {
         }
         Ok(())
     }
-}
 
+    /// One row of every plot. A controller that has stopped logs NaN, which the viewer leaves out.
+    fn record_scalars(&mut self, frame: &Frame, time: i64) {
+        let row = &mut self.row;
+        let per_vehicle = |row: &mut Vec<f64>, value: &dyn Fn(&crate::sim::VehicleFrame) -> f64| {
+            row.extend(
+                frame
+                    .vehicles
+                    .iter()
+                    .map(|v| if v.active { value(v) } else { f64::NAN }),
+            );
+        };
+        for channel in Channel::ALL {
+            let k = channel as usize;
+            let [output, sigma, lyapunov, input, disturbance] = &mut self.plots[k];
+            let y_d = frame.references[k].value;
+            let (h_b, h_c) = (self.barriers[k], self.constraints[k]);
+            row.clear();
+            row.extend([y_d, y_d + h_b, y_d - h_b, h_c, -h_c]);
+            per_vehicle(row, &|v| channel.output(&v.state).0);
+            output.push(time, row);
+            row.clear();
+            per_vehicle(row, &|v| v.command.channels[k].errors.sigma);
+            sigma.push(time, row);
+            row.clear();
+            per_vehicle(row, &|v| v.command.channels[k].lyapunov);
+            lyapunov.push(time, row);
+            row.clear();
+            per_vehicle(row, &|v| v.command.channels[k].input);
+            input.push(time, row);
+            disturbance.push(time, &[frame.disturbance[k]]);
+        }
+        row.clear();
+        for v in &frame.vehicles {
+            row.extend(v.rotor_speeds.map(|w| if v.active { w } else { f64::NAN }));
+        }
+        self.rotors.push(time, row);
+        row.clear();
+        for v in &frame.vehicles {
+            row.extend([model::X, model::Y].map(|i| if v.active { v.state[i] } else { f64::NAN }));
+        }
+        self.horizontal.push(time, row);
+    }
+
+    fn record_release(&mut self, sim_time: f64, time: i64, release: Release) -> RecordResult<()> {
+        if !self.pacing_styled {
+            self.style_pacing()?;
+        }
+        self.pacing
+            .push(time, &[release.lateness * 1e6, release.period_error * 1e6]);
+        self.unreported_misses += u64::from(release.missed);
+        if self.unreported_misses > 0 && sim_time - self.last_miss_report >= 1.0 {
+            let text = format!(
+                "{} real-time deadline(s) missed (the last {:.0} µs late): the run fell behind the wall clock",
+                self.unreported_misses,
+                release.lateness * 1e6
+            );
+            self.event(sim_time, "WARN", &text)?;
+            (self.unreported_misses, self.last_miss_report) = (0, sim_time);
+        }
+        Ok(())
+    }
+}
 /// The altitude constraint z ≤ h_c as a rectangle under the lanes (z points down, so this is the
 /// floor the vehicles must stay above).
 fn log_constraint_planes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
