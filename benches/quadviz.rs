@@ -129,6 +129,7 @@ fn live_pacing() {
 }
 
 /// Peak RSS (bytes) and wall time (s) of one `quadviz` child process.
+#[allow(clippy::zombie_processes)] // reaped by wait4, which std's `wait` cannot replace here
 fn child_run(args: &[&std::ffi::OsStr]) -> (u64, f64) {
     let started = Instant::now();
     let child = Command::new(env!("CARGO_BIN_EXE_quadviz"))

@@ -1,10 +1,12 @@
 //! The `quadviz` command: parse arguments, validate the scenario, run, report. All the work is in
 //! the library; this file maps it to a command line and to exit codes.
 
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
@@ -14,6 +16,7 @@ use quadviz::record::blueprint;
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, RunOptions};
 use quadviz::sim::Pacing;
+use rerun::sink::SinkFlushError;
 
 /// Exit code for a scenario or command line that is not valid.
 const EXIT_BAD_INPUT: u8 = 2;
@@ -83,6 +86,14 @@ struct RunArgs {
 }
 
 fn main() -> ExitCode {
+    // First thing, so that a signal at any moment stops the run cleanly instead of killing it.
+    let signals = match Signals::install() {
+        Ok(signals) => signals,
+        Err(e) => {
+            eprintln!("quadviz: installing signal handlers: {e}");
+            return ExitCode::from(EXIT_FAILURE);
+        }
+    };
     let matches = Cli::command().get_matches();
     let cli = match Cli::from_arg_matches(&matches) {
         Ok(cli) => cli,
@@ -143,10 +154,16 @@ fn main() -> ExitCode {
         _ if sink.is_live() => Pacing::RealTime { speed: 1.0 },
         _ => Pacing::AsFastAsPossible,
     };
-    match run(&scenario, &args, sink, pacing) {
+    match run(&scenario, &args, &sink, pacing, &signals) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("quadviz: {e:#}");
+            if let Sink::File(path) = &sink
+                && path.is_file()
+                && std::fs::remove_file(path).is_ok()
+            {
+                eprintln!("quadviz: removed the incomplete {}", path.display());
+            }
             ExitCode::from(EXIT_FAILURE)
         }
     }
@@ -154,11 +171,11 @@ fn main() -> ExitCode {
 
 /// Where the recording goes, as the flattened Rerun arguments chose.
 enum Sink {
-    File,
+    File(PathBuf),
     Stdout,
-    /// A viewer watching live (--connect, or --spawn, the default).
+    /// A viewer watching live: at a URL (--connect), or spawned (--spawn, the default).
     Live {
-        spawn: bool,
+        connect: Option<String>,
     },
 }
 
@@ -166,11 +183,19 @@ impl Sink {
     fn from_matches(matches: &clap::ArgMatches) -> Self {
         if matches.get_flag("stdout") {
             Sink::Stdout
-        } else if matches.get_one::<PathBuf>("save").is_some() {
-            Sink::File
+        } else if let Some(path) = matches.get_one::<PathBuf>("save") {
+            Sink::File(path.clone())
         } else {
+            let given = matches
+                .value_source("connect")
+                .is_some_and(|s| s == clap::parser::ValueSource::CommandLine);
             Sink::Live {
-                spawn: !matches.contains_id("connect") || matches.get_raw("connect").is_none(),
+                connect: given.then(|| {
+                    matches
+                        .get_one::<String>("connect")
+                        .cloned()
+                        .unwrap_or_else(|| rerun::DEFAULT_CONNECT_URL.to_owned())
+                }),
             }
         }
     }
@@ -187,64 +212,116 @@ fn has_display() -> bool {
         || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|d| !d.is_empty())
 }
 
-fn run(scenario: &Scenario, args: &RunArgs, sink: Sink, pacing: Pacing) -> anyhow::Result<ExitCode> {
-    // Signals only raise a flag: the run stops at the next step and the stream is dropped
-    // properly, so an .rrd gets its footer. A second signal ends the process at once.
-    let signal = Arc::new(AtomicUsize::new(0));
-    let armed = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM] {
-        // Registration order matters: the shutdown only fires once `armed` was set by a first signal.
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, armed.clone())
-            .and_then(|_| signal_hook::flag::register(sig, armed.clone()))
-            .and_then(|_| signal_hook::flag::register_usize(sig, signal.clone(), sig as usize))
-            .context("installing signal handlers")?;
-    }
-    let rec = match sink {
-        Sink::Live { spawn: true } if !has_display() => {
-            eprintln!(
-                "quadviz: no display, so no viewer can be spawned: running without a recording. \
-                 Record headless with --save FILE.rrd, or stream to a viewer with --connect URL."
-            );
-            None
+/// What SIGINT and SIGTERM do: the first stops the run at the next step (so the stream is
+/// dropped properly and an .rrd gets its footer); a second ends the process at once.
+struct Signals {
+    /// Set by either signal; the simulation thread polls it.
+    stop: Arc<AtomicBool>,
+    /// The number of the first signal received, 0 if none.
+    received: Arc<AtomicUsize>,
+}
+
+impl Signals {
+    fn install() -> std::io::Result<Self> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let received = Arc::new(AtomicUsize::new(0));
+        for sig in [SIGINT, SIGTERM] {
+            // Order matters: the shutdown fires only once `stop` was set by an earlier signal.
+            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, stop.clone())?;
+            signal_hook::flag::register(sig, stop.clone())?;
+            signal_hook::flag::register_usize(sig, received.clone(), sig as usize)?;
         }
-        _ => match args
+        Ok(Self { stop, received })
+    }
+
+    fn exit_code(&self) -> ExitCode {
+        match self.received.load(Ordering::SeqCst) {
+            0 => ExitCode::SUCCESS,
+            sig => ExitCode::from(128 + sig as u8),
+        }
+    }
+}
+
+/// How long a live viewer may take to accept what was sent before the run gives up on it.
+const VIEWER_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// Fail fast, with a clear message, when nothing listens at a `--connect` URL: the gRPC sink
+/// would otherwise buffer the whole run for a viewer that never comes.
+fn check_viewer_listens(url: &str) -> anyhow::Result<()> {
+    let authority = url.split_once("://").map_or(url, |(_, rest)| rest);
+    let authority = authority.split('/').next().unwrap_or(authority);
+    let address = if authority.contains(':') {
+        authority.to_owned()
+    } else {
+        format!("{authority}:9876")
+    };
+    let reachable = address
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut addrs| addrs.find_map(|a| TcpStream::connect_timeout(&a, Duration::from_secs(1)).ok()));
+    anyhow::ensure!(
+        reachable.is_some(),
+        "no Rerun viewer is listening at {url}: start one (`rerun`), or record headless with --save FILE.rrd"
+    );
+    Ok(())
+}
+
+fn run(
+    scenario: &Scenario,
+    args: &RunArgs,
+    sink: &Sink,
+    pacing: Pacing,
+    signals: &Signals,
+) -> anyhow::Result<ExitCode> {
+    if let Sink::Live { connect: Some(url) } = sink {
+        check_viewer_listens(url)?;
+    }
+    let spawn = matches!(sink, Sink::Live { connect: None });
+    let rec = if spawn && !has_display() {
+        eprintln!(
+            "quadviz: no display, so no viewer can be spawned: running without a recording. \
+             Record headless with --save FILE.rrd, or stream to a viewer with --connect URL."
+        );
+        None
+    } else {
+        match args
             .rerun
             .init_with_blueprint("quadviz", blueprint(matches!(pacing, Pacing::RealTime { .. })))
         {
             Ok((rec, _guard)) => Some(rec),
-            Err(e) if matches!(sink, Sink::Live { spawn: true }) => {
+            Err(e) if spawn => {
                 eprintln!(
                     "quadviz: could not start the Rerun viewer ({e:#}): running without a recording. \
                      Install the viewer with `pip install rerun-sdk==0.36.3`, or record with --save FILE.rrd."
                 );
                 None
             }
-            Err(e) => return Err(e.context("opening the recording")),
-        },
+            Err(e) => {
+                let target = match sink {
+                    Sink::File(path) => path.display().to_string(),
+                    Sink::Stdout => "standard output".to_owned(),
+                    Sink::Live { connect } => connect.clone().unwrap_or_else(|| "a spawned viewer".to_owned()),
+                };
+                anyhow::bail!("cannot write the recording to {target}: {}", e.root_cause());
+            }
+        }
     };
     if let Some(rec) = &rec {
         rec.send_recording_name(scenario.name.clone()).ok();
     }
     let mut options = RunOptions::new(pacing);
-    let stop = options.stop.clone();
-    let watcher_signal = signal.clone();
-    // Bridge the signal number to the run's stop flag.
-    let bridge = std::thread::spawn(move || {
-        while !stop.load(Ordering::SeqCst) {
-            if watcher_signal.load(Ordering::SeqCst) != 0 {
-                stop.store(true, Ordering::SeqCst);
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(5));
-        }
-    });
-    options.flush_rows = quadviz::record::DEFAULT_FLUSH_ROWS;
-    let result = session::run(scenario, rec, &options);
-    options.stop.store(true, Ordering::SeqCst);
-    bridge.join().ok();
-    let (report, rec) = result?;
+    options.stop = signals.stop.clone();
+    let (report, rec) = session::run(scenario, rec, &options)?;
     if let Some(rec) = rec {
-        rec.flush_blocking().context("flushing the recording")?;
+        match rec.flush_with_timeout(VIEWER_TIMEOUT) {
+            Err(SinkFlushError::Timeout) if sink.is_live() => {
+                anyhow::bail!(
+                    "the viewer did not take the recording within {} s",
+                    VIEWER_TIMEOUT.as_secs()
+                )
+            }
+            result => result.map_err(|e| anyhow::anyhow!("writing the recording failed: {e}"))?,
+        }
         drop(rec); // writes the .rrd footer
     }
     if !args.quiet {
@@ -269,12 +346,7 @@ fn run(scenario: &Scenario, args: &RunArgs, sink: Sink, pacing: Pacing) -> anyho
     if let Some(summary) = &args.summary {
         write_summary(summary, &report)?;
     }
-    let signo = signal.load(Ordering::SeqCst);
-    Ok(if signo != 0 {
-        ExitCode::from(128 + signo as u8)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(signals.exit_code())
 }
 
 fn write_summary(path: &Path, report: &session::RunReport) -> anyhow::Result<()> {

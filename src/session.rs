@@ -55,7 +55,12 @@ pub enum RunError {
     Panicked,
     #[error("recording failed: {0}")]
     Record(#[from] rerun::RecordingStreamError),
+    #[error("writing the recording failed ({0}): is the disk full, or the file gone?")]
+    Write(String),
 }
+
+/// How often a run checks that its recording is still being written.
+const SINK_CHECK_PERIOD: Duration = Duration::from_millis(250);
 
 /// Simulate `scenario`, recording into `rec` if given, and return the report. The stream is
 /// handed back so the caller decides when it is dropped (which finalises an `.rrd`).
@@ -73,29 +78,31 @@ pub fn run(
         .map(|rec| Recorder::new(rec, scenario, options.flush_rows))
         .transpose()?;
     let mut frames = 0u64;
-    let mut last_send = Instant::now();
+    let (mut last_send, mut last_check) = (Instant::now(), Instant::now());
     let mut failure = None;
     for block in receiver.iter() {
         frames += block.len() as u64;
-        if let Some(recorder) = recorder.as_mut() {
-            let result = recorder.record(&block).and_then(|()| {
-                if live && last_send.elapsed() > Duration::from_millis(50) {
-                    last_send = Instant::now();
-                    recorder.send()
-                } else {
-                    Ok(())
-                }
-            });
-            if let Err(e) = result {
-                failure = Some(e);
-                break;
-            }
+        let Some(recorder) = recorder.as_mut() else { continue };
+        let mut result = recorder.record(&block).map_err(RunError::from);
+        if result.is_ok() && live && last_send.elapsed() > Duration::from_millis(50) {
+            last_send = Instant::now();
+            result = recorder.send().map_err(RunError::from);
+        }
+        // A sink that fails (disk full) stops writing silently: ask it, so the run stops within
+        // a fraction of a second instead of simulating for nothing.
+        if result.is_ok() && last_check.elapsed() > SINK_CHECK_PERIOD {
+            last_check = Instant::now();
+            result = recorder.check_sink().map_err(|e| RunError::Write(e.to_string()));
+        }
+        if let Err(e) = result {
+            failure = Some(e);
+            break;
         }
     }
     drop(receiver);
     let outcome = handle.join().map_err(|_| RunError::Panicked)?;
     if let Some(e) = failure {
-        return Err(e.into());
+        return Err(e);
     }
     let (rec, values_logged) = match recorder.map(Recorder::finish).transpose()? {
         Some((rec, values)) => (Some(rec), values),

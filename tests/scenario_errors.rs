@@ -252,14 +252,25 @@ fn empty_file_says_what_a_scenario_needs() {
 
 #[test]
 fn binary_garbage_is_rejected_as_not_utf8() {
-    // Garbage from the first byte, and garbage in the middle of an otherwise valid scenario.
+    // Garbage from the first byte, and garbage in the middle of an otherwise valid scenario: the
+    // message points at the first invalid byte's line and column.
     let mut spliced = BASE.as_bytes().to_vec();
     let at = BASE.find("[channels.pitch]").unwrap();
     spliced.splice(at..at, [0xff, 0xfe, 0x00, 0x80, 0xc3]);
     for bytes in [vec![0x00, 0xff, 0xd8, 0xff, 0xe0, 0x80, 0x81, b'\n', 0xfe], spliced] {
         let offset = std::str::from_utf8(&bytes).unwrap_err().valid_up_to();
+        let prefix = std::str::from_utf8(&bytes[..offset]).unwrap();
+        let (line, column) = line_column(prefix, offset);
         let case = Case::new(&bytes);
-        assert_unreadable(&case, &["not UTF-8", &format!("invalid byte at offset {offset})")]);
+        for (what, output) in [("run", case.run()), ("check", case.check())] {
+            let err = assert_bad_input(&case, &output, what);
+            let header = format!(
+                "{}:{line}:{column}: error in `(top level)`: not UTF-8",
+                case.scenario.display()
+            );
+            assert!(err.starts_with(&header), "{what}: expected {header:?}, got:\n{err}");
+            assert!(err.contains(&format!("invalid byte at offset {offset})")), "{err}");
+        }
     }
 }
 

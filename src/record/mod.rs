@@ -307,6 +307,15 @@ impl Recorder {
         Ok(())
     }
 
+    /// Whether the sink still takes data: a failed file write (disk full) shows here. A sink
+    /// that is merely slow is not an error.
+    pub fn check_sink(&self) -> Result<(), rerun::sink::SinkFlushError> {
+        match self.rec.flush_with_timeout(std::time::Duration::from_secs(10)) {
+            Err(rerun::sink::SinkFlushError::Timeout) => Ok(()),
+            result => result,
+        }
+    }
+
     /// Send the rest, and hand back the stream (dropping it writes the file's footer) with the
     /// count of numbers logged.
     pub fn finish(mut self) -> RecordResult<(RecordingStream, u64)> {

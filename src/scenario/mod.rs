@@ -271,12 +271,24 @@ impl Scenario {
             return Err(read_error("it is a directory, not a TOML file".into()));
         }
         let bytes = std::fs::read(path).map_err(|e| read_error(e.to_string()))?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            read_error(format!(
-                "not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ))
-        })?;
+        let text = match String::from_utf8(bytes) {
+            Ok(text) => text,
+            Err(e) => {
+                // Locate the first bad byte in the text before it, which is valid.
+                let valid = e.utf8_error().valid_up_to();
+                let prefix = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
+                let locator = Locator {
+                    file: path,
+                    text: &prefix,
+                    document: None,
+                };
+                return Err(locator.at(
+                    valid,
+                    String::new(),
+                    format!("not UTF-8 text (invalid byte at offset {valid}): a scenario is a TOML text file"),
+                ));
+            }
+        };
         Scenario::parse(&text, path)
     }
 
@@ -421,6 +433,11 @@ fn explain_serde(message: &str) -> String {
     }
 }
 
+/// `v` with at most six decimals, for messages (0.30000000000000004 reads as 0.3).
+fn round6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
 /// An error at `path`.
 fn fail<T>(locator: &Locator, path: FieldPath, message: String) -> Result<T, ScenarioError> {
     Err(locator.field(&path, message))
@@ -452,7 +469,10 @@ fn validate(raw: RawScenario, default_name: String, locator: &Locator) -> Result
         return fail(
             locator,
             root.clone().key("dt"),
-            format!("dt = {} s is longer than duration = {} s", raw.dt, raw.duration),
+            format!(
+                "dt = {} s is longer than duration = {} s: dt must be in (0, duration]",
+                raw.dt, raw.duration
+            ),
         );
     }
     let steps = (raw.duration / raw.dt).round();
@@ -714,13 +734,26 @@ fn validate_channel(
                 locator,
                 reference_path,
                 format!(
-                    "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {room} ≤ 0"
+                    "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise constraint or shrink the reference)",
+                    round6(room)
                 ),
             );
         }
         None => room,
     };
     let reference0 = raw.reference.sample(0.0);
+    if ![reference0.value, reference0.rate, reference0.acceleration, sup]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return fail(
+            locator,
+            reference_path,
+            format!(
+                "the reference overflows (y_d, ẏ_d, ÿ_d at t = 0: {reference0:?}): use amplitudes and frequencies of a sane size"
+            ),
+        );
+    }
     let initial = raw
         .initial
         .as_ref()
@@ -731,10 +764,11 @@ fn validate_channel(
             locator,
             path.clone().key("initial").key("value"),
             format!(
-                "the initial error |η1(0)| = |{} − {}| = {} {unit} is not inside the barrier h_b = {barrier} {unit}: the SMC-BLF law is defined only for |η1(0)| < h_b",
+                "the initial error |η1(0)| = |{} − {}| = {} {unit} is not inside the barrier h_b = {} {unit}: the SMC-BLF law is defined only for |η1(0)| < h_b",
                 initial.0,
                 reference0.value,
-                eta10.abs()
+                round6(eta10.abs()),
+                round6(barrier)
             ),
         );
     }
