@@ -21,6 +21,10 @@ use crate::scenario::Scenario;
 /// States beyond this magnitude (rad, m, per s) count as divergence.
 pub const DIVERGENCE_LIMIT: f64 = 1e6;
 
+/// Tilt beyond which a vehicle counts as flipped: cos φ cos θ below cos 89°. There the thrust
+/// no longer acts on altitude and the altitude law, which divides by cos φ cos θ, is singular.
+pub const FLIP_TILT_COS: f64 = 0.017_452_406_437_283_5;
+
 /// Why a controller's run stopped before the end.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fault {
@@ -30,6 +34,8 @@ pub enum Fault {
     NonFinite,
     /// The state grew beyond [`DIVERGENCE_LIMIT`].
     Diverged,
+    /// The vehicle tilted past 89° (see [`FLIP_TILT_COS`]).
+    Flipped { tilt_cos: f64 },
 }
 
 impl fmt::Display for Fault {
@@ -41,11 +47,16 @@ impl fmt::Display for Fault {
                 b.channel.name(),
                 b.outside.eta1.abs(),
                 b.channel.unit(),
-                b.outside.barrier,
+                // Six decimals, so that 0.5 − 0.4 reads as 0.1.
+                (b.outside.barrier * 1e6).round() / 1e6,
                 b.channel.unit()
             ),
             Fault::NonFinite => write!(f, "non-finite value (NaN or ∞) in the input or state"),
             Fault::Diverged => write!(f, "the state diverged beyond {DIVERGENCE_LIMIT:e}"),
+            Fault::Flipped { tilt_cos } => write!(
+                f,
+                "flipped: cos φ cos θ = {tilt_cos:.4}, past 89° of tilt the thrust cannot hold altitude (a gain too large?)"
+            ),
         }
     }
 }
@@ -263,6 +274,10 @@ fn command(
         });
     }
     run.attitude = Attitude::of(x);
+    let tilt_cos = run.attitude.cos_phi * run.attitude.cos_theta;
+    if tilt_cos < FLIP_TILT_COS {
+        return Err(Fault::Flipped { tilt_cos });
+    }
     let command = run
         .controller
         .command(coefficients, x, &run.attitude, references, run.omega_r)

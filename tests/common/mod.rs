@@ -75,6 +75,14 @@ impl Recording {
         })
     }
 
+    /// Rows of `entity`'s text log messages on `sim_time`.
+    pub fn texts(&self, entity: &str) -> Vec<(i64, Vec<String>)> {
+        self.column(entity, "TextLog:text", |array| {
+            let strings = array.as_string::<i32>();
+            (0..strings.len()).map(|i| strings.value(i).to_owned()).collect()
+        })
+    }
+
     /// Rows of `entity`'s translations (Transform3D) on `sim_time`.
     pub fn translations(&self, entity: &str) -> Vec<(i64, Vec<f32>)> {
         self.column(entity, "Transform3D:translation", |array| {
