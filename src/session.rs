@@ -73,16 +73,19 @@ pub fn run(
     let live = matches!(options.pacing, Pacing::RealTime { .. });
     // Live viewers want small blocks (low latency); files want large ones (low overhead).
     let block_len = if live { 10 } else { 500 };
-    let (receiver, handle) = sim::spawn(scenario.clone(), options.pacing, options.stop.clone(), block_len, 64)?;
+    let (stream, handle) = sim::spawn(scenario.clone(), options.pacing, options.stop.clone(), block_len, 64)?;
     let mut recorder = rec
         .map(|rec| Recorder::new(rec, scenario, options.flush_rows))
         .transpose()?;
     let mut frames = 0u64;
     let (mut last_send, mut last_check) = (Instant::now(), Instant::now());
     let mut failure = None;
-    for block in receiver.iter() {
+    while let Some(block) = stream.next() {
         frames += block.len() as u64;
-        let Some(recorder) = recorder.as_mut() else { continue };
+        let Some(recorder) = recorder.as_mut() else {
+            stream.recycle(block);
+            continue;
+        };
         let mut result = recorder.record(&block).map_err(RunError::from);
         if result.is_ok() && live && last_send.elapsed() > Duration::from_millis(50) {
             last_send = Instant::now();
@@ -94,12 +97,13 @@ pub fn run(
             last_check = Instant::now();
             result = recorder.check_sink().map_err(|e| RunError::Write(e.to_string()));
         }
+        stream.recycle(block);
         if let Err(e) = result {
             failure = Some(e);
             break;
         }
     }
-    drop(receiver);
+    drop(stream);
     let outcome = handle.join().map_err(|_| RunError::Panicked)?;
     if let Some(e) = failure {
         return Err(e);

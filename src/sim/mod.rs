@@ -5,7 +5,7 @@ mod pacing;
 mod thread;
 
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
-pub use thread::{Block, RunOutcome, spawn};
+pub use thread::{Block, FrameStream, RunOutcome, spawn};
 
 use std::fmt;
 
@@ -77,7 +77,7 @@ pub struct VehicleFrame {
 }
 
 /// Everything that happened at one instant of a run: what the recorder and metrics see.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Frame {
     /// Step index k; time = k · dt.
     pub step: u64,
@@ -93,6 +93,35 @@ pub struct Frame {
     pub faults: Vec<(usize, Fault)>,
     /// How the wall clock kept up with this step, in a real-time run.
     pub release: Option<Release>,
+}
+
+impl Clone for Frame {
+    fn clone(&self) -> Self {
+        let mut frame = Frame {
+            step: 0,
+            time: 0.0,
+            references: self.references,
+            disturbance: self.disturbance,
+            vehicles: Vec::new(),
+            faults: Vec::new(),
+            release: None,
+        };
+        frame.clone_from(self);
+        frame
+    }
+
+    /// Reuses `self`'s allocations: the simulation thread refills recycled frames this way, so
+    /// that a paced run allocates nothing per step (an allocation that has to fault in fresh pages
+    /// can stall a thread for milliseconds).
+    fn clone_from(&mut self, source: &Self) {
+        self.step = source.step;
+        self.time = source.time;
+        self.references = source.references;
+        self.disturbance = source.disturbance;
+        self.vehicles.clone_from(&source.vehicles);
+        self.faults.clone_from(&source.faults);
+        self.release = source.release;
+    }
 }
 
 struct Run {

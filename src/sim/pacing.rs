@@ -47,6 +47,9 @@ pub struct PacingStats {
     pub max_period_error: f64,
     /// Worst lateness of a release after its deadline, s.
     pub max_lateness: f64,
+    /// Whether the simulation thread got real-time (SCHED_FIFO) scheduling; without it the OS
+    /// may preempt it for milliseconds on a busy machine.
+    pub realtime_scheduling: bool,
 }
 
 /// Releases steps at their deadlines and keeps O(1)-memory statistics of how well it did.
@@ -61,10 +64,15 @@ pub struct Pacer {
 }
 
 impl Pacer {
-    /// A pacer whose clock starts now; `dt` is the simulated step, s.
+    /// A pacer whose clock starts now; `dt` is the simulated step, s. Call it on the thread it
+    /// paces: a real-time pacer asks for real-time scheduling of that thread.
     pub fn new(pacing: Pacing, dt: f64) -> Self {
+        let mut stats = PacingStats::default();
         let (period, histogram) = match pacing {
-            Pacing::RealTime { speed } => (dt / speed, vec![0; BUCKETS + 1]),
+            Pacing::RealTime { speed } => {
+                stats.realtime_scheduling = request_realtime_scheduling();
+                (dt / speed, vec![0; BUCKETS + 1])
+            }
             Pacing::AsFastAsPossible => (0.0, Vec::new()),
         };
         Self {
@@ -73,7 +81,7 @@ impl Pacer {
             period,
             previous: None,
             histogram,
-            stats: PacingStats::default(),
+            stats,
         }
     }
 
@@ -132,4 +140,19 @@ impl Pacer {
         }
         stats
     }
+}
+
+/// Ask for SCHED_FIFO on the calling thread, at a low real-time priority. It is granted to root or
+/// with CAP_SYS_NICE / an rtprio limit, and refused otherwise; either way the run goes on. The
+/// thread sleeps most of each period, so it cannot starve the machine.
+#[cfg(target_os = "linux")]
+fn request_realtime_scheduling() -> bool {
+    let param = libc::sched_param { sched_priority: 10 };
+    // SAFETY: sched_setscheduler on the calling thread (pid 0) with a valid, initialised param.
+    unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) == 0 }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn request_realtime_scheduling() -> bool {
+    false
 }

@@ -5,9 +5,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 
-use crossbeam_channel::{Receiver, bounded};
+use crossbeam_channel::{Receiver, Sender, bounded};
 
 use super::{Frame, Pacer, Pacing, PacingStats, Simulation};
+
 use crate::metrics::Metrics;
 use crate::scenario::Scenario;
 
@@ -21,8 +22,28 @@ pub struct RunOutcome {
     pub pacing: PacingStats,
 }
 
+/// The receiving end of the simulation thread: blocks of frames, and the way back for blocks
+/// that have been recorded, so their memory is reused.
+pub struct FrameStream {
+    blocks: Receiver<Block>,
+    recycle: Sender<Block>,
+}
+
+impl FrameStream {
+    /// The next block; none once the simulation thread has finished.
+    pub fn next(&self) -> Option<Block> {
+        self.blocks.recv().ok()
+    }
+
+    /// Hand a recorded block back for reuse.
+    pub fn recycle(&self, block: Block) {
+        // The simulation may have ended; a block nobody takes back is simply freed.
+        let _ = self.recycle.try_send(block);
+    }
+}
+
 /// Start the simulation thread. It stops at the scenario's end, when `stop` is set (Ctrl-C), or
-/// when the receiver is dropped. `block_len` frames go in each message; `capacity` messages may
+/// when the stream is dropped. `block_len` frames go in each message; `capacity` messages may
 /// wait in the channel.
 pub fn spawn(
     scenario: Scenario,
@@ -30,24 +51,31 @@ pub fn spawn(
     stop: Arc<AtomicBool>,
     block_len: usize,
     capacity: usize,
-) -> std::io::Result<(Receiver<Block>, JoinHandle<RunOutcome>)> {
-    let (sender, receiver) = bounded::<Block>(capacity);
+) -> std::io::Result<(FrameStream, JoinHandle<RunOutcome>)> {
+    let (sender, blocks) = bounded::<Block>(capacity);
+    // Every block in flight fits here, so recycling never blocks and never allocates.
+    let (recycle, recycled) = bounded::<Block>(capacity + 2);
     let handle = std::thread::Builder::new().name("simulation".into()).spawn(move || {
         let mut simulation = Simulation::new(&scenario);
         let mut pacer = Pacer::new(pacing, scenario.dt);
-        let mut block = Vec::with_capacity(block_len);
+        let mut block: Block = Vec::with_capacity(block_len);
+        let mut filled = 0;
         let mut receiver_alive = true;
         loop {
             let release = pacer.release(simulation.frame().time);
-            block.push(Frame {
-                release,
-                ..simulation.frame().clone()
-            });
+            match block.get_mut(filled) {
+                Some(slot) => slot.clone_from(simulation.frame()),
+                None => block.push(simulation.frame().clone()),
+            }
+            block[filled].release = release;
+            filled += 1;
             let interrupted = stop.load(Ordering::SeqCst);
             let last = simulation.is_done() || interrupted;
-            if block.len() >= block_len || last {
-                let full = std::mem::replace(&mut block, Vec::with_capacity(block_len));
-                receiver_alive = sender.send(full).is_ok();
+            if filled >= block_len || last {
+                block.truncate(filled);
+                let next = recycled.try_recv().unwrap_or_else(|_| Vec::with_capacity(block_len));
+                receiver_alive = sender.send(std::mem::replace(&mut block, next)).is_ok();
+                filled = 0;
             }
             if last || !receiver_alive {
                 let mut metrics = simulation.metrics().clone();
@@ -61,5 +89,5 @@ pub fn spawn(
             simulation.advance();
         }
     })?;
-    Ok((receiver, handle))
+    Ok((FrameStream { blocks, recycle }, handle))
 }
