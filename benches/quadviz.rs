@@ -153,10 +153,8 @@ fn long_runs() {
     let dir = tempfile::tempdir().unwrap();
     let mut results = Vec::new();
     for seconds in [600.0, 3600.0] {
-        let text = paper_text().replace(
-            "duration = 10.0",
-            &format!("duration = {seconds}\n[record]\nscalar_rate = 100.0\npose_rate = 30.0\n"),
-        );
+        let text = paper_text().replace("duration = 10.0", &format!("duration = {seconds}"))
+            + "\n[record]\nscalar_rate = 100.0\npose_rate = 30.0\n";
         let scenario: PathBuf = dir.path().join(format!("long{seconds}.toml"));
         std::fs::write(&scenario, text).unwrap();
         let rrd = dir.path().join(format!("long{seconds}.rrd"));

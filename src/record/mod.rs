@@ -28,7 +28,7 @@ pub const TIMELINE: &str = "sim_time";
 pub const DEFAULT_FLUSH_ROWS: usize = 2000;
 
 /// Rate at which each vehicle's trail is updated, Hz.
-const TRAIL_RATE: f64 = 25.0;
+const TRAIL_RATE: f64 = 10.0;
 
 type RecordResult<T> = Result<T, rerun::RecordingStreamError>;
 
