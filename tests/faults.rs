@@ -1,5 +1,5 @@
 //! Faults a researcher meets: a disk that cannot take the recording, no viewer where one was
-//! promised, a controller that blows up, runs stopped at any moment. Each ends in a clear message
+//! promised, a controller that blows up (signals are in `signals.rs`). Each ends in a clear message
 //! and a usable result.
 
 mod common;
@@ -279,58 +279,4 @@ fn a_run_writes_nothing_but_the_paths_named() {
         .collect();
     written.sort();
     assert_eq!(written, ["run.json", "run.rrd"]);
-}
-
-#[test]
-fn a_signal_at_any_moment_leaves_a_valid_recording_and_the_signal_exit_code() {
-    let dir = tempfile::tempdir().unwrap();
-    for (i, (delay_ms, signal, code)) in [
-        (30, "INT", 130),
-        (80, "TERM", 143),
-        (150, "INT", 130),
-        (400, "TERM", 143),
-        (900, "INT", 130),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let rrd = dir.path().join(format!("run{i}.rrd"));
-        let json = dir.path().join(format!("run{i}.json"));
-        let mut child = quadviz()
-            .arg(scenario("paper.toml"))
-            .args(["--realtime", "--save"])
-            .arg(&rrd)
-            .arg("--summary")
-            .arg(&json)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
-        Command::new("kill")
-            .arg(format!("-{signal}"))
-            .arg(child.id().to_string())
-            .status()
-            .unwrap();
-        let started = Instant::now();
-        let status = loop {
-            if let Some(status) = child.try_wait().unwrap() {
-                break status;
-            }
-            assert!(
-                started.elapsed() < NO_HANG,
-                "no exit after SIG{signal} at {delay_ms} ms"
-            );
-            std::thread::sleep(Duration::from_millis(10));
-        };
-        assert_eq!(status.code(), Some(code), "SIG{signal} after {delay_ms} ms");
-        assert_rrd_verifies(&rrd);
-        let stopped_at = summary_of(&json)["metrics"]["simulated_time"].as_f64().unwrap();
-        let rows = Recording::open(&rrd).scalars("/plots/roll/output");
-        assert_eq!(
-            rows.len(),
-            (stopped_at * 1000.0).round() as usize + 1,
-            "every step up to {stopped_at} s"
-        );
-    }
 }

@@ -74,3 +74,24 @@ fn sigterm_leaves_a_valid_recording_of_what_ran_and_exits_143() {
     assert_eq!(code, 143);
     assert_holds_every_step_up_to_the_stop(&recording, &summary);
 }
+
+#[test]
+fn a_signal_at_any_moment_leaves_a_valid_recording_of_what_ran() {
+    // From just after start-up (the handlers are installed before anything else) to mid-run.
+    for (delay_ms, signal, code) in [
+        (30, "INT", 130),
+        (80, "TERM", 143),
+        (150, "INT", 130),
+        (400, "TERM", 143),
+    ] {
+        let (exit, recording, summary) = interrupt_after(signal, Duration::from_millis(delay_ms));
+        assert_eq!(exit, code, "SIG{signal} after {delay_ms} ms");
+        let stopped_at = summary["metrics"]["simulated_time"].as_f64().unwrap();
+        let rows = recording.scalars("/plots/roll/output");
+        assert_eq!(
+            rows.len(),
+            (stopped_at * 1000.0).round() as usize + 1,
+            "every step up to {stopped_at} s"
+        );
+    }
+}
