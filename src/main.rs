@@ -142,11 +142,12 @@ fn main() -> ExitCode {
     }
     let sink = Sink::from_matches(&matches);
     if let Some(speed) = args.speed
-        && !(speed.is_finite() && speed > 0.0)
+        && !(1e-3..=1e3).contains(&speed)
     {
-        eprintln!("quadviz: --speed must be a positive number of simulated seconds per wall second, got {speed}");
+        eprintln!("quadviz: --speed is simulated seconds per wall second and must be in [0.001, 1000], got {speed}");
         return ExitCode::from(EXIT_BAD_INPUT);
     }
+    let explicit_pacing = args.realtime || args.speed.is_some();
     let pacing = match (args.fast, args.realtime, args.speed) {
         (true, _, _) => Pacing::AsFastAsPossible,
         (_, true, _) => Pacing::RealTime { speed: 1.0 },
@@ -154,7 +155,7 @@ fn main() -> ExitCode {
         _ if sink.is_live() => Pacing::RealTime { speed: 1.0 },
         _ => Pacing::AsFastAsPossible,
     };
-    match run(&scenario, &args, &sink, pacing, &signals) {
+    match run(&scenario, &args, &sink, pacing, explicit_pacing, &signals) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("quadviz: {e:#}");
@@ -271,6 +272,7 @@ fn run(
     args: &RunArgs,
     sink: &Sink,
     pacing: Pacing,
+    explicit_pacing: bool,
     signals: &Signals,
 ) -> anyhow::Result<ExitCode> {
     if let Sink::Live { connect: Some(url) } = sink {
@@ -309,6 +311,12 @@ fn run(
     if let Some(rec) = &rec {
         rec.send_recording_name(scenario.name.clone()).ok();
     }
+    // Nobody watches a run without a recording: do not make them wait for it in real time.
+    let pacing = if rec.is_none() && !explicit_pacing {
+        Pacing::AsFastAsPossible
+    } else {
+        pacing
+    };
     let mut options = RunOptions::new(pacing);
     options.stop = signals.stop.clone();
     let (report, rec) = session::run(scenario, rec, &options)?;
@@ -325,9 +333,9 @@ fn run(
         drop(rec); // writes the .rrd footer
     }
     if !args.quiet {
-        print!("{}", report.metrics.table());
-        println!(
-            "{} frames in {:.3} s wall{}",
+        let text = format!(
+            "{}{} frames in {:.3} s wall{}",
+            report.metrics.table(),
             report.frames,
             report.wall_time,
             match pacing {
@@ -342,9 +350,19 @@ fn run(
                 ),
             }
         );
+        // With --stdout the recording itself is on standard output.
+        if matches!(sink, Sink::Stdout) {
+            eprintln!("{text}");
+        } else {
+            println!("{text}");
+        }
     }
-    if let Some(summary) = &args.summary {
-        write_summary(summary, &report)?;
+    if let Some(summary) = &args.summary
+        && let Err(e) = write_summary(summary, &report)
+    {
+        // The recording is complete: report the failure without touching it.
+        eprintln!("quadviz: {e:#}");
+        return Ok(ExitCode::from(EXIT_FAILURE));
     }
     Ok(signals.exit_code())
 }

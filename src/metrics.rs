@@ -149,11 +149,26 @@ impl Metrics {
         let t = frame.time;
         self.simulated_time = t;
         for (i, fault) in &frame.faults {
-            self.controllers[*i].fault = Some(Fault {
+            let metrics = &mut self.controllers[*i];
+            metrics.fault = Some(Fault {
                 time: t,
                 cause: fault.to_string(),
             });
-            self.controllers[*i].end_time = t;
+            metrics.end_time = t;
+            // The state that faulted still happened: it counts for the constraint and the error.
+            let state = &frame.vehicles[*i].state;
+            for channel in Channel::ALL {
+                let m = &mut metrics.channels[channel as usize];
+                let (y, _) = channel.output(state);
+                m.max_abs_output = m.max_abs_output.max(y.abs());
+                if y.abs() > m.constraint {
+                    m.constraint_held = false;
+                }
+            }
+            if let crate::sim::Fault::Barrier(b) = fault {
+                let m = &mut metrics.channels[b.channel as usize];
+                m.max_abs_error = m.max_abs_error.max(b.outside.eta1.abs());
+            }
         }
         for (metrics, vehicle) in self.controllers.iter_mut().zip(&frame.vehicles) {
             if !vehicle.active {
@@ -235,7 +250,7 @@ impl Metrics {
         let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
         let _ = writeln!(
             out,
-            "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11}",
+            "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11} {:>11}",
             "controller",
             "channel",
             "max|y|",
@@ -247,7 +262,8 @@ impl Metrics {
             "bound s",
             "settle s",
             "RMS η1",
-            "TV(u)/s"
+            "TV(u)/s",
+            "steady TV/s"
         );
         for c in &self.controllers {
             for m in &c.channels {

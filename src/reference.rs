@@ -149,37 +149,4 @@ impl Reference {
             Reference::Step { from, to, .. } | Reference::MinimumJerk { from, to, .. } => from.abs().max(to.abs()),
         }
     }
-
-    /// The numbers a validator must check are finite, with their field names.
-    pub fn numbers(&self) -> Vec<(&'static str, f64)> {
-        match *self {
-            Reference::Constant { value } => vec![("value", value)],
-            Reference::Sine {
-                offset,
-                amplitude,
-                omega,
-                phase,
-            }
-            | Reference::Cosine {
-                offset,
-                amplitude,
-                omega,
-                phase,
-            } => vec![
-                ("offset", offset),
-                ("amplitude", amplitude),
-                ("omega", omega),
-                ("phase", phase),
-            ],
-            Reference::Step { from, to, time } => vec![("from", from), ("to", to), ("time", time)],
-            Reference::MinimumJerk {
-                from,
-                to,
-                start,
-                duration,
-            } => {
-                vec![("from", from), ("to", to), ("start", start), ("duration", duration)]
-            }
-        }
-    }
 }

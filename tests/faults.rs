@@ -206,6 +206,9 @@ fn reaching_the_barrier_stops_the_blf_controller_and_the_recording_stays_valid()
             cause.starts_with("altitude: |η1|") && cause.contains("reached the barrier h_b = 0.1"),
             "{cause}"
         );
+        // The step that reached the barrier counts in the summary (regression: it used to be dropped).
+        let altitude = &blf["channels"][3];
+        assert!(altitude["max_abs_error"].as_f64().unwrap() >= 0.1, "{altitude}");
     }
     let recording = Recording::open(&rrd);
     let altitude = recording.scalars("/plots/altitude/output");

@@ -39,15 +39,17 @@ pub fn blueprint(paced: bool) -> Blueprint {
     let left = Vertical::new(left).with_row_shares(shares);
     let columns = Channel::ALL.map(|channel| {
         let (name, unit) = (channel.name(), channel.unit());
-        let title = |quantity| match quantity {
-            Quantity::Output => format!("{name} ({unit}) with y_d ± h_b and ±h_c"),
-            Quantity::Sigma => format!("{name}: σ"),
-            Quantity::Lyapunov => format!("{name}: V"),
-            Quantity::Input => format!("{name}: {} ({})", channel.input_name(), channel.input_unit()),
-            Quantity::Disturbance => format!("{name}: δ"),
-        };
-        let views = [Quantity::Output, Quantity::Sigma, Quantity::Lyapunov, Quantity::Input].map(|q| {
-            ContainerLike::from(TimeSeriesView::new(title(q)).with_origin(format!("/{}", layout::plot(channel, q))))
+        let views = [
+            (Quantity::Output, format!("{name} ({unit}) with y_d ± h_b and ±h_c")),
+            (Quantity::Sigma, format!("{name}: σ")),
+            (Quantity::Lyapunov, format!("{name}: V")),
+            (
+                Quantity::Input,
+                format!("{name}: {} ({})", channel.input_name(), channel.input_unit()),
+            ),
+        ]
+        .map(|(q, title)| {
+            ContainerLike::from(TimeSeriesView::new(title).with_origin(format!("/{}", layout::plot(channel, q))))
         });
         ContainerLike::from(Vertical::new(views))
     });

@@ -251,7 +251,7 @@ impl Recorder {
         )?;
         log_constraint_planes(&rec, scenario)?;
         let dt = scenario.dt;
-        let trail_every = (1.0 / (TRAIL_RATE * dt)).round().max(1.0) as u64;
+        let trail_every = crate::scenario::RecordSettings::every(Some(TRAIL_RATE), dt);
         Ok(Self {
             rec,
             vehicles,
