@@ -68,7 +68,7 @@ struct RunArgs {
     #[arg(long, conflicts_with_all = ["speed", "fast"])]
     realtime: bool,
 
-    /// Pace the run at X simulated seconds per wall second (e.g. 0.25 for slow motion).
+    /// Pace the run at X simulated seconds per wall second, 0.001 to 1000 (e.g. 0.25 for slow motion).
     #[arg(long, value_name = "X", conflicts_with = "fast")]
     speed: Option<f64>,
 

@@ -571,16 +571,7 @@ fn validate(raw: RawScenario, default_name: String, locator: &Locator) -> Result
     let mut channels = Vec::with_capacity(4);
     for (channel, raw_channel) in Channel::ALL.into_iter().zip(raw_channels) {
         let path = root.clone().key("channels").key(channel.name());
-        let spec = validate_channel(channel, raw_channel, &path, any_blf, locator)?;
-        if spec.disturbance.bound() > spec.gains.l_delta {
-            warnings.push(format!(
-                "channels.{}: the disturbance reaches {} but gains.l_delta = {}: the finite-time guarantees assume |δ| ≤ L_δ",
-                channel.name(),
-                spec.disturbance.bound(),
-                spec.gains.l_delta
-            ));
-        }
-        channels.push(spec);
+        channels.push(validate_channel(channel, raw_channel, &path, any_blf, locator)?);
     }
     let channels: [ChannelSpec; 4] = [channels[0], channels[1], channels[2], channels[3]];
 
@@ -632,6 +623,15 @@ fn validate(raw: RawScenario, default_name: String, locator: &Locator) -> Result
                 root.clone().key("channels").key(channel.name()).key("gains")
             };
             check_gains(&gains, rc.law, &gains_path, locator)?;
+            let bound = channels[channel as usize].disturbance.bound();
+            if bound > gains.l_delta {
+                warnings.push(format!(
+                    "{}: {} disturbance reaches {bound} but l_delta = {}: the finite-time guarantees assume |δ| ≤ L_δ",
+                    rc.name,
+                    channel.name(),
+                    gains.l_delta
+                ));
+            }
             laws.push(SlidingLaw {
                 law: rc.law,
                 gains,
