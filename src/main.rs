@@ -319,6 +319,7 @@ fn run(
     };
     let mut options = RunOptions::new(pacing);
     options.stop = signals.stop.clone();
+    options.check_sink = !sink.is_live();
     let (report, rec) = session::run(scenario, rec, &options)?;
     if let Some(rec) = rec {
         match rec.flush_with_timeout(VIEWER_TIMEOUT) {

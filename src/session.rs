@@ -21,6 +21,9 @@ pub struct RunOptions {
     pub stop: Arc<AtomicBool>,
     /// Rows per series buffered before the recorder sends a block.
     pub flush_rows: usize,
+    /// Ask the sink every 250 ms whether it still writes (files: a full disk shows there). Off
+    /// for live viewers, whose flush waits on the network.
+    pub check_sink: bool,
 }
 
 impl RunOptions {
@@ -29,6 +32,7 @@ impl RunOptions {
             pacing,
             stop: Arc::new(AtomicBool::new(false)),
             flush_rows: crate::record::DEFAULT_FLUSH_ROWS,
+            check_sink: true,
         }
     }
 }
@@ -93,7 +97,7 @@ pub fn run(
         }
         // A sink that fails (disk full) stops writing silently: ask it, so the run stops within
         // a fraction of a second instead of simulating for nothing.
-        if result.is_ok() && last_check.elapsed() > SINK_CHECK_PERIOD {
+        if result.is_ok() && options.check_sink && last_check.elapsed() > SINK_CHECK_PERIOD {
             last_check = Instant::now();
             result = recorder.check_sink().map_err(|e| RunError::Write(e.to_string()));
         }
