@@ -202,3 +202,35 @@ fn without_a_display_or_a_sink_flag_the_run_still_completes() {
         "says how to record headless"
     );
 }
+
+#[test]
+fn stdout_sink_keeps_the_summary_off_the_piped_recording() {
+    let output = quadviz().arg(scenario("hover.toml")).arg("--stdout").output().unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(output.stdout.starts_with(b"RRF2"), "stdout is the recording");
+    assert!(!String::from_utf8_lossy(&output.stdout).contains("controller       channel"));
+    assert!(
+        String::from_utf8_lossy(&output.stderr).contains("controller       channel"),
+        "the table goes to stderr"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("piped.rrd");
+    std::fs::write(&rrd, &output.stdout).unwrap();
+    assert_rrd_verifies(&rrd);
+}
+
+#[test]
+fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let output = quadviz()
+        .arg(scenario("hover.toml"))
+        .arg("--save")
+        .arg(&rrd)
+        .args(["--summary", "/nonexistent-dir/summary.json", "-q"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("writing the summary to /nonexistent-dir/summary.json"));
+    assert_rrd_verifies(&rrd);
+}
