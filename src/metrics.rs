@@ -45,6 +45,16 @@ pub struct ChannelMetrics {
     state: Accumulator,
 }
 
+impl ChannelMetrics {
+    /// Take output `y` into max|y| and the constraint; true when it is outside |y| ≤ h_c.
+    fn observe_output(&mut self, y: f64) -> bool {
+        self.max_abs_output = self.max_abs_output.max(y.abs());
+        let outside = y.abs() > self.constraint;
+        self.constraint_held &= !outside;
+        outside
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Accumulator {
     samples: u64,
@@ -159,11 +169,7 @@ impl Metrics {
             let state = &frame.vehicles[*i].state;
             for channel in Channel::ALL {
                 let m = &mut metrics.channels[channel as usize];
-                let (y, _) = channel.output(state);
-                m.max_abs_output = m.max_abs_output.max(y.abs());
-                if y.abs() > m.constraint {
-                    m.constraint_held = false;
-                }
+                m.observe_output(channel.output(state).0);
             }
             if let crate::sim::Fault::Barrier(b) = fault {
                 let m = &mut metrics.channels[b.channel as usize];
@@ -181,15 +187,13 @@ impl Metrics {
                 let signals = &vehicle.command.channels[channel as usize];
                 let (y, _) = channel.output(&vehicle.state);
                 let e = signals.errors;
+                if m.observe_output(y) {
+                    m.time_outside_constraint += self.dt;
+                }
                 let acc = &mut m.state;
                 if acc.samples == 0 {
                     acc.first_time = t;
                     m.reaching_bound = metrics.laws[channel as usize].reaching_bound(&e);
-                }
-                m.max_abs_output = m.max_abs_output.max(y.abs());
-                if y.abs() > m.constraint {
-                    m.constraint_held = false;
-                    m.time_outside_constraint += self.dt;
                 }
                 m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
                 if m.reaching_time.is_none() {

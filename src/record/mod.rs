@@ -324,7 +324,7 @@ impl Recorder {
     }
 
     /// Log a free-form event on the events log at simulated time `time`, s.
-    pub fn event(&self, time: f64, level: &str, text: &str) -> RecordResult<()> {
+    fn event(&self, time: f64, level: &str, text: &str) -> RecordResult<()> {
         self.rec.set_duration_secs(TIMELINE, time);
         self.rec.log(layout::EVENTS, &TextLog::new(text).with_level(level))
     }

@@ -221,11 +221,6 @@ impl Simulation {
         self.frame.step >= self.steps || self.runs.iter().all(|r| r.stopped)
     }
 
-    /// Number of steps in the whole run.
-    pub fn steps(&self) -> u64 {
-        self.steps
-    }
-
     /// Integrate every active plant over one step with its held input, then compute the next
     /// frame. Does nothing once [`Self::is_done`].
     pub fn advance(&mut self) {
