@@ -12,7 +12,7 @@ use std::process::{Command, Output, Stdio};
 use tempfile::TempDir;
 
 /// The valid scenario every bad one is made from.
-const BASE: &str = include_str!("../scenarios/paper.toml");
+const BASE: &str = include_str!("../../scenarios/paper.toml");
 
 // ---- Building bad scenarios. ----
 

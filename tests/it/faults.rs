@@ -2,13 +2,12 @@
 //! promised, a controller that blows up (signals are in `signals.rs`). Each ends in a clear message
 //! and a usable result.
 
-mod common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{Recording, assert_rrd_verifies, quadviz, scenario};
+use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
 
 /// Run quadviz to completion, returning (exit code, stderr, wall time).
 fn run(command: &mut Command) -> (Option<i32>, String, Duration) {

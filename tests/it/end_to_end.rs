@@ -1,9 +1,8 @@
 //! The binary, end to end: record a scenario headless, read the `.rrd` back with Rerun's query
 //! engine, and check what a user would look for.
 
-mod common;
 
-use common::{Recording, assert_rrd_verifies, quadviz, run_ok, scenario};
+use crate::common::{Recording, assert_rrd_verifies, quadviz, run_ok, scenario};
 
 #[test]
 fn records_the_paper_scenario_with_every_stream_at_1khz() {

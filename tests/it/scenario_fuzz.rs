@@ -8,7 +8,7 @@ use proptest::sample::Index;
 
 use quadviz::scenario::{Scenario, ScenarioError};
 
-const BASE: &str = include_str!("../scenarios/paper.toml");
+const BASE: &str = include_str!("../../scenarios/paper.toml");
 const CASES: u32 = 5000;
 
 /// Parse `text` and check the outcome: `Ok`, or a well-formed located diagnostic.

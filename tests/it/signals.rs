@@ -1,12 +1,11 @@
 //! Ctrl-C and SIGTERM stop a run cleanly: the `.rrd` keeps every step up to the signal and its
 //! footer, the summary covers what ran, and the exit code is 128 + the signal number.
 
-mod common;
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{Recording, assert_rrd_verifies, quadviz, scenario};
+use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
 
 fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();

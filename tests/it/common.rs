@@ -1,5 +1,4 @@
 //! Helpers shared by the end-to-end tests: running the binary and reading recordings back.
-#![allow(dead_code)] // each test binary uses its own subset
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,13 @@
+//! quadviz's integration tests, in one binary so that the suite links Rerun once.
+
+mod common;
+
+mod control_laws;
+mod end_to_end;
+mod faults;
+mod golden;
+mod paper_claims;
+mod physics;
+mod scenario_errors;
+mod scenario_fuzz;
+mod signals;
