@@ -1,7 +1,8 @@
 //! `cargo bench` (or `cargo bench -- sim record live long` for a subset): the four figures of
 //! quadviz's speed, each a median over several runs where a run is short.
 //!
-//! 1. sim:    simulation only, closed-loop controller-steps per second on scenarios/paper.toml.
+//! 1. sim:    simulation and summary, unrecorded: closed-loop controller-steps per second on
+//!    scenarios/paper.toml.
 //! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
@@ -14,7 +15,7 @@ use std::time::Instant;
 
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, RunOptions};
-use quadviz::sim::{Pacing, Simulation};
+use quadviz::sim::Pacing;
 
 fn paper_text() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
@@ -56,11 +57,7 @@ fn simulation_only() {
     let rates: Vec<f64> = (0..15)
         .map(|_| {
             let started = Instant::now();
-            let mut simulation = Simulation::new(&scenario);
-            while !simulation.is_done() {
-                simulation.advance();
-            }
-            std::hint::black_box(simulation.metrics());
+            std::hint::black_box(session::run_headless(&scenario));
             controller_steps / started.elapsed().as_secs_f64()
         })
         .collect();

@@ -1,19 +1,23 @@
-//! The four controlled channels. Each is the second-order system of eq. 13,
-//! ξ̈ = f(ξ) + g(ξ) u + δ, and differs from the others only in its f, g and input.
+//! The four controlled channels, and [`PerChannel`], a value for each of them. Each channel is
+//! the second-order system of eq. 13, ξ̈ = f(ξ) + g(ξ) u + δ; the plant's f and g are in
+//! [`crate::model`].
 
-use crate::model::{Coefficients, State};
+use std::ops::{Index, IndexMut};
+
+use serde::Serialize;
 
 /// A controlled output: roll φ, pitch θ, yaw ψ (rad) or altitude z (m, down).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Channel {
-    Roll = 0,
-    Pitch = 1,
-    Yaw = 2,
-    Altitude = 3,
+    Roll,
+    Pitch,
+    Yaw,
+    Altitude,
 }
 
 impl Channel {
-    /// Every channel, in the order used by every per-channel array in quadviz.
+    /// Every channel, in the order of every per-channel list in quadviz (the recording's plots
+    /// and the summary's rows).
     pub const ALL: [Channel; 4] = [Channel::Roll, Channel::Pitch, Channel::Yaw, Channel::Altitude];
 
     /// Lower-case name, as used in scenario files and entity paths.
@@ -34,24 +38,14 @@ impl Channel {
         }
     }
 
-    /// Index of y in the plant state; ẏ follows it.
-    pub fn state_index(self) -> usize {
-        2 * self as usize
-    }
-
-    /// Index of the channel's input in `[U1, U2, U3, U4]`.
-    pub fn input_index(self) -> usize {
-        match self {
-            Channel::Roll => 1,
-            Channel::Pitch => 2,
-            Channel::Yaw => 3,
-            Channel::Altitude => 0,
-        }
-    }
-
     /// Name of the channel's input.
     pub fn input_name(self) -> &'static str {
-        ["U2", "U3", "U4", "U1"][self as usize]
+        match self {
+            Channel::Roll => "U2",
+            Channel::Pitch => "U3",
+            Channel::Yaw => "U4",
+            Channel::Altitude => "U1",
+        }
     }
 
     /// Unit of the channel's input.
@@ -62,59 +56,105 @@ impl Channel {
         }
     }
 
-    /// (y, ẏ) from the plant state.
-    pub fn output(self, x: &State) -> (f64, f64) {
-        let i = self.state_index();
-        (x[i], x[i + 1])
-    }
-
-    /// f(ξ) of MODEL.md's table: the input-free acceleration. `omega_r` is Ωr, rad/s.
-    pub fn drift(self, c: &Coefficients, x: &State, omega_r: f64) -> f64 {
-        let (phi_dot, theta_dot, psi_dot) = (x[1], x[3], x[5]);
-        match self {
-            Channel::Roll => c.a1 * theta_dot * psi_dot + c.a2 * theta_dot * omega_r,
-            Channel::Pitch => c.a3 * phi_dot * psi_dot - c.a4 * phi_dot * omega_r,
-            Channel::Yaw => c.a5 * phi_dot * theta_dot,
-            Channel::Altitude => c.gravity,
-        }
-    }
-
-    /// g(ξ) of MODEL.md's table: how the input enters the acceleration.
-    pub fn input_gain(self, c: &Coefficients, attitude: &Attitude) -> f64 {
-        match self {
-            Channel::Roll => c.b1,
-            Channel::Pitch => c.b2,
-            Channel::Yaw => c.b3,
-            Channel::Altitude => -attitude.cos_phi * attitude.cos_theta / c.mass,
-        }
+    /// Position in [`Channel::ALL`].
+    fn index(self) -> usize {
+        self as usize
     }
 }
 
-/// Sines and cosines of φ, θ, ψ: computed once per evaluation of the plant or a controller, as
-/// the trigonometry dominates the cost of a step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Attitude {
-    pub sin_phi: f64,
-    pub cos_phi: f64,
-    pub sin_theta: f64,
-    pub cos_theta: f64,
-    pub sin_psi: f64,
-    pub cos_psi: f64,
+/// One `T` per channel, indexed by [`Channel`]. Serialised as a list in [`Channel::ALL`] order.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[serde(transparent)]
+pub struct PerChannel<T>([T; 4]);
+
+impl<T> PerChannel<T> {
+    /// The value `f(channel)` for each channel.
+    pub fn from_fn(mut f: impl FnMut(Channel) -> T) -> Self {
+        Self(Channel::ALL.map(&mut f))
+    }
+
+    /// The value `f(channel)` for each channel, evaluated in [`Channel::ALL`] order, or the first
+    /// error.
+    pub fn try_from_fn<E>(mut f: impl FnMut(Channel) -> Result<T, E>) -> Result<Self, E> {
+        let [roll, pitch, yaw, altitude] = Channel::ALL;
+        Ok(Self([f(roll)?, f(pitch)?, f(yaw)?, f(altitude)?]))
+    }
+
+    /// `f` applied to each channel's value.
+    pub fn map<U>(self, f: impl FnMut(T) -> U) -> PerChannel<U> {
+        PerChannel(self.0.map(f))
+    }
+
+    /// Each channel with its value, in [`Channel::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (Channel, &T)> {
+        Channel::ALL.into_iter().zip(&self.0)
+    }
+
+    /// Each channel with its value, mutably, in [`Channel::ALL`] order.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (Channel, &mut T)> {
+        Channel::ALL.into_iter().zip(&mut self.0)
+    }
+
+    /// The values, in [`Channel::ALL`] order.
+    pub fn values(&self) -> impl Iterator<Item = &T> {
+        self.0.iter()
+    }
+
+    /// The values, mutably, in [`Channel::ALL`] order.
+    pub fn values_mut(&mut self) -> impl Iterator<Item = &mut T> {
+        self.0.iter_mut()
+    }
 }
 
-impl Attitude {
-    pub fn of(x: &State) -> Self {
-        // libm's sincos shares one argument reduction; `f64::sin_cos` makes two libm calls.
-        let (sin_phi, cos_phi) = libm::sincos(x[0]);
-        let (sin_theta, cos_theta) = libm::sincos(x[2]);
-        let (sin_psi, cos_psi) = libm::sincos(x[4]);
-        Self {
-            sin_phi,
-            cos_phi,
-            sin_theta,
-            cos_theta,
-            sin_psi,
-            cos_psi,
+impl<T> From<[T; 4]> for PerChannel<T> {
+    /// Values in [`Channel::ALL`] order.
+    fn from(values: [T; 4]) -> Self {
+        Self(values)
+    }
+}
+
+impl<'a, T> IntoIterator for &'a PerChannel<T> {
+    type Item = &'a T;
+    type IntoIter = std::slice::Iter<'a, T>;
+
+    /// The values, in [`Channel::ALL`] order.
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl<T> Index<Channel> for PerChannel<T> {
+    type Output = T;
+
+    fn index(&self, channel: Channel) -> &T {
+        &self.0[channel.index()]
+    }
+}
+
+impl<T> IndexMut<Channel> for PerChannel<T> {
+    fn index_mut(&mut self, channel: Channel) -> &mut T {
+        &mut self.0[channel.index()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indexing_follows_the_order_of_all() {
+        let names = PerChannel::from_fn(Channel::name);
+        for (k, channel) in Channel::ALL.into_iter().enumerate() {
+            assert_eq!(names[channel], channel.name());
+            assert_eq!(names.values().nth(k), Some(&channel.name()));
         }
+        let listed: Vec<Channel> = names.iter().map(|(c, _)| c).collect();
+        assert_eq!(listed, Channel::ALL);
+    }
+
+    #[test]
+    fn serialises_as_a_list() {
+        let values = PerChannel::from([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(serde_json::to_string(&values).unwrap(), "[1.0,2.0,3.0,4.0]");
     }
 }

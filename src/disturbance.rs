@@ -4,7 +4,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use crate::channel::Channel;
+use crate::channel::{Channel, PerChannel};
+use crate::integrate::StagePoint;
 
 /// The disturbance on one channel, in the channel's acceleration units (rad/s² or m/s²):
 /// δ(t) = constant + amplitude · sin(omega t + phase) + gust(t) + noise_k, every part optional.
@@ -60,30 +61,32 @@ impl Disturbance {
     }
 }
 
-/// δ for all four channels: the deterministic parts are evaluated at the RK4 stage times, the
+/// δ for all four channels: the deterministic parts are evaluated at the RK4 stage points, the
 /// noise is drawn once per step and held. Every controller in a run sees the same values.
 #[derive(Debug, Clone)]
 pub struct DisturbanceSource {
-    channels: [Disturbance; 4],
-    generators: [ChaCha8Rng; 4],
-    held_noise: [f64; 4],
+    channels: PerChannel<Disturbance>,
+    generators: PerChannel<ChaCha8Rng>,
+    held_noise: PerChannel<f64>,
     /// The deterministic parts at the current time: the next step's start, already evaluated.
-    deterministic: [f64; 4],
+    deterministic: PerChannel<f64>,
 }
 
 impl DisturbanceSource {
     /// Start at t = 0. `seed` makes the noise reproducible; each channel draws from its own stream.
-    pub fn new(channels: [Disturbance; 4], seed: u64) -> Self {
-        let generators = Channel::ALL.map(|channel| {
+    pub fn new(channels: PerChannel<Disturbance>, seed: u64) -> Self {
+        let mut stream = 0;
+        let generators = PerChannel::from_fn(|_| {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(channel as u64);
+            rng.set_stream(stream);
+            stream += 1;
             rng
         });
         let deterministic = channels.map(|c| c.deterministic(0.0));
         let mut source = Self {
             channels,
             generators,
-            held_noise: [0.0; 4],
+            held_noise: PerChannel::default(),
             deterministic,
         };
         source.draw_noise();
@@ -91,35 +94,32 @@ impl DisturbanceSource {
     }
 
     /// δ per channel now.
-    pub fn now(&self) -> [f64; 4] {
-        std::array::from_fn(|k| self.deterministic[k] + self.held_noise[k])
+    pub fn now(&self) -> PerChannel<f64> {
+        PerChannel::from_fn(|c| self.deterministic[c] + self.held_noise[c])
     }
 
-    /// δ at the three distinct RK4 stage times of the step from `t` (the current time) over `dt`,
+    /// δ at the three stage points of the RK4 step from `t` (the current time) over `dt`,
     /// evaluated once and shared by every controller's plant. Then moves to `t + dt` and draws
     /// the noise held over the next step.
     pub fn step(&mut self, t: f64, dt: f64) -> StepDisturbance {
-        // The stage times exactly as `integrate::rk4_step` forms them.
-        let mid = t + 0.5 * dt;
-        let end = t + dt;
-        let held = |values: [f64; 4]| std::array::from_fn(|k| values[k] + self.held_noise[k]);
-        let mid_values = self.channels.map(|c| c.deterministic(mid));
-        let end_values = self.channels.map(|c| c.deterministic(end));
+        let at = |point: StagePoint| self.channels.map(|c| c.deterministic(point.time(t, dt)));
+        let (middle, end) = (at(StagePoint::Middle), at(StagePoint::End));
+        let held = |values: PerChannel<f64>| PerChannel::from_fn(|c| values[c] + self.held_noise[c]);
         let step = StepDisturbance {
-            start: t,
-            mid,
-            values: [held(self.deterministic), held(mid_values), held(end_values)],
+            start: held(self.deterministic),
+            middle: held(middle),
+            end: held(end),
         };
-        self.deterministic = end_values;
+        self.deterministic = end;
         self.draw_noise();
         step
     }
 
     fn draw_noise(&mut self) {
-        for k in 0..4 {
-            let half_width = self.channels[k].noise;
-            self.held_noise[k] = if half_width > 0.0 {
-                half_width * self.generators[k].random_range(-1.0..=1.0)
+        for channel in Channel::ALL {
+            let half_width = self.channels[channel].noise;
+            self.held_noise[channel] = if half_width > 0.0 {
+                half_width * self.generators[channel].random_range(-1.0..=1.0)
             } else {
                 0.0
             };
@@ -127,23 +127,91 @@ impl DisturbanceSource {
     }
 }
 
-/// δ at the stage times of one RK4 step (see [`DisturbanceSource::step`]).
+/// δ at the stage points of one RK4 step (see [`DisturbanceSource::step`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepDisturbance {
-    start: f64,
-    mid: f64,
-    values: [[f64; 4]; 3],
+    start: PerChannel<f64>,
+    middle: PerChannel<f64>,
+    end: PerChannel<f64>,
 }
 
 impl StepDisturbance {
-    /// δ at stage time `time`: the step's start, middle or end.
-    pub fn at(&self, time: f64) -> &[f64; 4] {
-        if time == self.start {
-            &self.values[0]
-        } else if time == self.mid {
-            &self.values[1]
-        } else {
-            &self.values[2]
+    /// δ per channel at a stage point of the step.
+    pub fn at(&self, point: StagePoint) -> &PerChannel<f64> {
+        match point {
+            StagePoint::Start => &self.start,
+            StagePoint::Middle => &self.middle,
+            StagePoint::End => &self.end,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sine() -> Disturbance {
+        Disturbance {
+            amplitude: 1.0,
+            omega: 3.0,
+            phase: 0.2,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn each_stage_point_sees_the_signal_at_its_own_time() {
+        let mut source = DisturbanceSource::new(PerChannel::from_fn(|_| sine()), 7);
+        let (t, dt) = (0.0, 0.1);
+        let step = source.step(t, dt);
+        for (point, time) in [
+            (StagePoint::Start, 0.0),
+            (StagePoint::Middle, 0.05),
+            (StagePoint::End, 0.1),
+        ] {
+            for (_, value) in step.at(point).iter() {
+                assert_eq!(*value, sine().deterministic(time), "{point:?}");
+            }
+        }
+        // The next step starts where this one ended.
+        let next = source.step(t + dt, dt);
+        assert_eq!(next.at(StagePoint::Start), step.at(StagePoint::End));
+        assert_eq!(source.now(), *next.at(StagePoint::End));
+    }
+
+    #[test]
+    fn noise_is_held_over_a_step_and_drawn_anew_for_the_next() {
+        let noisy = Disturbance {
+            noise: 0.5,
+            ..Default::default()
+        };
+        let mut source = DisturbanceSource::new(PerChannel::from_fn(|_| noisy), 3);
+        let first = source.step(0.0, 1e-3);
+        for point in [StagePoint::Middle, StagePoint::End] {
+            assert_eq!(first.at(point), first.at(StagePoint::Start), "held over the step");
+        }
+        let second = source.step(1e-3, 1e-3);
+        assert_ne!(second.at(StagePoint::Start), first.at(StagePoint::Start), "a new draw");
+        let roll = first.at(StagePoint::Start)[Channel::Roll];
+        assert!(roll.abs() <= 0.5 && roll != 0.0);
+        // Each channel draws from its own stream.
+        let start = first.at(StagePoint::Start);
+        assert_ne!(start[Channel::Roll], start[Channel::Pitch]);
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_noise() {
+        let noisy = PerChannel::from_fn(|_| Disturbance {
+            noise: 1.0,
+            ..Default::default()
+        });
+        let draws = |seed| {
+            let mut source = DisturbanceSource::new(noisy, seed);
+            (0..100)
+                .map(|k| source.step(k as f64, 1.0).at(StagePoint::Start)[Channel::Yaw])
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(draws(11), draws(11));
+        assert_ne!(draws(11), draws(12));
     }
 }

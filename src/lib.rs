@@ -3,20 +3,30 @@
 //! altitude and attitude tracking, and records everything to Rerun.
 //!
 //! Data flows one way: a [`scenario::Scenario`] (validated TOML) sets up a
-//! [`sim::Simulation`]; the simulation thread ([`sim::spawn`]) streams [`sim::Frame`]s over a
-//! bounded channel to the [`record::Recorder`], which writes them to Rerun in columns; the
-//! [`metrics::Metrics`] accumulate alongside and become the summary table.
+//! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them. The
+//! driver, the simulation thread and [`session`], hands each frame to the consumers: the
+//! [`record::Recorder`], which writes them to Rerun in columns, and the
+//! [`summary::SummaryBuilder`], which finishes into the [`summary::Summary`] table. The command
+//! line is resolved into a plan in [`cli`]; the binary only maps its outcome to an exit code.
 //!
-//! The simulation core knows nothing of Rerun, and the recorder nothing of control laws.
+//! The layers, each importing only those before it: `channel` → `model`, `integrate`,
+//! `reference`, `disturbance` → `control` → `scenario` → `sim` → `summary`, `record` →
+//! `session` → `cli`.
 
 pub mod channel;
+pub mod cli;
 pub mod control;
 pub mod disturbance;
 pub mod integrate;
-pub mod metrics;
 pub mod model;
 pub mod record;
 pub mod reference;
 pub mod scenario;
 pub mod session;
 pub mod sim;
+pub mod summary;
+
+/// The README's examples, compiled and run as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -150,3 +150,96 @@ impl Reference {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every kind, with values that exercise its phase, offset and timing.
+    fn references() -> Vec<Reference> {
+        vec![
+            Reference::Constant { value: 0.3 },
+            Reference::Sine {
+                offset: 0.1,
+                amplitude: 0.2,
+                omega: 1.5,
+                phase: 0.4,
+            },
+            Reference::Cosine {
+                offset: 1.0,
+                amplitude: 0.2,
+                omega: 1.0,
+                phase: -0.3,
+            },
+            Reference::Step {
+                from: 0.0,
+                to: 0.5,
+                time: 2.0,
+            },
+            Reference::MinimumJerk {
+                from: 1.0,
+                to: 0.4,
+                start: 1.0,
+                duration: 2.0,
+            },
+        ]
+    }
+
+    /// ẏ_d and ÿ_d agree with central differences of y_d and ẏ_d, away from a step's jump. The
+    /// tolerance on ÿ_d allows for the jerk's jump at a minimum-jerk move's ends (an O(h) error).
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let h = 1e-5;
+        for reference in references() {
+            for k in 0..=400 {
+                let t = k as f64 * 0.0125;
+                if matches!(reference, Reference::Step { time, .. } if (t - time).abs() < 2.0 * h) {
+                    continue;
+                }
+                let (before, now, after) = (reference.sample(t - h), reference.sample(t), reference.sample(t + h));
+                let rate = (after.value - before.value) / (2.0 * h);
+                let acceleration = (after.rate - before.rate) / (2.0 * h);
+                assert!(
+                    (rate - now.rate).abs() < 1e-6,
+                    "{reference:?} at t = {t}: ẏ_d = {} but the difference gives {rate}",
+                    now.rate
+                );
+                assert!(
+                    (acceleration - now.acceleration).abs() < 1e-4,
+                    "{reference:?} at t = {t}: ÿ_d = {} but the difference gives {acceleration}",
+                    now.acceleration
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn minimum_jerk_starts_and_ends_at_rest_on_its_levels() {
+        let reference = Reference::MinimumJerk {
+            from: 1.0,
+            to: 0.4,
+            start: 1.0,
+            duration: 2.0,
+        };
+        for (t, level) in [(0.0, 1.0), (1.0, 1.0), (3.0, 0.4), (5.0, 0.4)] {
+            let s = reference.sample(t);
+            assert!((s.value - level).abs() < 1e-12, "y_d({t}) = {}", s.value);
+            assert_eq!((s.rate, s.acceleration), (0.0, 0.0), "at rest at t = {t}");
+        }
+        // Halfway, it is halfway, at its fastest: 15/8 of the mean speed.
+        let mid = reference.sample(2.0);
+        assert!((mid.value - 0.7).abs() < 1e-12);
+        assert!((mid.rate - 1.875 * (0.4 - 1.0) / 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sup_abs_bounds_every_sample() {
+        for reference in references() {
+            let sup = reference.sup_abs();
+            for k in 0..=2000 {
+                let value = reference.sample(k as f64 * 0.01).value;
+                assert!(value.abs() <= sup + 1e-12, "{reference:?}: |{value}| > {sup}");
+            }
+        }
+    }
+}

@@ -1,5 +1,6 @@
-//! One run end to end: the simulation thread feeding the recorder, until the scenario ends or a
-//! stop is requested. Used by the binary and by tests.
+//! Runs end to end: the simulation thread feeding its consumers (the recorder, the summary) until
+//! the scenario ends or a stop is requested; or, with nothing to record, the simulation driven
+//! directly. Used by the binary, the benchmarks and the tests.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -8,10 +9,10 @@ use std::time::{Duration, Instant};
 use rerun::RecordingStream;
 use serde::Serialize;
 
-use crate::metrics::Metrics;
 use crate::record::Recorder;
 use crate::scenario::Scenario;
-use crate::sim::{self, Pacing, PacingStats};
+use crate::sim::{self, Pacing, PacingStats, Simulation};
+use crate::summary::{Summary, SummaryBuilder};
 
 /// How a run is driven.
 #[derive(Debug, Clone)]
@@ -40,7 +41,8 @@ impl RunOptions {
 /// What a run produced.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
-    pub metrics: Metrics,
+    #[serde(rename = "metrics")]
+    pub summary: Summary,
     pub pacing: PacingStats,
     /// Wall-clock time of the whole run, s.
     pub wall_time: f64,
@@ -81,11 +83,15 @@ pub fn run(
     let mut recorder = rec
         .map(|rec| Recorder::new(rec, scenario, options.flush_rows))
         .transpose()?;
+    let mut summary = SummaryBuilder::new(scenario);
     let mut frames = 0u64;
     let (mut last_send, mut last_check) = (Instant::now(), Instant::now());
     let mut failure = None;
     while let Some(block) = stream.next() {
         frames += block.len() as u64;
+        for frame in &block {
+            summary.observe(frame);
+        }
         let Some(recorder) = recorder.as_mut() else {
             stream.recycle(block);
             continue;
@@ -117,11 +123,18 @@ pub fn run(
         None => (None, 0),
     };
     let report = RunReport {
-        metrics: outcome.metrics,
+        summary: summary.finish(outcome.interrupted),
         pacing: outcome.pacing,
         wall_time: started.elapsed().as_secs_f64(),
         frames,
         values_logged,
     };
     Ok((report, rec))
+}
+
+/// Simulate `scenario` to its end on this thread, unpaced and unrecorded, and summarise it.
+pub fn run_headless(scenario: &Scenario) -> Summary {
+    let mut summary = SummaryBuilder::new(scenario);
+    Simulation::new(scenario).run_to_end(|frame| summary.observe(frame));
+    summary.finish(false)
 }

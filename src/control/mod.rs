@@ -6,8 +6,8 @@ pub use law::{DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, s
 
 use serde::Deserialize;
 
-use crate::channel::{Attitude, Channel};
-use crate::model::{Coefficients, Inputs, State};
+use crate::channel::{Channel, PerChannel};
+use crate::model::{Attitude, Coefficients, Inputs, State};
 use crate::reference::ReferenceSample;
 
 /// Which equations a controller implements.
@@ -35,10 +35,8 @@ pub struct ChannelSignals {
 /// A controller's output at one control sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
-    /// `[U1, U2, U3, U4]`.
     pub inputs: Inputs,
-    /// Per channel, in [`Channel::ALL`] order.
-    pub channels: [ChannelSignals; 4],
+    pub channels: PerChannel<ChannelSignals>,
 }
 
 /// A channel's error left its barrier: the SMC-BLF law is undefined there.
@@ -48,37 +46,59 @@ pub struct BarrierFault {
     pub outside: OutsideBarrier,
 }
 
-/// A full attitude-and-altitude controller: four sliding laws.
+/// What differs between a controller's channels: their gains and barriers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelTuning {
+    pub gains: Gains,
+    /// Barrier h_b on |η1| (SMC-BLF only), channel units.
+    pub barrier: f64,
+}
+
+/// A full attitude-and-altitude controller: one law, applied to four channels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
-    /// Per channel, in [`Channel::ALL`] order.
-    pub laws: [SlidingLaw; 4],
+    pub law: Law,
+    /// How SMC-BLF dominates the disturbance (ignored by SMC).
+    pub disturbance_term: DisturbanceTerm,
     pub equations: Equations,
+    pub channels: PerChannel<ChannelTuning>,
 }
 
 impl Controller {
-    /// The inputs for plant state `x` (whose trigonometry is `attitude`), references per channel and the previous sample's Ωr
-    /// (rad/s; Ωr depends on U, so using the current one would be an algebraic loop).
+    /// The sliding law this controller applies to `channel`.
+    pub fn sliding_law(&self, channel: Channel) -> SlidingLaw {
+        let ChannelTuning { gains, barrier } = self.channels[channel];
+        SlidingLaw {
+            law: self.law,
+            gains,
+            barrier,
+            disturbance_term: self.disturbance_term,
+            signed_barrier_term: self.equations == Equations::Printed,
+        }
+    }
+
+    /// The inputs for plant state `x` (whose trigonometry is `attitude`), the references and the
+    /// previous sample's Ωr (rad/s; Ωr depends on U, so using the current one would be an
+    /// algebraic loop).
     pub fn command(
         &self,
         coefficients: &Coefficients,
         x: &State,
         attitude: &Attitude,
-        references: &[ReferenceSample; 4],
+        references: &PerChannel<ReferenceSample>,
         omega_r: f64,
     ) -> Result<Command, BarrierFault> {
         let mut command = Command::default();
         for channel in Channel::ALL {
-            let k = channel as usize;
-            let law = &self.laws[k];
-            let (y, y_rate) = channel.output(x);
-            let errors = Errors::new(y, y_rate, &references[k], law.gains.c1);
+            let law = self.sliding_law(channel);
+            let reference = &references[channel];
+            let errors = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
             let (f, g) = self.model_terms(channel, coefficients, x, attitude, omega_r);
             let input = law
-                .input(&errors, f, g, references[k].acceleration)
+                .input(&errors, f, g, reference.acceleration)
                 .map_err(|outside| BarrierFault { channel, outside })?;
-            command.inputs[channel.input_index()] = input;
-            command.channels[k] = ChannelSignals {
+            command.inputs.set_channel(channel, input);
+            command.channels[channel] = ChannelSignals {
                 errors,
                 lyapunov: law.lyapunov(&errors),
                 input,
@@ -96,16 +116,16 @@ impl Controller {
         attitude: &Attitude,
         omega_r: f64,
     ) -> (f64, f64) {
-        let corrected = (channel.drift(c, x, omega_r), channel.input_gain(c, attitude));
+        let corrected = (c.drift(channel, x, omega_r), c.input_gain(channel, attitude));
         if self.equations == Equations::Corrected {
             return corrected;
         }
-        let (theta_dot, psi_dot) = (x[3], x[5]);
+        let (theta_dot, psi_dot) = (x.rate(Channel::Pitch), x.rate(Channel::Yaw));
         // Eqs. 47 and 52 print +a2 θ̇ Ωr; eq. 54 copies the roll terms into the pitch BLF law.
         let printed_roll_drift = c.a1 * theta_dot * psi_dot - c.a2 * theta_dot * omega_r;
         match channel {
             Channel::Roll => (printed_roll_drift, corrected.1),
-            Channel::Pitch if self.laws[channel as usize].law == Law::SmcBlf => (printed_roll_drift, corrected.1),
+            Channel::Pitch if self.law == Law::SmcBlf => (printed_roll_drift, corrected.1),
             // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
             Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
             _ => corrected,

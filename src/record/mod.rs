@@ -3,22 +3,20 @@
 
 mod airframe;
 mod blueprint;
+mod columns;
 pub mod layout;
+mod style;
 
 pub use blueprint::blueprint;
 
 use std::collections::VecDeque;
 
-use nalgebra::UnitQuaternion;
-use rerun::{
-    Color, LineStrips3D, Quaternion, RecordingStream, Scalars, SeriesLines, TextLog, TimeColumn, Transform3D,
-    ViewCoordinates,
-};
+use rerun::{Color, LineStrips3D, RecordingStream, TextLog};
 
-use crate::channel::Channel;
-use crate::model;
-use crate::scenario::{HorizontalDisplay, Scenario};
-use crate::sim::{Frame, Release};
+use crate::channel::{Channel, PerChannel};
+use crate::scenario::{HorizontalDisplay, RecordSettings, Scenario};
+use crate::sim::{Frame, Release, VehicleFrame};
+use columns::{PoseColumn, ScalarColumn, nanos};
 use layout::Quantity;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
@@ -32,84 +30,6 @@ const TRAIL_RATE: f64 = 10.0;
 
 type RecordResult<T> = Result<T, rerun::RecordingStreamError>;
 
-fn nanos(time: f64) -> i64 {
-    (time * 1e9).round() as i64
-}
-
-/// One entity's scalar columns: `width` values per row.
-struct ScalarColumn {
-    entity: String,
-    width: usize,
-    times: Vec<i64>,
-    values: Vec<f64>,
-}
-
-impl ScalarColumn {
-    fn new(entity: String, width: usize) -> Self {
-        Self {
-            entity,
-            width,
-            times: Vec::new(),
-            values: Vec::new(),
-        }
-    }
-
-    fn push(&mut self, time: i64, values: &[f64]) {
-        debug_assert_eq!(values.len(), self.width);
-        self.times.push(time);
-        self.values.extend_from_slice(values);
-    }
-
-    fn send(&mut self, rec: &RecordingStream) -> RecordResult<()> {
-        if self.times.is_empty() {
-            return Ok(());
-        }
-        let rows = self.times.len();
-        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
-        let scalars = Scalars::new(self.values.drain(..)).columns(std::iter::repeat_n(self.width, rows))?;
-        rec.send_columns(self.entity.as_str(), [times], scalars)
-    }
-}
-
-/// One entity's pose columns.
-struct PoseColumn {
-    entity: String,
-    times: Vec<i64>,
-    translations: Vec<[f32; 3]>,
-    rotations: Vec<Quaternion>,
-}
-
-impl PoseColumn {
-    fn new(entity: String) -> Self {
-        Self {
-            entity,
-            times: Vec::new(),
-            translations: Vec::new(),
-            rotations: Vec::new(),
-        }
-    }
-
-    fn push(&mut self, time: i64, position: [f64; 3], attitude: [f64; 3]) {
-        let q = UnitQuaternion::from_euler_angles(attitude[0], attitude[1], attitude[2]);
-        self.times.push(time);
-        self.translations.push(position.map(|v| v as f32));
-        self.rotations
-            .push(Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]));
-    }
-
-    fn send(&mut self, rec: &RecordingStream) -> RecordResult<()> {
-        if self.times.is_empty() {
-            return Ok(());
-        }
-        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
-        let columns = Transform3D::update_fields()
-            .with_many_translation(self.translations.drain(..))
-            .with_many_quaternion(self.rotations.drain(..))
-            .columns_of_unit_batches()?;
-        rec.send_columns(self.entity.as_str(), [times], columns)
-    }
-}
-
 /// The 3D state of one controller.
 struct Vehicle3d {
     name: String,
@@ -120,12 +40,20 @@ struct Vehicle3d {
     was_clamped: bool,
 }
 
+/// How often each stream is logged, in steps.
+struct Cadence {
+    scalar_every: u64,
+    pose_every: u64,
+    trail_every: u64,
+    trail_len: usize,
+}
+
 /// Writes frames to a [`RecordingStream`].
 pub struct Recorder {
     rec: RecordingStream,
     vehicles: Vec<Vehicle3d>,
     /// Per channel, per [`Quantity`]: one entity whose rows hold every series of that plot.
-    plots: [[ScalarColumn; 5]; 4],
+    plots: PerChannel<[ScalarColumn; 5]>,
     rotors: ScalarColumn,
     horizontal: ScalarColumn,
     /// Lateness and period error of each release, µs (real-time runs only).
@@ -138,12 +66,9 @@ pub struct Recorder {
     values_logged: u64,
     /// Scratch row, reused.
     row: Vec<f64>,
-    barriers: [f64; 4],
-    constraints: [f64; 4],
-    scalar_every: u64,
-    pose_every: u64,
-    trail_every: u64,
-    trail_len: usize,
+    barriers: PerChannel<f64>,
+    constraints: PerChannel<f64>,
+    cadence: Cadence,
     horizontal_display: HorizontalDisplay,
     flush_rows: usize,
     buffered_rows: usize,
@@ -152,49 +77,25 @@ pub struct Recorder {
 impl Recorder {
     /// Log the static parts (axes, airframes, styling) and get ready for frames.
     pub fn new(rec: RecordingStream, scenario: &Scenario, flush_rows: usize) -> RecordResult<Self> {
-        rec.log_static(layout::WORLD, &ViewCoordinates::FRD())?;
-        let arm = scenario.vehicle.arm_length as f32;
+        style::log_static(&rec, scenario)?;
         let count = scenario.controllers.len();
-        let spacing = scenario.record.spacing;
-        let colors: Vec<Color> = scenario
+        let vehicles = scenario
             .controllers
             .iter()
-            .map(|c| Color::from_rgb(c.color[0], c.color[1], c.color[2]))
+            .zip(style::colors(scenario))
+            .map(|(spec, color)| {
+                let lane = layout::lane(&spec.name);
+                Vehicle3d {
+                    name: spec.name.clone(),
+                    color,
+                    body: PoseColumn::new(format!("{lane}/body")),
+                    reference: PoseColumn::new(format!("{lane}/reference")),
+                    trail: VecDeque::new(),
+                    was_clamped: false,
+                }
+            })
             .collect();
-        let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
-        let mut vehicles = Vec::with_capacity(count);
-        for (i, spec) in scenario.controllers.iter().enumerate() {
-            let lane = layout::lane(&spec.name);
-            let offset = (i as f64 - (count as f64 - 1.0) / 2.0) * spacing;
-            rec.log_static(lane.as_str(), &Transform3D::from_translation([0.0, offset as f32, 0.0]))?;
-            rec.log_static(
-                format!("{lane}/body/airframe"),
-                &LineStrips3D::new(airframe::strips(arm))
-                    .with_colors([colors[i]])
-                    .with_radii([0.006]),
-            )?;
-            rec.log_static(
-                format!("{lane}/reference/airframe"),
-                &LineStrips3D::new(airframe::strips(arm))
-                    .with_colors([Color::from_unmultiplied_rgba(160, 160, 160, 140)])
-                    .with_radii([0.003]),
-            )?;
-            vehicles.push(Vehicle3d {
-                name: spec.name.clone(),
-                color: colors[i],
-                body: PoseColumn::new(format!("{lane}/body")),
-                reference: PoseColumn::new(format!("{lane}/reference")),
-                trail: VecDeque::new(),
-                was_clamped: false,
-            });
-        }
-
-        let (black, grey, red) = (
-            Color::from_rgb(20, 20, 20),
-            Color::from_rgb(120, 120, 120),
-            Color::from_rgb(200, 30, 30),
-        );
-        let plots = Channel::ALL.map(|channel| {
+        let plots = PerChannel::from_fn(|channel| {
             Quantity::ALL.map(|quantity| {
                 let width = match quantity {
                     Quantity::Output => 5 + count,
@@ -204,54 +105,8 @@ impl Recorder {
                 ScalarColumn::new(layout::plot(channel, quantity), width)
             })
         });
-        for channel in Channel::ALL {
-            for quantity in Quantity::ALL {
-                let style = match quantity {
-                    Quantity::Output => SeriesLines::new()
-                        .with_colors([black, grey, grey, red, red].into_iter().chain(colors.iter().copied()))
-                        .with_names(
-                            ["y_d", "y_d + h_b", "y_d − h_b", "+h_c", "−h_c"]
-                                .into_iter()
-                                .chain(names.iter().copied()),
-                        )
-                        .with_widths(
-                            [1.0, 1.0, 1.0, 2.0, 2.0]
-                                .into_iter()
-                                .chain(std::iter::repeat_n(1.5, count)),
-                        ),
-                    Quantity::Disturbance => SeriesLines::new()
-                        .with_colors([grey])
-                        .with_names(["δ"])
-                        .with_widths([1.0]),
-                    _ => SeriesLines::new()
-                        .with_colors(colors.iter().copied())
-                        .with_names(names.iter().copied())
-                        .with_widths([1.5]),
-                };
-                rec.log_static(layout::plot(channel, quantity), &style)?;
-            }
-        }
-        let shade = |c: Color, k: f32| {
-            let [r, g, b, _] = c.to_array();
-            Color::from_rgb((r as f32 * k) as u8, (g as f32 * k) as u8, (b as f32 * k) as u8)
-        };
-        rec.log_static(
-            layout::ROTORS,
-            &SeriesLines::new()
-                .with_colors(colors.iter().flat_map(|&c| [1.0, 0.8, 0.6, 0.4].map(|k| shade(c, k))))
-                .with_names(names.iter().flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k}"))))
-                .with_widths([1.0]),
-        )?;
-        rec.log_static(
-            layout::HORIZONTAL,
-            &SeriesLines::new()
-                .with_colors(colors.iter().flat_map(|&c| [c, shade(c, 0.6)]))
-                .with_names(names.iter().flat_map(|n| [format!("{n} x"), format!("{n} y")]))
-                .with_widths([1.0]),
-        )?;
-        log_constraint_planes(&rec, scenario)?;
         let dt = scenario.dt;
-        let trail_every = crate::scenario::RecordSettings::every(Some(TRAIL_RATE), dt);
+        let trail_every = RecordSettings::every(Some(TRAIL_RATE), dt);
         Ok(Self {
             rec,
             vehicles,
@@ -266,10 +121,12 @@ impl Recorder {
             row: Vec::with_capacity(5 + 4 * count),
             barriers: scenario.channels.map(|c| c.barrier),
             constraints: scenario.channels.map(|c| c.constraint),
-            scalar_every: crate::scenario::RecordSettings::every(scenario.record.scalar_rate, dt),
-            pose_every: crate::scenario::RecordSettings::every(scenario.record.pose_rate, dt),
-            trail_every,
-            trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
+            cadence: Cadence {
+                scalar_every: RecordSettings::every(scenario.record.scalar_rate, dt),
+                pose_every: RecordSettings::every(scenario.record.pose_rate, dt),
+                trail_every,
+                trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
+            },
             horizontal_display: scenario.record.horizontal,
             flush_rows,
             buffered_rows: 0,
@@ -289,19 +146,17 @@ impl Recorder {
 
     /// Send whatever is buffered.
     pub fn send(&mut self) -> RecordResult<()> {
-        let columns = self
-            .plots
-            .iter_mut()
-            .flatten()
-            .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
+        let columns =
+            self.plots
+                .values_mut()
+                .flatten()
+                .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
         for column in columns {
-            self.values_logged += column.values.len() as u64;
-            column.send(&self.rec)?;
+            self.values_logged += column.send(&self.rec)?;
         }
         for v in &mut self.vehicles {
-            self.values_logged += 7 * (v.body.times.len() + v.reference.times.len()) as u64;
-            v.body.send(&self.rec)?;
-            v.reference.send(&self.rec)?;
+            self.values_logged += v.body.send(&self.rec)?;
+            self.values_logged += v.reference.send(&self.rec)?;
         }
         self.buffered_rows = 0;
         Ok(())
@@ -329,18 +184,6 @@ impl Recorder {
         self.rec.log(layout::EVENTS, &TextLog::new(text).with_level(level))
     }
 
-    /// Styling of the pacing plot, logged with the first real-time release (fast runs have none).
-    fn style_pacing(&mut self) -> RecordResult<()> {
-        self.pacing_styled = true;
-        self.rec.log_static(
-            layout::PACING,
-            &SeriesLines::new()
-                .with_colors([Color::from_rgb(200, 150, 30), Color::from_rgb(120, 120, 120)])
-                .with_names(["lateness (µs)", "period error (µs)"])
-                .with_widths([1.0]),
-        )
-    }
-
     fn record_frame(&mut self, frame: &Frame) -> RecordResult<()> {
         let time = nanos(frame.time);
         for (i, fault) in &frame.faults {
@@ -350,32 +193,38 @@ impl Recorder {
         if let Some(release) = frame.release {
             self.record_release(frame.time, time, release)?;
         }
-        if frame.step.is_multiple_of(self.scalar_every) {
+        if frame.step.is_multiple_of(self.cadence.scalar_every) {
             self.buffered_rows += 1;
             self.record_scalars(frame, time);
         }
-        let pose_due = frame.step.is_multiple_of(self.pose_every);
-        let trail_due = frame.step.is_multiple_of(self.trail_every);
+        let pose_due = frame.step.is_multiple_of(self.cadence.pose_every);
+        let trail_due = frame.step.is_multiple_of(self.cadence.trail_every);
         let mut events = Vec::new();
         for (v, vehicle) in self.vehicles.iter_mut().zip(&frame.vehicles) {
             if !vehicle.active {
                 continue;
             }
             let x = &vehicle.state;
-            let (px, py) = match self.horizontal_display {
-                HorizontalDisplay::Pinned => (0.0, 0.0),
-                HorizontalDisplay::Free => (x[model::X], x[model::Y]),
+            let [px, py] = match self.horizontal_display {
+                HorizontalDisplay::Pinned => [0.0, 0.0],
+                HorizontalDisplay::Free => {
+                    let [x, y, _, _] = x.horizontal();
+                    [x, y]
+                }
             };
-            let position = [px, py, x[6]];
+            let position = [px, py, x.output(Channel::Altitude)];
             if pose_due {
                 let r = &frame.references;
-                v.body.push(time, position, [x[0], x[2], x[4]]);
-                v.reference
-                    .push(time, [px, py, r[3].value], [r[0].value, r[1].value, r[2].value]);
+                v.body.push(time, position, x.angles());
+                v.reference.push(
+                    time,
+                    [px, py, r[Channel::Altitude].value],
+                    [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|c| r[c].value),
+                );
             }
             if trail_due {
                 v.trail.push_back(position.map(|p| p as f32));
-                if v.trail.len() > self.trail_len {
+                if v.trail.len() > self.cadence.trail_len {
                     v.trail.pop_front();
                 }
                 self.values_logged += 3 * v.trail.len() as u64;
@@ -405,7 +254,7 @@ impl Recorder {
     /// One row of every plot. A controller that has stopped logs NaN, which the viewer leaves out.
     fn record_scalars(&mut self, frame: &Frame, time: i64) {
         let row = &mut self.row;
-        let per_vehicle = |row: &mut Vec<f64>, value: &dyn Fn(&crate::sim::VehicleFrame) -> f64| {
+        let per_vehicle = |row: &mut Vec<f64>, value: &dyn Fn(&VehicleFrame) -> f64| {
             row.extend(
                 frame
                     .vehicles
@@ -413,25 +262,23 @@ impl Recorder {
                     .map(|v| if v.active { value(v) } else { f64::NAN }),
             );
         };
-        for channel in Channel::ALL {
-            let k = channel as usize;
-            let [output, sigma, lyapunov, input, disturbance] = &mut self.plots[k];
-            let y_d = frame.references[k].value;
-            let (h_b, h_c) = (self.barriers[k], self.constraints[k]);
+        for (channel, [output, sigma, lyapunov, input, disturbance]) in self.plots.iter_mut() {
+            let y_d = frame.references[channel].value;
+            let (h_b, h_c) = (self.barriers[channel], self.constraints[channel]);
             row.clear();
             row.extend([y_d, y_d + h_b, y_d - h_b, h_c, -h_c]);
-            per_vehicle(row, &|v| channel.output(&v.state).0);
+            per_vehicle(row, &|v| v.state.output(channel));
             output.push(time, row);
             row.clear();
-            per_vehicle(row, &|v| v.command.channels[k].errors.sigma);
+            per_vehicle(row, &|v| v.command.channels[channel].errors.sigma);
             sigma.push(time, row);
             row.clear();
-            per_vehicle(row, &|v| v.command.channels[k].lyapunov);
+            per_vehicle(row, &|v| v.command.channels[channel].lyapunov);
             lyapunov.push(time, row);
             row.clear();
-            per_vehicle(row, &|v| v.command.channels[k].input);
+            per_vehicle(row, &|v| v.command.channels[channel].input);
             input.push(time, row);
-            disturbance.push(time, &[frame.disturbance[k]]);
+            disturbance.push(time, &[frame.disturbance[channel]]);
         }
         row.clear();
         for v in &frame.vehicles {
@@ -440,14 +287,16 @@ impl Recorder {
         self.rotors.push(time, row);
         row.clear();
         for v in &frame.vehicles {
-            row.extend([model::X, model::Y].map(|i| if v.active { v.state[i] } else { f64::NAN }));
+            let [x, y, _, _] = v.state.horizontal();
+            row.extend([x, y].map(|p| if v.active { p } else { f64::NAN }));
         }
         self.horizontal.push(time, row);
     }
 
     fn record_release(&mut self, sim_time: f64, time: i64, release: Release) -> RecordResult<()> {
         if !self.pacing_styled {
-            self.style_pacing()?;
+            self.pacing_styled = true;
+            style::log_pacing_style(&self.rec)?;
         }
         self.pacing
             .push(time, &[release.lateness * 1e6, release.period_error * 1e6]);
@@ -463,18 +312,4 @@ impl Recorder {
         }
         Ok(())
     }
-}
-/// The altitude constraint z ≤ h_c as a rectangle under the lanes (z points down, so this is the
-/// floor the vehicles must stay above).
-fn log_constraint_planes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
-    let h_c = scenario.channels[Channel::Altitude as usize].constraint as f32;
-    let half_width = (scenario.controllers.len().saturating_sub(1) as f32 * scenario.record.spacing as f32) / 2.0 + 0.5;
-    let (x, y) = (0.6, half_width);
-    rec.log_static(
-        format!("{}/constraint", layout::WORLD),
-        &LineStrips3D::new([[[x, -y, h_c], [x, y, h_c], [-x, y, h_c], [-x, -y, h_c], [x, -y, h_c]]])
-            .with_colors([Color::from_rgb(200, 30, 30)])
-            .with_radii([0.005])
-            .with_labels(["altitude constraint z = h_c"]),
-    )
 }

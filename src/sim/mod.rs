@@ -1,65 +1,22 @@
 //! Lockstep simulation: every controller closes its own loop on its own copy of the plant, from
-//! the same initial state, under the same disturbance, one step at a time.
+//! the same initial state, under the same disturbance, one step at a time. The simulation only
+//! produces [`Frame`]s; whoever drives it hands them to the consumers (recorder, summary).
 
+mod fault;
 mod pacing;
 mod thread;
 
+pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
-pub use thread::{Block, FrameStream, RunOutcome, spawn};
+pub use thread::{Block, FrameStream, ThreadOutcome, spawn};
 
-use std::fmt;
-
-use crate::channel::{Attitude, Channel};
-use crate::control::{BarrierFault, Command, Controller};
+use crate::channel::PerChannel;
+use crate::control::{Command, Controller};
 use crate::disturbance::DisturbanceSource;
-use crate::integrate::rk4_step;
-use crate::metrics::Metrics;
-use crate::model::{self, Coefficients, Inputs, State, Vehicle};
+use crate::integrate::{Stage, rk4_step};
+use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::reference::{Reference, ReferenceSample};
 use crate::scenario::Scenario;
-
-/// States beyond this magnitude (rad, m, per s) count as divergence.
-pub const DIVERGENCE_LIMIT: f64 = 1e6;
-
-/// Tilt beyond which a vehicle counts as flipped: cos φ cos θ below cos 89°. There the thrust
-/// no longer acts on altitude and the altitude law, which divides by cos φ cos θ, is singular.
-pub const FLIP_TILT_COS: f64 = 0.017_452_406_437_283_5;
-
-/// Why a controller's run stopped before the end.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Fault {
-    /// The error reached the barrier, where the SMC-BLF law is undefined.
-    Barrier(BarrierFault),
-    /// A NaN or infinity appeared in the input or the state.
-    NonFinite,
-    /// The state grew beyond [`DIVERGENCE_LIMIT`].
-    Diverged,
-    /// The vehicle tilted past 89° (see [`FLIP_TILT_COS`]).
-    Flipped { tilt_cos: f64 },
-}
-
-impl fmt::Display for Fault {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Fault::Barrier(b) => write!(
-                f,
-                "{}: |η1| = {:.6} {} reached the barrier h_b = {} {}",
-                b.channel.name(),
-                b.outside.eta1.abs(),
-                b.channel.unit(),
-                // Six decimals, so that 0.5 − 0.4 reads as 0.1.
-                (b.outside.barrier * 1e6).round() / 1e6,
-                b.channel.unit()
-            ),
-            Fault::NonFinite => write!(f, "non-finite value (NaN or ∞) in the input or state"),
-            Fault::Diverged => write!(f, "the state diverged beyond {DIVERGENCE_LIMIT:e}"),
-            Fault::Flipped { tilt_cos } => write!(
-                f,
-                "flipped: cos φ cos θ = {tilt_cos:.4}, past 89° of tilt the thrust cannot hold altitude (a gain too large?)"
-            ),
-        }
-    }
-}
 
 /// One controller's vehicle at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,17 +33,16 @@ pub struct VehicleFrame {
     pub active: bool,
 }
 
-/// Everything that happened at one instant of a run: what the recorder and metrics see.
+/// Everything that happened at one instant of a run: what the recorder and the summary see.
 #[derive(Debug, PartialEq)]
 pub struct Frame {
     /// Step index k; time = k · dt.
     pub step: u64,
     /// s.
     pub time: f64,
-    /// Per channel.
-    pub references: [ReferenceSample; 4],
+    pub references: PerChannel<ReferenceSample>,
     /// δ per channel at this instant.
-    pub disturbance: [f64; 4],
+    pub disturbance: PerChannel<f64>,
     /// One per controller, in scenario order.
     pub vehicles: Vec<VehicleFrame>,
     /// A controller that stopped at this instant, with the cause.
@@ -142,26 +98,22 @@ pub struct Simulation {
     coefficients: Coefficients,
     dt: f64,
     steps: u64,
-    references: [Reference; 4],
+    references: PerChannel<Reference>,
     disturbance: DisturbanceSource,
     runs: Vec<Run>,
     frame: Frame,
-    metrics: Metrics,
 }
 
 impl Simulation {
     /// Set up every controller's plant at the scenario's initial state and compute frame 0.
     pub fn new(scenario: &Scenario) -> Self {
         let mut x0 = State::zeros();
-        for channel in Channel::ALL {
-            let (y, rate) = scenario.channels[channel as usize].initial;
-            x0[channel.state_index()] = y;
-            x0[channel.state_index() + 1] = rate;
+        for (channel, spec) in scenario.channels.iter() {
+            let (y, rate) = spec.initial;
+            x0.set_output(channel, y, rate);
         }
-        x0[model::X] = scenario.start.x;
-        x0[model::X_DOT] = scenario.start.vx;
-        x0[model::Y] = scenario.start.y;
-        x0[model::Y_DOT] = scenario.start.vy;
+        let start = scenario.start;
+        x0.set_horizontal([start.x, start.y, start.vx, start.vy]);
         let runs: Vec<Run> = scenario
             .controllers
             .iter()
@@ -194,13 +146,12 @@ impl Simulation {
             frame: Frame {
                 step: 0,
                 time: 0.0,
-                references: [ReferenceSample::default(); 4],
-                disturbance: [0.0; 4],
+                references: PerChannel::default(),
+                disturbance: PerChannel::default(),
                 vehicles,
                 faults: Vec::new(),
                 release: None,
             },
-            metrics: Metrics::new(scenario),
         };
         simulation.compute_frame();
         simulation
@@ -209,11 +160,6 @@ impl Simulation {
     /// The frame at the current step.
     pub fn frame(&self) -> &Frame {
         &self.frame
-    }
-
-    /// The metrics over every frame so far.
-    pub fn metrics(&self) -> &Metrics {
-        &self.metrics
     }
 
     /// True once the frame at the final time has been computed, or every controller stopped.
@@ -235,15 +181,28 @@ impl Simulation {
                 continue;
             }
             let (u, omega_r, attitude) = (run.applied, run.omega_r, run.attitude);
-            vehicle.state = rk4_step(t, &vehicle.state, dt, |time, x| {
-                // Only the first stage is evaluated at the step's start, on the current state.
-                let attitude = if time == t { attitude } else { Attitude::of(x) };
-                coefficients.derivative_with(x, &attitude, &u, omega_r, disturbance.at(time))
+            vehicle.state = rk4_step(t, &vehicle.state, dt, |stage, _, x| {
+                // The first stage evaluates the current state, whose trigonometry is known.
+                let attitude = if stage == Stage::First {
+                    attitude
+                } else {
+                    Attitude::of(x)
+                };
+                coefficients.derivative_with(x, &attitude, &u, omega_r, disturbance.at(stage.point()))
             });
         }
         self.frame.step += 1;
         self.frame.time = self.frame.step as f64 * dt;
         self.compute_frame();
+    }
+
+    /// Run to the end, handing every frame (the initial one included) to `observe`.
+    pub fn run_to_end(&mut self, mut observe: impl FnMut(&Frame)) {
+        observe(&self.frame);
+        while !self.is_done() {
+            self.advance();
+            observe(&self.frame);
+        }
     }
 
     /// References, disturbance and every controller's command at the current step.
@@ -276,7 +235,6 @@ impl Simulation {
                 }
             }
         }
-        self.metrics.observe(&self.frame);
     }
 }
 
@@ -287,18 +245,18 @@ fn command(
     coefficients: &Coefficients,
     run: &mut Run,
     x: &State,
-    references: &[ReferenceSample; 4],
-) -> Result<(Command, model::RotorSpeeds), Fault> {
+    references: &PerChannel<ReferenceSample>,
+) -> Result<(Command, RotorSpeeds), Fault> {
     // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
-    if !x.iter().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-        return Err(if x.iter().all(|v| v.is_finite()) {
+    if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
+        return Err(if x.components().all(f64::is_finite) {
             Fault::Diverged
         } else {
             Fault::NonFinite
         });
     }
     run.attitude = Attitude::of(x);
-    let tilt_cos = run.attitude.cos_phi * run.attitude.cos_theta;
+    let tilt_cos = run.attitude.tilt_cos();
     if tilt_cos < FLIP_TILT_COS {
         return Err(Fault::Flipped { tilt_cos });
     }
@@ -306,7 +264,7 @@ fn command(
         .controller
         .command(coefficients, x, &run.attitude, references, run.omega_r)
         .map_err(Fault::Barrier)?;
-    if !command.inputs.iter().all(|v| v.is_finite()) {
+    if !command.inputs.is_finite() {
         return Err(Fault::NonFinite);
     }
     let rotors = vehicle.rotor_speeds(&command.inputs);

@@ -18,7 +18,7 @@ pub enum Pacing {
 /// (~60 µs of timer slack), far less than a 1 ms period.
 const SPIN_MARGIN: Duration = Duration::from_micros(250);
 
-/// Histogram resolution and range for step-period errors: 1 µs buckets up to 50 ms.
+/// Histogram range for step-period errors: 1 µs buckets up to 50 ms.
 const BUCKETS: usize = 50_000;
 
 /// How one step's release went, in a real-time run.
@@ -59,7 +59,7 @@ pub struct Pacer {
     /// Nominal wall period, s.
     period: f64,
     previous: Option<Instant>,
-    histogram: Vec<u32>,
+    period_errors: Histogram,
     stats: PacingStats,
 }
 
@@ -68,19 +68,19 @@ impl Pacer {
     /// paces: a real-time pacer asks for real-time scheduling of that thread.
     pub fn new(pacing: Pacing, dt: f64) -> Self {
         let mut stats = PacingStats::default();
-        let (period, histogram) = match pacing {
+        let (period, period_errors) = match pacing {
             Pacing::RealTime { speed } => {
                 stats.realtime_scheduling = request_realtime_scheduling();
-                (dt / speed, vec![0; BUCKETS + 1])
+                (dt / speed, Histogram::new(BUCKETS))
             }
-            Pacing::AsFastAsPossible => (0.0, Vec::new()),
+            Pacing::AsFastAsPossible => (0.0, Histogram::new(0)),
         };
         Self {
             pacing,
             start: Instant::now(),
             period,
             previous: None,
-            histogram,
+            period_errors,
             stats,
         }
     }
@@ -111,7 +111,7 @@ impl Pacer {
         self.stats.missed_deadlines += u64::from(missed);
         self.stats.max_lateness = self.stats.max_lateness.max(lateness);
         self.stats.max_period_error = self.stats.max_period_error.max(period_error);
-        self.histogram[((period_error * 1e6) as usize).min(BUCKETS)] += 1;
+        self.period_errors.record(period_error);
         Some(Release {
             lateness,
             period_error,
@@ -122,23 +122,47 @@ impl Pacer {
     /// The statistics so far, percentiles included.
     pub fn stats(&self) -> PacingStats {
         let mut stats = self.stats;
-        let total: u64 = self.histogram.iter().map(|&n| u64::from(n)).sum();
-        let percentile = |p: f64| {
-            let rank = (p * total as f64).ceil() as u64;
-            let mut seen = 0;
-            for (us, &n) in self.histogram.iter().enumerate() {
-                seen += u64::from(n);
-                if seen >= rank.max(1) {
-                    return us as f64 * 1e-6;
-                }
-            }
-            0.0
-        };
-        if total > 0 {
-            stats.p50_period_error = percentile(0.50);
-            stats.p99_period_error = percentile(0.99);
+        if let (Some(p50), Some(p99)) = (self.period_errors.percentile(0.50), self.period_errors.percentile(0.99)) {
+            stats.p50_period_error = p50;
+            stats.p99_period_error = p99;
         }
         stats
+    }
+}
+
+/// Durations in 1 µs buckets, the last bucket holding everything beyond: percentiles in O(1)
+/// memory, however long the run.
+struct Histogram {
+    counts: Vec<u32>,
+}
+
+impl Histogram {
+    /// Buckets for 0 to `buckets` µs, and one for longer.
+    fn new(buckets: usize) -> Self {
+        Self {
+            counts: vec![0; buckets + 1],
+        }
+    }
+
+    /// Count a duration, s.
+    fn record(&mut self, seconds: f64) {
+        let last = self.counts.len() - 1;
+        self.counts[((seconds * 1e6) as usize).min(last)] += 1;
+    }
+
+    /// The smallest bucket (s) at or below which a fraction `p` of the durations lie; none if
+    /// nothing was recorded.
+    fn percentile(&self, p: f64) -> Option<f64> {
+        let total: u64 = self.counts.iter().map(|&n| u64::from(n)).sum();
+        let rank = ((p * total as f64).ceil() as u64).max(1);
+        let mut seen = 0;
+        for (us, &n) in self.counts.iter().enumerate() {
+            seen += u64::from(n);
+            if seen >= rank {
+                return Some(us as f64 * 1e-6);
+            }
+        }
+        None
     }
 }
 
@@ -155,4 +179,56 @@ fn request_realtime_scheduling() -> bool {
 #[cfg(not(target_os = "linux"))]
 fn request_realtime_scheduling() -> bool {
     false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` µs, as the histogram reports it.
+    fn us(n: u32) -> Option<f64> {
+        Some(f64::from(n) * 1e-6)
+    }
+
+    #[test]
+    fn percentiles_of_a_known_spread() {
+        let mut h = Histogram::new(BUCKETS);
+        // 1, 2, …, 100 µs.
+        for us in 1..=100 {
+            h.record(us as f64 * 1e-6 + 1e-9);
+        }
+        assert_eq!(h.percentile(0.50), us(50));
+        assert_eq!(h.percentile(0.99), us(99));
+        assert_eq!(h.percentile(1.0), us(100));
+        assert_eq!(h.percentile(0.0), us(1), "the smallest recorded");
+    }
+
+    #[test]
+    fn one_outlier_moves_only_the_top_percentile() {
+        let mut h = Histogram::new(BUCKETS);
+        for _ in 0..999 {
+            h.record(3e-6);
+        }
+        h.record(2.0); // beyond the range: the overflow bucket
+        assert_eq!(h.percentile(0.50), us(3));
+        assert_eq!(h.percentile(0.99), us(3));
+        assert_eq!(h.percentile(1.0), us(BUCKETS as u32));
+    }
+
+    #[test]
+    fn an_empty_histogram_has_no_percentiles() {
+        assert_eq!(Histogram::new(10).percentile(0.5), None);
+        assert_eq!(Histogram::new(0).percentile(0.99), None);
+    }
+
+    #[test]
+    fn a_pacer_that_does_not_pace_reports_no_releases() {
+        let mut pacer = Pacer::new(Pacing::AsFastAsPossible, 1e-3);
+        assert_eq!(pacer.release(0.0), None);
+        let stats = pacer.stats();
+        assert_eq!(
+            (stats.steps, stats.missed_deadlines, stats.p99_period_error),
+            (1, 0, 0.0)
+        );
+    }
 }

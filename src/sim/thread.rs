@@ -9,21 +9,21 @@ use crossbeam_channel::{Receiver, Sender, bounded};
 
 use super::{Frame, Pacer, Pacing, PacingStats, Simulation};
 
-use crate::metrics::Metrics;
 use crate::scenario::Scenario;
 
 /// Consecutive frames, sent together to keep channel traffic low.
 pub type Block = Vec<Frame>;
 
-/// What the simulation thread returns when it ends.
-#[derive(Debug, Clone)]
-pub struct RunOutcome {
-    pub metrics: Metrics,
+/// How the simulation thread ended.
+#[derive(Debug, Clone, Copy)]
+pub struct ThreadOutcome {
     pub pacing: PacingStats,
+    /// Stopped before the scenario's end: by the stop flag, or because the stream was dropped.
+    pub interrupted: bool,
 }
 
 /// The receiving end of the simulation thread: blocks of frames, and the way back for blocks
-/// that have been recorded, so their memory is reused.
+/// that have been consumed, so their memory is reused.
 pub struct FrameStream {
     blocks: Receiver<Block>,
     recycle: Sender<Block>,
@@ -35,7 +35,7 @@ impl FrameStream {
         self.blocks.recv().ok()
     }
 
-    /// Hand a recorded block back for reuse.
+    /// Hand a consumed block back for reuse.
     pub fn recycle(&self, block: Block) {
         // The simulation may have ended; a block nobody takes back is simply freed.
         let _ = self.recycle.try_send(block);
@@ -51,7 +51,7 @@ pub fn spawn(
     stop: Arc<AtomicBool>,
     block_len: usize,
     capacity: usize,
-) -> std::io::Result<(FrameStream, JoinHandle<RunOutcome>)> {
+) -> std::io::Result<(FrameStream, JoinHandle<ThreadOutcome>)> {
     let (sender, blocks) = bounded::<Block>(capacity);
     // Every block in flight fits here, so recycling never blocks and never allocates.
     let (recycle, recycled) = bounded::<Block>(capacity + 2);
@@ -60,7 +60,6 @@ pub fn spawn(
         let mut pacer = Pacer::new(pacing, scenario.dt);
         let mut block: Block = Vec::with_capacity(block_len);
         let mut filled = 0;
-        let mut receiver_alive = true;
         loop {
             let release = pacer.release(simulation.frame().time);
             match block.get_mut(filled) {
@@ -69,8 +68,9 @@ pub fn spawn(
             }
             block[filled].release = release;
             filled += 1;
-            let interrupted = stop.load(Ordering::SeqCst);
-            let last = simulation.is_done() || interrupted;
+            let stopped = stop.load(Ordering::SeqCst);
+            let last = simulation.is_done() || stopped;
+            let mut receiver_alive = true;
             if filled >= block_len || last {
                 block.truncate(filled);
                 let next = recycled.try_recv().unwrap_or_else(|_| Vec::with_capacity(block_len));
@@ -78,12 +78,9 @@ pub fn spawn(
                 filled = 0;
             }
             if last || !receiver_alive {
-                let mut metrics = simulation.metrics().clone();
-                metrics.interrupted = interrupted || !receiver_alive;
-                metrics.finish();
-                return RunOutcome {
-                    metrics,
+                return ThreadOutcome {
                     pacing: pacer.stats(),
+                    interrupted: stopped || !receiver_alive,
                 };
             }
             simulation.advance();

@@ -74,7 +74,7 @@ fn simulate(
         assert!(d.abs() <= law.gains.l_delta + 1e-12);
         let h = CONTROL_DT / SUBSTEPS as f64;
         for j in 0..SUBSTEPS {
-            x = rk4_step(t + j as f64 * h, &x, h, |_, x| Xi::new(x[1], f(x) + G * u + d));
+            x = rk4_step(t + j as f64 * h, &x, h, |_, _, x| Xi::new(x[1], f(x) + G * u + d));
         }
     }
     trace.tail_mean_eta1 /= tail_samples.max(1) as f64;

@@ -1,7 +1,6 @@
 //! The binary, end to end: record a scenario headless, read the `.rrd` back with Rerun's query
 //! engine, and check what a user would look for.
 
-
 use crate::common::{Recording, assert_rrd_verifies, quadviz, run_ok, scenario};
 
 #[test]

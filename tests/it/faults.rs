@@ -2,7 +2,6 @@
 //! promised, a controller that blows up (signals are in `signals.rs`). Each ends in a clear message
 //! and a usable result.
 
-
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use quadviz::scenario::Scenario;
-use quadviz::sim::Simulation;
+use quadviz::session::run_headless;
 
 fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
@@ -29,13 +29,8 @@ fn shipped_scenarios() -> Vec<PathBuf> {
 /// The summary JSON and table of one scenario, run through the library.
 fn summary_of(path: &Path) -> (String, String) {
     let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let mut simulation = Simulation::new(&scenario);
-    while !simulation.is_done() {
-        simulation.advance();
-    }
-    let mut metrics = simulation.metrics().clone();
-    metrics.finish();
-    (serde_json::to_string_pretty(&metrics).unwrap() + "\n", metrics.table())
+    let summary = run_headless(&scenario);
+    (serde_json::to_string_pretty(&summary).unwrap() + "\n", summary.table())
 }
 
 /// Compare `actual` with the golden file `name`, or write it when blessing.
@@ -45,8 +40,8 @@ fn compare(name: &str, actual: &str) -> Result<(), String> {
         std::fs::write(&path, actual).unwrap();
         return Ok(());
     }
-    let expected = std::fs::read_to_string(&path)
-        .map_err(|e| format!("{}: {e} (QUADVIZ_BLESS=1 writes it)", path.display()))?;
+    let expected =
+        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (QUADVIZ_BLESS=1 writes it)", path.display()))?;
     if expected == actual {
         return Ok(());
     }

@@ -2,26 +2,17 @@
 
 use std::path::Path;
 
-use quadviz::metrics::{ChannelMetrics, ControllerMetrics, Metrics};
 use quadviz::scenario::Scenario;
+use quadviz::session::run_headless;
 use quadviz::sim::Simulation;
+use quadviz::summary::{ChannelSummary, ControllerSummary, Summary};
 
 fn paper() -> Scenario {
     Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")))
         .expect("paper.toml is valid")
 }
 
-fn run(scenario: &Scenario) -> Metrics {
-    let mut simulation = Simulation::new(scenario);
-    while !simulation.is_done() {
-        simulation.advance();
-    }
-    let mut metrics = simulation.metrics().clone();
-    metrics.finish();
-    metrics
-}
-
-fn controller<'a>(metrics: &'a Metrics, name: &str) -> &'a ControllerMetrics {
+fn controller<'a>(metrics: &'a Summary, name: &str) -> &'a ControllerSummary {
     metrics
         .controllers
         .iter()
@@ -29,16 +20,16 @@ fn controller<'a>(metrics: &'a Metrics, name: &str) -> &'a ControllerMetrics {
         .expect("controller in paper.toml")
 }
 
-fn pairs(metrics: &Metrics) -> impl Iterator<Item = (&ChannelMetrics, &ChannelMetrics)> {
+fn pairs(metrics: &Summary) -> impl Iterator<Item = (&ChannelSummary, &ChannelSummary)> {
     controller(metrics, "SMC")
         .channels
-        .iter()
-        .zip(&controller(metrics, "SMC-BLF").channels)
+        .values()
+        .zip(controller(metrics, "SMC-BLF").channels.values())
 }
 
 #[test]
 fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
-    let metrics = run(&paper());
+    let metrics = run_headless(&paper());
     for (smc, blf) in pairs(&metrics) {
         assert!(
             !smc.constraint_held,
@@ -65,7 +56,7 @@ fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
 
 #[test]
 fn both_controllers_settle_within_half_a_second_of_each_other() {
-    let metrics = run(&paper());
+    let metrics = run_headless(&paper());
     for (smc, blf) in pairs(&metrics) {
         let (a, b) = (
             smc.settling_time.expect("SMC settles"),
@@ -86,7 +77,7 @@ fn both_controllers_settle_within_half_a_second_of_each_other() {
 
 #[test]
 fn smc_blf_input_chatters_orders_of_magnitude_less() {
-    let metrics = run(&paper());
+    let metrics = run_headless(&paper());
     for (smc, blf) in pairs(&metrics) {
         // Once the transient is over (t ≥ 5 s) the BLF inputs are smooth.
         let steady = smc.steady_chattering / blf.steady_chattering;
@@ -100,7 +91,7 @@ fn smc_blf_input_chatters_orders_of_magnitude_less() {
 
 #[test]
 fn every_measured_reaching_time_is_within_its_bound() {
-    let metrics = run(&paper());
+    let metrics = run_headless(&paper());
     for c in &metrics.controllers {
         for m in &c.channels {
             let reached = m
@@ -142,7 +133,7 @@ fn seeded_noise_is_reproducible_and_the_seed_matters() {
                 "disturbance = { amplitude = 1.0, omega = 1.0 }",
                 "disturbance = { amplitude = 0.5, omega = 1.0, noise = 0.4 }",
             );
-        run(&Scenario::parse(&text, Path::new("noisy.toml")).unwrap())
+        run_headless(&Scenario::parse(&text, Path::new("noisy.toml")).unwrap())
     };
     let (first, again, other) = (noisy(7), noisy(7), noisy(8));
     assert_eq!(first, again);

@@ -1,4 +1,5 @@
-//! Scenario errors that point at the file, line, column and field, and say what would be valid.
+//! Scenario errors that point at the file, line, column and field, and say what would be valid;
+//! and the translation of toml_edit's and serde's errors into them.
 
 use std::fmt;
 use std::ops::Range;
@@ -62,7 +63,7 @@ pub enum Segment {
     Index(usize),
 }
 
-/// A key path, built with [`path!`](crate::scenario) style helpers in the validator.
+/// A key path into the scenario file, e.g. `controllers[1].gains.roll`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct FieldPath(pub Vec<Segment>);
 
@@ -149,6 +150,91 @@ impl Locator<'_> {
         }
         let (k, _) = item.as_table_like()?.get_key_value(key)?;
         Some((k.span()?.start, path.key(key).to_string()))
+    }
+}
+
+impl Locator<'_> {
+    /// A toml_edit syntax error, on one line.
+    pub fn syntax(&self, e: &toml_edit::TomlError) -> ScenarioError {
+        let at = e.span().map_or(0, |s| s.start);
+        // toml_edit puts its "expected ..." on a line of its own: keep the message on one line.
+        let lines: Vec<&str> = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+        let message = match lines.join("; ") {
+            // toml_edit says nothing when the file ends after a `key =`.
+            m if m.is_empty() && at >= self.text.trim_end().len() => {
+                "the file ends where a value is expected after `=`".to_owned()
+            }
+            m if m.is_empty() => "unexpected text".to_owned(),
+            m => m,
+        };
+        let field = duplicate_key_field(&message).unwrap_or_default();
+        self.at(at, field, format!("TOML syntax: {message}"))
+    }
+
+    /// A serde error from reading the document into the file types, at the field it is about.
+    pub fn serde(&self, e: &toml_edit::de::Error) -> ScenarioError {
+        let at = e.span().map_or(0, |s| s.start);
+        let message = explain_serde(e.message());
+        // An error about the root table (a missing top-level field) has the root's span, which
+        // starts at the first key: that key is not the field.
+        let about_root = e.span().is_none() || e.span() == self.document.and_then(|d| d.as_item().span());
+        let mut field = if about_root { String::new() } else { self.path_at(at) };
+        if let Some(missing) = quoted_after(e.message(), "missing field") {
+            field = if field.is_empty() {
+                missing
+            } else {
+                format!("{field}.{missing}")
+            };
+        }
+        // Internally tagged enums (`reference`) are buffered by serde, which loses the span of
+        // an unknown key: the error points at the table, so find the key in it.
+        if let Some(unknown) = quoted_after(e.message(), "unknown field")
+            && field != unknown
+            && !field.ends_with(&format!(".{unknown}"))
+            && let Some((key_at, key_field)) = self.key_in_table_at(at, &unknown)
+        {
+            return self.at(key_at, key_field, message);
+        }
+        self.at(at, field, message)
+    }
+}
+
+/// The dotted key a toml_edit "duplicate key `K` in table `T`" (or "in document root") names.
+fn duplicate_key_field(message: &str) -> Option<String> {
+    let marker = "duplicate key `";
+    let (key, rest) = message[message.find(marker)? + marker.len()..].split_once('`')?;
+    if rest.starts_with(" in document root") {
+        return Some(key.to_owned());
+    }
+    let (table, _) = rest.strip_prefix(" in table `")?.split_once('`')?;
+    Some(format!("{table}.{key}"))
+}
+
+/// The first back-quoted word after `marker` in a serde message.
+fn quoted_after(message: &str, marker: &str) -> Option<String> {
+    let rest = &message[message.find(marker)? + marker.len()..];
+    let start = rest.find('`')? + 1;
+    let end = start + rest[start..].find('`')?;
+    Some(rest[start..end].to_owned())
+}
+
+/// serde's message, with a "did you mean" for a misspelt key or variant.
+fn explain_serde(message: &str) -> String {
+    let message = message.trim();
+    let unknown = quoted_after(message, "unknown field").or_else(|| quoted_after(message, "unknown variant"));
+    let (Some(unknown), Some(list)) = (unknown, message.split_once("expected ").map(|(_, l)| l)) else {
+        return message.to_owned();
+    };
+    let candidates: Vec<&str> = list.split('`').skip(1).step_by(2).collect();
+    let best = candidates
+        .iter()
+        .map(|c| (strsim::damerau_levenshtein(&unknown, c), *c))
+        .min()
+        // Not when every character would change: `x` is not a misspelt `dt`.
+        .filter(|(distance, c)| *distance <= 2.max(c.len() / 3) && *distance < unknown.chars().count());
+    match best {
+        Some((_, suggestion)) => format!("{message}; did you mean `{suggestion}`?"),
+        None => message.to_owned(),
     }
 }
 

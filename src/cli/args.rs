@@ -1,0 +1,140 @@
+//! The arguments, as clap parses them. Ranges are checked here by value parsers; what they mean
+//! together is resolved by [`super::plan`].
+
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use clap::{Parser, Subcommand};
+use rerun::external::re_uri::ProxyUri;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "quadviz",
+    version,
+    about = "Simulate a quadrotor under finite-time SMC and SMC-BLF and record it to Rerun",
+    long_about = "Simulate a quadrotor under finite-time sliding mode control (SMC) and SMC with a \
+barrier Lyapunov function (SMC-BLF), at 1 kHz, and stream poses, constraint bands, sliding \
+variables and inputs to Rerun.\n\n\
+Examples:\n  quadviz scenarios/paper.toml --save paper.rrd   # headless: record to a file\n  \
+quadviz scenarios/paper.toml                     # live, in a spawned Rerun viewer\n  \
+quadviz check scenarios/paper.toml               # validate only\n\n\
+Exit codes: 0 success, 1 run failure, 2 invalid scenario or arguments, 130/143 stopped by SIGINT/SIGTERM \
+(the recording of what ran is kept and valid).",
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate a scenario file without running it.
+    Check {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+    },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML). Every field is documented in scenarios/reference.toml.
+    #[arg(required = true)]
+    pub scenario: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub sink: SinkArgs,
+
+    /// Pace the run in real time (the default when a viewer watches live: --spawn, --connect).
+    #[arg(long, conflicts_with_all = ["speed", "fast"])]
+    pub realtime: bool,
+
+    /// Pace the run at X simulated seconds per wall second, 0.001 to 1000 (e.g. 0.25 for slow motion).
+    #[arg(long, value_name = "X", conflicts_with = "fast", value_parser = parse_speed)]
+    pub speed: Option<f64>,
+
+    /// Run as fast as possible (the default when saving with --save or --stdout).
+    #[arg(long)]
+    pub fast: bool,
+
+    /// Also write the summary table's numbers as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub summary: Option<PathBuf>,
+
+    /// Print only warnings and errors, not the summary table.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Where the recording goes. These are the flags of Rerun's own `RerunArgs`, with the same
+/// names and precedence (--stdout, then --save, then --connect, else a spawned viewer), held
+/// here so that quadviz knows which sink it is writing to: the pacing, the health checks and
+/// the error messages depend on it.
+#[derive(Debug, clap::Args)]
+pub struct SinkArgs {
+    /// Start a new Rerun Viewer process and feed it data in real time (the default sink).
+    #[arg(long)]
+    pub spawn: bool,
+
+    /// Save the recording to an .rrd file, as fast as possible, without a viewer.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+
+    /// Write the recording to standard output, to be piped into a Rerun Viewer (`| rerun -`).
+    #[arg(long, short = 'o')]
+    pub stdout: bool,
+
+    /// Send the recording to a running Rerun Viewer, at a URL of the form
+    /// rerun+http://HOST:PORT/proxy (default rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", value_parser = parse_viewer_url)]
+    #[allow(clippy::option_option)] // absent, given bare (the default URL), or given a URL
+    pub connect: Option<Option<ProxyUri>>,
+}
+
+/// The range of `--speed`, simulated seconds per wall second.
+const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
+
+fn parse_speed(text: &str) -> Result<f64, String> {
+    let speed: f64 = text.parse().map_err(|_| format!("{text:?} is not a number"))?;
+    if SPEED_RANGE.contains(&speed) {
+        Ok(speed)
+    } else {
+        Err(format!(
+            "simulated seconds per wall second must be in [{}, {}], got {speed}",
+            SPEED_RANGE.start(),
+            SPEED_RANGE.end()
+        ))
+    }
+}
+
+fn parse_viewer_url(text: &str) -> Result<ProxyUri, String> {
+    ProxyUri::from_str(text).map_err(|e| format!("{e} (expected rerun+http://HOST:PORT/proxy)"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speed_is_checked_against_its_range() {
+        assert_eq!(parse_speed("0.25"), Ok(0.25));
+        assert_eq!(parse_speed("1000"), Ok(1000.0));
+        assert!(parse_speed("0").unwrap_err().contains("[0.001, 1000]"));
+        assert!(parse_speed("2000").is_err());
+        assert!(parse_speed("fast").unwrap_err().contains("not a number"));
+        assert!(parse_speed("NaN").is_err());
+    }
+
+    #[test]
+    fn viewer_urls_are_parsed_by_rerun() {
+        let uri = parse_viewer_url("rerun+http://example.org:1234/proxy").unwrap();
+        assert_eq!(
+            (uri.origin.host.to_string(), uri.origin.port),
+            ("example.org".into(), 1234)
+        );
+        assert!(parse_viewer_url("http://example.org").is_err());
+    }
+}

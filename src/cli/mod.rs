@@ -1,0 +1,13 @@
+//! The command line: arguments as clap parses them ([`args`]), resolved into a [`Plan`] that says
+//! what to do ([`plan`]), carried out by [`execute`]. The binary only maps the outcome to an exit
+//! code.
+
+mod args;
+mod execute;
+mod plan;
+mod signals;
+
+pub use args::{Cli, Command, RunArgs, SinkArgs};
+pub use execute::{Failure, execute};
+pub use plan::{Plan, RunPlan, Sink};
+pub use signals::Signals;

@@ -1,0 +1,90 @@
+//! Column buffers: rows gathered per entity, sent in one `send_columns` call.
+
+use nalgebra::UnitQuaternion;
+use rerun::{Quaternion, RecordingStream, Scalars, TimeColumn, Transform3D};
+
+use super::{RecordResult, TIMELINE};
+
+pub(super) fn nanos(time: f64) -> i64 {
+    (time * 1e9).round() as i64
+}
+
+/// One entity's scalar columns: `width` values per row.
+pub(super) struct ScalarColumn {
+    entity: String,
+    width: usize,
+    times: Vec<i64>,
+    values: Vec<f64>,
+}
+
+impl ScalarColumn {
+    pub(super) fn new(entity: String, width: usize) -> Self {
+        Self {
+            entity,
+            width,
+            times: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    pub(super) fn push(&mut self, time: i64, values: &[f64]) {
+        debug_assert_eq!(values.len(), self.width);
+        self.times.push(time);
+        self.values.extend_from_slice(values);
+    }
+
+    /// Send the buffered rows; returns how many numbers they held.
+    pub(super) fn send(&mut self, rec: &RecordingStream) -> RecordResult<u64> {
+        if self.times.is_empty() {
+            return Ok(0);
+        }
+        let rows = self.times.len();
+        let values = self.values.len() as u64;
+        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
+        let scalars = Scalars::new(self.values.drain(..)).columns(std::iter::repeat_n(self.width, rows))?;
+        rec.send_columns(self.entity.as_str(), [times], scalars)?;
+        Ok(values)
+    }
+}
+
+/// One entity's pose columns.
+pub(super) struct PoseColumn {
+    entity: String,
+    times: Vec<i64>,
+    translations: Vec<[f32; 3]>,
+    rotations: Vec<Quaternion>,
+}
+
+impl PoseColumn {
+    pub(super) fn new(entity: String) -> Self {
+        Self {
+            entity,
+            times: Vec::new(),
+            translations: Vec::new(),
+            rotations: Vec::new(),
+        }
+    }
+
+    pub(super) fn push(&mut self, time: i64, position: [f64; 3], [roll, pitch, yaw]: [f64; 3]) {
+        let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+        self.times.push(time);
+        self.translations.push(position.map(|v| v as f32));
+        self.rotations
+            .push(Quaternion::from_xyzw([q.i as f32, q.j as f32, q.k as f32, q.w as f32]));
+    }
+
+    /// Send the buffered poses; returns how many numbers they held (3 + 4 per pose).
+    pub(super) fn send(&mut self, rec: &RecordingStream) -> RecordResult<u64> {
+        if self.times.is_empty() {
+            return Ok(0);
+        }
+        let values = 7 * self.times.len() as u64;
+        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
+        let columns = Transform3D::update_fields()
+            .with_many_translation(self.translations.drain(..))
+            .with_many_quaternion(self.rotations.drain(..))
+            .columns_of_unit_batches()?;
+        rec.send_columns(self.entity.as_str(), [times], columns)?;
+        Ok(values)
+    }
+}

@@ -1,0 +1,263 @@
+//! The summary of a run: a [`SummaryBuilder`] fed every frame by whoever drives the simulation,
+//! in O(1) memory per controller and channel, that finishes into a [`Summary`].
+
+mod table;
+
+use serde::Serialize;
+
+use crate::channel::{Channel, PerChannel};
+use crate::control::Controller;
+use crate::scenario::Scenario;
+use crate::sim::{self, Frame};
+
+/// One channel of one controller, over the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelSummary {
+    pub channel: &'static str,
+    pub unit: &'static str,
+    /// max |y| over the run, channel units.
+    pub max_abs_output: f64,
+    /// h_c, channel units.
+    pub constraint: f64,
+    /// max |y| ≤ h_c.
+    pub constraint_held: bool,
+    /// Time spent with |y| > h_c, s.
+    pub time_outside_constraint: f64,
+    /// max |η1|, channel units.
+    pub max_abs_error: f64,
+    /// h_b, channel units.
+    pub barrier: f64,
+    /// First time σ reached or crossed 0, s; none if it never did.
+    pub reaching_time: Option<f64>,
+    /// The law's bound on the reaching time (eq. 30 / eq. 46), s.
+    pub reaching_bound: f64,
+    /// Time after which |η1| stayed within the settling band, s; none if it ended outside.
+    pub settling_time: Option<f64>,
+    /// Settling band on |η1|, channel units.
+    pub settling_band: f64,
+    /// √(mean η1²), channel units.
+    pub rms_error: f64,
+    /// Total variation of the channel's input per second of run, input units per s.
+    pub chattering: f64,
+    /// The same over the steady-state window (from `steady_from`), input units per s:
+    /// chattering once the transient is over.
+    pub steady_chattering: f64,
+}
+
+/// One controller, over the run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControllerSummary {
+    pub name: String,
+    pub law: &'static str,
+    pub channels: PerChannel<ChannelSummary>,
+    /// Steps in which at least one rotor had to be clamped at Ω = 0.
+    pub clamped_steps: u64,
+    /// Simulated time this controller ran to, s.
+    pub end_time: f64,
+    /// Why the controller stopped early, if it did.
+    pub fault: Option<FaultRecord>,
+}
+
+/// When and why a controller stopped.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultRecord {
+    /// s.
+    pub time: f64,
+    pub cause: String,
+}
+
+/// The whole run, finished: what the table and `--summary FILE.json` show.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    /// Simulated time covered, s.
+    pub simulated_time: f64,
+    /// Whether the run was stopped (signal) before its end.
+    pub interrupted: bool,
+    pub controllers: Vec<ControllerSummary>,
+    /// Start of the steady-state window, s.
+    pub steady_from: f64,
+}
+
+/// What a channel's figures are derived from at the end.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Accumulator {
+    samples: u64,
+    sum_sq_error: f64,
+    total_variation: f64,
+    steady_variation: f64,
+    previous_input: Option<f64>,
+    previous_sigma: Option<f64>,
+    last_outside_band: Option<f64>,
+    first_time: f64,
+    last_time: f64,
+}
+
+/// A summary being accumulated, frame by frame.
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    /// The figures that are final as they are observed (maxima, times); the rest is derived
+    /// from the accumulators by [`Self::finish`].
+    summary: Summary,
+    accumulators: Vec<PerChannel<Accumulator>>,
+    controllers: Vec<Controller>,
+    dt: f64,
+}
+
+impl SummaryBuilder {
+    pub fn new(scenario: &Scenario) -> Self {
+        let controllers = scenario
+            .controllers
+            .iter()
+            .map(|spec| ControllerSummary {
+                name: spec.name.clone(),
+                law: spec.controller.law.name(),
+                channels: PerChannel::from_fn(|channel| {
+                    let c = &scenario.channels[channel];
+                    ChannelSummary {
+                        channel: channel.name(),
+                        unit: channel.unit(),
+                        max_abs_output: 0.0,
+                        constraint: c.constraint,
+                        constraint_held: true,
+                        time_outside_constraint: 0.0,
+                        max_abs_error: 0.0,
+                        barrier: c.barrier,
+                        reaching_time: None,
+                        reaching_bound: f64::NAN,
+                        settling_time: None,
+                        settling_band: scenario.metrics.settling_band * c.barrier,
+                        rms_error: 0.0,
+                        chattering: 0.0,
+                        steady_chattering: 0.0,
+                    }
+                }),
+                clamped_steps: 0,
+                end_time: 0.0,
+                fault: None,
+            })
+            .collect();
+        Self {
+            summary: Summary {
+                scenario: scenario.name.clone(),
+                simulated_time: 0.0,
+                interrupted: false,
+                controllers,
+                steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
+            },
+            accumulators: vec![PerChannel::default(); scenario.controllers.len()],
+            controllers: scenario.controllers.iter().map(|c| c.controller.clone()).collect(),
+            dt: scenario.dt,
+        }
+    }
+
+    /// Take one frame into account.
+    pub fn observe(&mut self, frame: &Frame) {
+        let t = frame.time;
+        let steady_from = self.summary.steady_from;
+        self.summary.simulated_time = t;
+        for (i, fault) in &frame.faults {
+            let summary = &mut self.summary.controllers[*i];
+            summary.fault = Some(FaultRecord {
+                time: t,
+                cause: fault.to_string(),
+            });
+            summary.end_time = t;
+            // The state that faulted still happened: it counts for the constraint and the error.
+            let state = &frame.vehicles[*i].state;
+            for (channel, m) in summary.channels.iter_mut() {
+                m.observe_output(state.output(channel));
+            }
+            if let sim::Fault::Barrier(b) = fault {
+                let m = &mut summary.channels[b.channel];
+                m.max_abs_error = m.max_abs_error.max(b.outside.eta1.abs());
+            }
+        }
+        let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
+        for ((summary, accumulators), (vehicle, controller)) in
+            controllers.zip(frame.vehicles.iter().zip(&self.controllers))
+        {
+            if !vehicle.active {
+                continue;
+            }
+            summary.end_time = t;
+            summary.clamped_steps += u64::from(vehicle.clamped > 0);
+            for channel in Channel::ALL {
+                let m = &mut summary.channels[channel];
+                let acc = &mut accumulators[channel];
+                let signals = &vehicle.command.channels[channel];
+                let e = signals.errors;
+                if m.observe_output(vehicle.state.output(channel)) {
+                    m.time_outside_constraint += self.dt;
+                }
+                if acc.samples == 0 {
+                    acc.first_time = t;
+                    m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e);
+                }
+                m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
+                if m.reaching_time.is_none() {
+                    match acc.previous_sigma {
+                        _ if e.sigma == 0.0 => m.reaching_time = Some(t),
+                        Some(previous) if previous.signum() != e.sigma.signum() => m.reaching_time = Some(t),
+                        _ => {}
+                    }
+                }
+                acc.previous_sigma = Some(e.sigma);
+                if e.eta1.abs() > m.settling_band {
+                    acc.last_outside_band = Some(t);
+                }
+                acc.samples += 1;
+                acc.sum_sq_error += e.eta1 * e.eta1;
+                if let Some(previous) = acc.previous_input {
+                    let variation = (signals.input - previous).abs();
+                    acc.total_variation += variation;
+                    if t > steady_from {
+                        acc.steady_variation += variation;
+                    }
+                }
+                acc.previous_input = Some(signals.input);
+                acc.last_time = t;
+            }
+        }
+    }
+
+    /// The summary of every frame observed; `interrupted` says the run was stopped before its
+    /// end.
+    pub fn finish(self, interrupted: bool) -> Summary {
+        let mut summary = self.summary;
+        summary.interrupted = interrupted;
+        let steady_from = summary.steady_from;
+        for (controller, accumulators) in summary.controllers.iter_mut().zip(&self.accumulators) {
+            for (m, acc) in controller.channels.values_mut().zip(accumulators.values()) {
+                if acc.samples == 0 {
+                    continue;
+                }
+                m.rms_error = (acc.sum_sq_error / acc.samples as f64).sqrt();
+                let span = acc.last_time - acc.first_time;
+                m.chattering = if span > 0.0 { acc.total_variation / span } else { 0.0 };
+                let steady_span = acc.last_time - steady_from;
+                m.steady_chattering = if steady_span > 0.0 {
+                    acc.steady_variation / steady_span
+                } else {
+                    0.0
+                };
+                m.settling_time = match acc.last_outside_band {
+                    None => Some(acc.first_time),
+                    Some(last) if last < acc.last_time => Some(last + self.dt),
+                    Some(_) => None,
+                };
+            }
+        }
+        summary
+    }
+}
+
+impl ChannelSummary {
+    /// Take output `y` into max|y| and the constraint; true when it is outside |y| ≤ h_c.
+    fn observe_output(&mut self, y: f64) -> bool {
+        self.max_abs_output = self.max_abs_output.max(y.abs());
+        let outside = y.abs() > self.constraint;
+        self.constraint_held &= !outside;
+        outside
+    }
+}

@@ -1,0 +1,78 @@
+//! The summary as the fixed-width text table printed at the end of a run.
+
+use std::fmt::Write as _;
+
+use super::Summary;
+
+impl Summary {
+    /// The summary as a fixed-width text table, one row per controller and channel.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
+        let _ = writeln!(
+            out,
+            "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11} {:>11}",
+            "controller",
+            "channel",
+            "max|y|",
+            "h_c",
+            "held",
+            "max|η1|",
+            "h_b",
+            "reach s",
+            "bound s",
+            "settle s",
+            "RMS η1",
+            "TV(u)/s",
+            "steady TV/s"
+        );
+        for c in &self.controllers {
+            for m in c.channels.values() {
+                let _ = writeln!(
+                    out,
+                    "{:<16} {:<8} {:>9.4} {:>7.3} {:>5} {:>9.4} {:>7.3} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4} {:>11.4}",
+                    c.name,
+                    m.channel,
+                    m.max_abs_output,
+                    m.constraint,
+                    if m.constraint_held { "yes" } else { "NO" },
+                    m.max_abs_error,
+                    m.barrier,
+                    opt(m.reaching_time),
+                    m.reaching_bound,
+                    opt(m.settling_time),
+                    m.rms_error,
+                    m.chattering,
+                    m.steady_chattering
+                );
+            }
+            if c.clamped_steps > 0 {
+                let _ = writeln!(
+                    out,
+                    "{:<16} rotors clamped at Ω = 0 in {} steps",
+                    c.name, c.clamped_steps
+                );
+            }
+            if let Some(fault) = &c.fault {
+                let _ = writeln!(
+                    out,
+                    "{:<16} STOPPED at t = {:.3} s: {}",
+                    c.name, fault.time, fault.cause
+                );
+            }
+        }
+        let _ = writeln!(
+            out,
+            "TV(u)/s: total variation of the channel's input per second (chattering); steady: from t = {} s",
+            self.steady_from
+        );
+        if self.interrupted {
+            let _ = writeln!(
+                out,
+                "interrupted at t = {:.3} s: the figures cover what ran",
+                self.simulated_time
+            );
+        }
+        out
+    }
+}
