@@ -5,11 +5,29 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 use quadviz::scenario::{Scenario, ScenarioError};
 
 const BASE: &str = include_str!("../../scenarios/paper.toml");
 const CASES: u32 = 5000;
+
+/// The same cases on every run (another seed explores others: `QUADVIZ_FUZZ_SEED=N`), and any
+/// failure found is kept in a committed file and tried first from then on.
+fn config() -> ProptestConfig {
+    let seed = std::env::var("QUADVIZ_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(9_273_006);
+    ProptestConfig {
+        cases: CASES,
+        rng_seed: RngSeed::Fixed(seed),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "tests/it/scenario_fuzz.proptest-regressions",
+        ))),
+        ..ProptestConfig::default()
+    }
+}
 
 /// Parse `text` and check the outcome: `Ok`, or a well-formed located diagnostic.
 fn check(text: &str) -> Result<(), TestCaseError> {
@@ -360,7 +378,7 @@ fn tomlish() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(config())]
 
     #[test]
     fn mutated_base_scenarios_are_ok_or_located_errors(mutations in prop::collection::vec(mutation(), 1..5)) {

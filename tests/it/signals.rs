@@ -1,13 +1,36 @@
 //! Ctrl-C and SIGTERM stop a run cleanly: the `.rrd` keeps every step up to the signal and its
 //! footer, the summary covers what ran, and the exit code is 128 + the signal number.
-
+//!
+//! Each signal is sent at a sign from the process, not after a fixed sleep: when the recording's
+//! first bytes appear (the process is up and recording), or once it has grown by a given amount
+//! (the run is streaming steps; at 1 kHz the paper run writes about 1 MB per simulated second).
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
 
-fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json::Value) {
+/// When to send the signal: once the recording holds at least this many bytes.
+#[derive(Debug, Clone, Copy)]
+struct Once(u64);
+
+/// The recording has begun: its first bytes are on disk.
+const RECORDING: Once = Once(1);
+
+/// Wait until the file at `path` holds `at_least` bytes; panics after 8 s.
+fn wait_for(path: &std::path::Path, Once(at_least): Once) {
+    let started = Instant::now();
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < at_least {
+        assert!(
+            started.elapsed() < Duration::from_secs(8),
+            "{} did not reach {at_least} bytes within 8 s",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value) {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
     let summary = dir.path().join("summary.json");
@@ -22,7 +45,7 @@ fn interrupt_after(signal: &str, after: Duration) -> (i32, Recording, serde_json
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(after);
+    wait_for(&rrd, when);
     let status = Command::new("kill")
         .arg(format!("-{signal}"))
         .arg(child.id().to_string())
@@ -49,8 +72,8 @@ fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde
     let stopped_at = summary["metrics"]["simulated_time"].as_f64().unwrap();
     assert!(summary["metrics"]["interrupted"].as_bool().unwrap());
     assert!(
-        (0.3..9.0).contains(&stopped_at),
-        "stopped at {stopped_at} s of simulated time"
+        stopped_at > 0.0 && stopped_at < 9.0,
+        "stopped at {stopped_at} s of simulated time, mid-run"
     );
     let rows = recording.scalars("/plots/roll/output");
     let expected = (stopped_at * 1000.0).round() as usize + 1;
@@ -62,29 +85,30 @@ fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde
 
 #[test]
 fn sigint_leaves_a_valid_recording_of_what_ran_and_exits_130() {
-    let (code, recording, summary) = interrupt_after("INT", Duration::from_millis(1500));
+    let (code, recording, summary) = interrupt_at("INT", Once(1_000_000));
     assert_eq!(code, 130);
     assert_holds_every_step_up_to_the_stop(&recording, &summary);
 }
 
 #[test]
 fn sigterm_leaves_a_valid_recording_of_what_ran_and_exits_143() {
-    let (code, recording, summary) = interrupt_after("TERM", Duration::from_millis(1200));
+    let (code, recording, summary) = interrupt_at("TERM", Once(300_000));
     assert_eq!(code, 143);
     assert_holds_every_step_up_to_the_stop(&recording, &summary);
 }
 
 #[test]
 fn a_signal_at_any_moment_leaves_a_valid_recording_of_what_ran() {
-    // From just after start-up (the handlers are installed before anything else) to mid-run.
-    for (delay_ms, signal, code) in [
-        (30, "INT", 130),
-        (80, "TERM", 143),
-        (150, "INT", 130),
-        (400, "TERM", 143),
+    // From the moment the recording begins (the handlers are installed before anything else) to
+    // mid-run.
+    for (when, signal, code) in [
+        (RECORDING, "INT", 130),
+        (RECORDING, "TERM", 143),
+        (Once(50_000), "INT", 130),
+        (Once(400_000), "TERM", 143),
     ] {
-        let (exit, recording, summary) = interrupt_after(signal, Duration::from_millis(delay_ms));
-        assert_eq!(exit, code, "SIG{signal} after {delay_ms} ms");
+        let (exit, recording, summary) = interrupt_at(signal, when);
+        assert_eq!(exit, code, "SIG{signal} at {when:?}");
         let stopped_at = summary["metrics"]["simulated_time"].as_f64().unwrap();
         let rows = recording.scalars("/plots/roll/output");
         assert_eq!(
