@@ -11,3 +11,4 @@ mod physics;
 mod scenario_errors;
 mod scenario_fuzz;
 mod signals;
+mod structure;
