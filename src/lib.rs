@@ -10,18 +10,21 @@
 //! line is resolved into a plan in [`cli`]; the binary only maps its outcome to an exit code.
 //!
 //! The layers, each importing only those before it: `channel` → `model`, `integrate`,
-//! `reference`, `disturbance` → `control` → `scenario` → `sim` → `summary`, `record` →
-//! `session` → `cli`.
+//! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
+//! `sim` → `summary`, `record` → `session` → `cli`.
 
 pub mod channel;
 pub mod cli;
+pub mod constraint;
 pub mod control;
 pub mod disturbance;
 pub mod integrate;
 pub mod model;
+pub mod motors;
 pub mod record;
 pub mod reference;
 pub mod scenario;
+pub mod sensors;
 pub mod session;
 pub mod sim;
 pub mod summary;

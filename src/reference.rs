@@ -1,4 +1,5 @@
-//! Reference signals y_d(t) with their first two derivatives, all analytic.
+//! Signals of time with their first two derivatives, all analytic: the references y_d(t), and the
+//! bounds y_lo(t), y_hi(t) of an output constraint, which take the same forms.
 
 use serde::Deserialize;
 
@@ -58,6 +59,15 @@ pub enum Reference {
         #[serde(default)]
         time: f64,
     },
+    /// An exponential funnel (from − to) e^(−rate t) + to: from `from` at t = 0 towards `to`.
+    Funnel {
+        /// Channel units. Required.
+        from: f64,
+        /// Channel units. Required.
+        to: f64,
+        /// 1/s, > 0. Required.
+        rate: f64,
+    },
     /// A minimum-jerk (quintic) move from `from` to `to`, starting at `start` and lasting
     /// `duration`: y_d, ẏ_d and ÿ_d are continuous and ẏ_d = ÿ_d = 0 at both ends.
     MinimumJerk {
@@ -112,6 +122,14 @@ impl Reference {
                 value: if t < time { from } else { to },
                 ..Default::default()
             },
+            Reference::Funnel { from, to, rate } => {
+                let decay = (from - to) * (-rate * t).exp();
+                ReferenceSample {
+                    value: decay + to,
+                    rate: -rate * decay,
+                    acceleration: rate * rate * decay,
+                }
+            }
             Reference::MinimumJerk {
                 from,
                 to,
@@ -146,7 +164,9 @@ impl Reference {
             Reference::Sine { offset, amplitude, .. } | Reference::Cosine { offset, amplitude, .. } => {
                 offset.abs() + amplitude.abs()
             }
-            Reference::Step { from, to, .. } | Reference::MinimumJerk { from, to, .. } => from.abs().max(to.abs()),
+            Reference::Step { from, to, .. } | Reference::MinimumJerk { from, to, .. } | Reference::Funnel { from, to, .. } => {
+                from.abs().max(to.abs())
+            }
         }
     }
 }
@@ -181,6 +201,11 @@ mod tests {
                 to: 0.4,
                 start: 1.0,
                 duration: 2.0,
+            },
+            Reference::Funnel {
+                from: 0.5,
+                to: 0.1,
+                rate: 1.5,
             },
         ]
     }

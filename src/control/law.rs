@@ -65,6 +65,29 @@ impl Errors {
     }
 }
 
+/// The barrier on the error η1 at one instant: k_a below the reference (η1 ≤ 0) and k_b above
+/// it (η1 > 0), channel units. The paper's barrier is the symmetric constant h_b; bounds that
+/// move give k_a(t) = y_d − y_lo and k_b(t) = y_hi − y_d.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Barrier {
+    /// k_a, for η1 ≤ 0.
+    pub below: f64,
+    /// k_b, for η1 > 0.
+    pub above: f64,
+}
+
+impl Barrier {
+    /// The same barrier h on both sides.
+    pub fn symmetric(h: f64) -> Self {
+        Self { below: h, above: h }
+    }
+
+    /// k for an error η1: k_b when η1 > 0, k_a otherwise.
+    pub fn for_error(&self, eta1: f64) -> f64 {
+        if eta1 > 0.0 { self.above } else { self.below }
+    }
+}
+
 /// The error left the region where the barrier law is defined.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutsideBarrier {
@@ -83,32 +106,32 @@ pub fn sgn(v: f64) -> f64 {
     }
 }
 
-/// One channel's sliding law: u = (−c1 η2 − f + ÿ_d − v) / g, which makes σ̇ = −v + δ.
+/// One channel's sliding law: u = (−c1 η2 − f + ÿ_d − v) / g, which makes σ̇ = −v + δ. The
+/// barrier (SMC-BLF only) is given with each sample, as it may move.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlidingLaw {
     pub law: Law,
     pub gains: Gains,
-    /// Barrier h_b on |η1| (SMC-BLF only), channel units.
-    pub barrier: f64,
     pub disturbance_term: DisturbanceTerm,
     /// Reproduce the printed eq. 31's signed η1 in the barrier term (MODEL.md, item 4).
     pub signed_barrier_term: bool,
 }
 
 impl SlidingLaw {
-    /// The robust term v: κ sgn σ for SMC; for SMC-BLF
-    /// L_δ σ (or L_δ sgn σ) + (η1 σ/(h_b² − η1²) + κ √|2σ| + κ |η1|/√(h_b² − η1²)) sgn σ.
-    pub fn robust_term(&self, e: &Errors) -> Result<f64, OutsideBarrier> {
+    /// The robust term v: κ sgn σ for SMC; for SMC-BLF, with k the barrier on η1's side,
+    /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ.
+    pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
         let Gains { kappa, l_delta, .. } = self.gains;
         let s = sgn(e.sigma);
         match self.law {
             Law::Smc => Ok(kappa * s),
             Law::SmcBlf => {
-                let room = self.barrier * self.barrier - e.eta1 * e.eta1;
+                let k = barrier.for_error(e.eta1);
+                let room = k * k - e.eta1 * e.eta1;
                 if room <= 0.0 {
                     return Err(OutsideBarrier {
                         eta1: e.eta1,
-                        barrier: self.barrier,
+                        barrier: k,
                     });
                 }
                 let disturbance = match self.disturbance_term {
@@ -124,37 +147,38 @@ impl SlidingLaw {
     }
 
     /// The control input for drift `f`, input gain `g` and reference acceleration `ddy_d`.
-    pub fn input(&self, e: &Errors, f: f64, g: f64, ddy_d: f64) -> Result<f64, OutsideBarrier> {
-        Ok((-self.gains.c1 * e.eta2 - f + ddy_d - self.robust_term(e)?) / g)
+    pub fn input(&self, e: &Errors, f: f64, g: f64, ddy_d: f64, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
+        Ok((-self.gains.c1 * e.eta2 - f + ddy_d - self.robust_term(e, barrier)?) / g)
     }
 
     /// The Lyapunov function of the law's proof: σ²/2 for SMC (eq. 26), eq. 33–35 for SMC-BLF.
     /// Infinite outside the barrier.
-    pub fn lyapunov(&self, e: &Errors) -> f64 {
+    pub fn lyapunov(&self, e: &Errors, barrier: &Barrier) -> f64 {
         match self.law {
             Law::Smc => 0.5 * e.sigma * e.sigma,
-            Law::SmcBlf => e.sigma.abs() + self.barrier_potential(e.eta1),
-        }
-    }
-
-    /// ½ ln(h_b² / (h_b² − η1²)), eq. 35.
-    fn barrier_potential(&self, eta1: f64) -> f64 {
-        let h2 = self.barrier * self.barrier;
-        let room = h2 - eta1 * eta1;
-        if room <= 0.0 {
-            f64::INFINITY
-        } else {
-            0.5 * (h2 / room).ln()
+            Law::SmcBlf => e.sigma.abs() + barrier_potential(e.eta1, barrier),
         }
     }
 
     /// The theorem's bound on the time to reach σ = 0 from `e0`, s: eq. 30 as MODEL.md states it
-    /// for SMC, √2|σ0|/(κ − L_δ); eq. 46 for SMC-BLF, (√2/κ) √(|σ0| + ½ ln(h_b²/(h_b² − η10²))).
-    pub fn reaching_bound(&self, e0: &Errors) -> f64 {
+    /// for SMC, √2|σ0|/(κ − L_δ); eq. 46 for SMC-BLF, (√2/κ) √(|σ0| + ½ ln(k²/(k² − η10²))).
+    pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> f64 {
         let Gains { kappa, l_delta, .. } = self.gains;
         match self.law {
             Law::Smc => std::f64::consts::SQRT_2 * e0.sigma.abs() / (kappa - l_delta),
-            Law::SmcBlf => std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + self.barrier_potential(e0.eta1)).sqrt(),
+            Law::SmcBlf => std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt(),
         }
+    }
+}
+
+/// ½ ln(k² / (k² − η1²)), eq. 35, with k the barrier on η1's side; infinite outside it.
+fn barrier_potential(eta1: f64, barrier: &Barrier) -> f64 {
+    let k = barrier.for_error(eta1);
+    let k2 = k * k;
+    let room = k2 - eta1 * eta1;
+    if room <= 0.0 {
+        f64::INFINITY
+    } else {
+        0.5 * (k2 / room).ln()
     }
 }

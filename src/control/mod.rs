@@ -2,7 +2,7 @@
 
 mod law;
 
-pub use law::{DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, sgn};
+pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, sgn};
 
 use serde::Deserialize;
 
@@ -46,46 +46,38 @@ pub struct BarrierFault {
     pub outside: OutsideBarrier,
 }
 
-/// What differs between a controller's channels: their gains and barriers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChannelTuning {
-    pub gains: Gains,
-    /// Barrier h_b on |η1| (SMC-BLF only), channel units.
-    pub barrier: f64,
-}
-
-/// A full attitude-and-altitude controller: one law, applied to four channels.
+/// A full attitude-and-altitude controller: one law, applied to four channels that differ only
+/// in their f, g and gains.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Controller {
     pub law: Law,
     /// How SMC-BLF dominates the disturbance (ignored by SMC).
     pub disturbance_term: DisturbanceTerm,
     pub equations: Equations,
-    pub channels: PerChannel<ChannelTuning>,
+    pub gains: PerChannel<Gains>,
 }
 
 impl Controller {
     /// The sliding law this controller applies to `channel`.
     pub fn sliding_law(&self, channel: Channel) -> SlidingLaw {
-        let ChannelTuning { gains, barrier } = self.channels[channel];
         SlidingLaw {
             law: self.law,
-            gains,
-            barrier,
+            gains: self.gains[channel],
             disturbance_term: self.disturbance_term,
             signed_barrier_term: self.equations == Equations::Printed,
         }
     }
 
-    /// The inputs for plant state `x` (whose trigonometry is `attitude`), the references and the
-    /// previous sample's Ωr (rad/s; Ωr depends on U, so using the current one would be an
-    /// algebraic loop).
+    /// The inputs for the state `x` the controller sees (whose trigonometry is `attitude`), with
+    /// its model's `coefficients`, the references, the barriers and the previous sample's Ωr
+    /// (rad/s; Ωr depends on U, so using the current one would be an algebraic loop).
     pub fn command(
         &self,
         coefficients: &Coefficients,
         x: &State,
         attitude: &Attitude,
         references: &PerChannel<ReferenceSample>,
+        barriers: &PerChannel<Barrier>,
         omega_r: f64,
     ) -> Result<Command, BarrierFault> {
         let mut command = Command::default();
@@ -94,13 +86,14 @@ impl Controller {
             let reference = &references[channel];
             let errors = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
             let (f, g) = self.model_terms(channel, coefficients, x, attitude, omega_r);
+            let barrier = &barriers[channel];
             let input = law
-                .input(&errors, f, g, reference.acceleration)
+                .input(&errors, f, g, reference.acceleration, barrier)
                 .map_err(|outside| BarrierFault { channel, outside })?;
             command.inputs.set_channel(channel, input);
             command.channels[channel] = ChannelSignals {
                 errors,
-                lyapunov: law.lyapunov(&errors),
+                lyapunov: law.lyapunov(&errors, barrier),
                 input,
             };
         }

@@ -63,6 +63,31 @@ impl Vehicle {
         self.mass * self.gravity
     }
 
+    /// Every parameter as (name in a scenario's `[vehicle]` table, value, unit).
+    pub fn parameters(&self) -> [(&'static str, f64, &'static str); 9] {
+        [
+            ("mass", self.mass, "kg"),
+            ("gravity", self.gravity, "m/s²"),
+            ("arm_length", self.arm_length, "m"),
+            ("ix", self.ix, "kg·m²"),
+            ("iy", self.iy, "kg·m²"),
+            ("iz", self.iz, "kg·m²"),
+            ("rotor_inertia", self.rotor_inertia, "kg·m²"),
+            ("thrust_coefficient", self.thrust_coefficient, "N·s²"),
+            ("drag_coefficient", self.drag_coefficient, "N·m·s²"),
+        ]
+    }
+
+    /// Where this model differs from `plant`, e.g. "mass 0.65 kg (plant 0.8 kg)".
+    pub fn differences(&self, plant: &Vehicle) -> Vec<String> {
+        self.parameters()
+            .into_iter()
+            .zip(plant.parameters())
+            .filter(|((_, mine, _), (_, theirs, _))| mine != theirs)
+            .map(|((name, mine, unit), (_, theirs, _))| format!("{name} {mine} {unit} (plant {theirs} {unit})"))
+            .collect()
+    }
+
     /// The lumped coefficients a1..a5, b1..b3 of eq. 12.
     pub fn coefficients(&self) -> Coefficients {
         Coefficients {

@@ -9,10 +9,17 @@ use crate::channel::Channel;
 
 /// Root of the 3D scene, in the model's NED axes (x forward, y right, z down).
 pub const WORLD: &str = "world";
+/// The altitude constraint's floor (z = h_c, or the upper bound y_hi on z), in the 3D scene.
+pub const FLOOR: &str = "world/constraint";
+/// The altitude constraint's ceiling (the lower bound y_lo on z), when it has one.
+pub const CEILING: &str = "world/ceiling";
 /// Fault, actuator and pacing events, as a text log.
 pub const EVENTS: &str = "events";
-/// Rotor speeds Ω1..Ω4 of every controller.
+/// Rotor speeds Ω1..Ω4 commanded by every controller.
 pub const ROTORS: &str = "plots/rotors";
+/// Rotor speeds Ω1..Ω4 as the rotors turn (only with `[motors]`): under [`ROTORS`], so that its
+/// view shows both.
+pub const ACTUAL_ROTORS: &str = "plots/rotors/actual";
 /// Horizontal position x, y of every controller (not controlled).
 pub const HORIZONTAL: &str = "plots/horizontal";
 /// Real-time pacing: lateness and step-period error, µs.
@@ -56,6 +63,18 @@ impl Quantity {
 /// The entity of one channel's plot of `quantity`.
 pub fn plot(channel: Channel, quantity: Quantity) -> String {
     format!("plots/{}/{}", channel.name(), quantity.name())
+}
+
+/// The input each controller's rotors realise (only with `[motors]`), under the plot of the
+/// commanded input.
+pub fn realised_input(channel: Channel) -> String {
+    format!("{}/realised", plot(channel, Quantity::Input))
+}
+
+/// The output each controller's sensors measure (only with noisy, biased or delayed sensors),
+/// under the plot of the true output.
+pub fn measured_output(channel: Channel) -> String {
+    format!("{}/measured", plot(channel, Quantity::Output))
 }
 
 /// A controller's lane in the 3D view (displaced sideways so that vehicles do not overlap).

@@ -4,6 +4,7 @@
 mod airframe;
 mod blueprint;
 mod columns;
+mod extras;
 pub mod layout;
 mod style;
 
@@ -14,9 +15,11 @@ use std::collections::VecDeque;
 use rerun::{Color, LineStrips3D, RecordingStream, TextLog};
 
 use crate::channel::{Channel, PerChannel};
+use crate::constraint::Bounds;
 use crate::scenario::{HorizontalDisplay, RecordSettings, Scenario};
 use crate::sim::{Frame, Release, VehicleFrame};
 use columns::{PoseColumn, ScalarColumn, nanos};
+use extras::Extras;
 use layout::Quantity;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
@@ -38,6 +41,7 @@ struct Vehicle3d {
     reference: PoseColumn,
     trail: VecDeque<[f32; 3]>,
     was_clamped: bool,
+    was_saturated: [bool; 4],
 }
 
 /// How often each stream is logged, in steps.
@@ -64,11 +68,16 @@ pub struct Recorder {
     last_miss_report: f64,
     /// Numbers logged so far (scalars, pose components, trail coordinates).
     values_logged: u64,
+    /// Streams of the options the scenario turns on.
+    extras: Extras,
     /// Scratch row, reused.
     row: Vec<f64>,
-    barriers: PerChannel<f64>,
-    constraints: PerChannel<f64>,
     cadence: Cadence,
+    /// Whether to log the rotors' saturation (with `[motors]`; without, clamping is logged).
+    motors: bool,
+    /// Half the width of the 3D constraint planes, m, if the altitude bounds move (the planes
+    /// are then logged over time).
+    moving_planes: Option<f32>,
     horizontal_display: HorizontalDisplay,
     flush_rows: usize,
     buffered_rows: usize,
@@ -92,6 +101,7 @@ impl Recorder {
                     reference: PoseColumn::new(format!("{lane}/reference")),
                     trail: VecDeque::new(),
                     was_clamped: false,
+                    was_saturated: [false; 4],
                 }
             })
             .collect();
@@ -118,9 +128,15 @@ impl Recorder {
             unreported_misses: 0,
             last_miss_report: f64::NEG_INFINITY,
             values_logged: 0,
+            extras: Extras::new(scenario),
             row: Vec::with_capacity(5 + 4 * count),
-            barriers: scenario.channels.map(|c| c.barrier),
-            constraints: scenario.channels.map(|c| c.constraint),
+            motors: !scenario.motors.is_ideal(),
+            moving_planes: match scenario.channels[Channel::Altitude].constraint.bounds {
+                Bounds::Between { lower, upper } if !style::is_constant(&lower) || !style::is_constant(&upper) => {
+                    Some(style::plane_half_width(scenario))
+                }
+                _ => None,
+            },
             cadence: Cadence {
                 scalar_every: RecordSettings::every(scenario.record.scalar_rate, dt),
                 pose_every: RecordSettings::every(scenario.record.pose_rate, dt),
@@ -154,6 +170,7 @@ impl Recorder {
         for column in columns {
             self.values_logged += column.send(&self.rec)?;
         }
+        self.values_logged += self.extras.send(&self.rec)?;
         for v in &mut self.vehicles {
             self.values_logged += v.body.send(&self.rec)?;
             self.values_logged += v.reference.send(&self.rec)?;
@@ -199,6 +216,13 @@ impl Recorder {
         }
         let pose_due = frame.step.is_multiple_of(self.cadence.pose_every);
         let trail_due = frame.step.is_multiple_of(self.cadence.trail_every);
+        if let Some(half_width) = self.moving_planes
+            && trail_due
+        {
+            let c = &frame.corridors[Channel::Altitude];
+            self.rec.set_duration_secs(TIMELINE, frame.time);
+            style::log_corridor_planes(&self.rec, half_width, c.lower, c.upper, false)?;
+        }
         let mut events = Vec::new();
         for (v, vehicle) in self.vehicles.iter_mut().zip(&frame.vehicles) {
             if !vehicle.active {
@@ -244,6 +268,20 @@ impl Recorder {
                 ));
             }
             v.was_clamped = clamped;
+            if self.motors {
+                let onset: Vec<String> = (0..4)
+                    .filter(|&k| vehicle.saturated[k] && !v.was_saturated[k])
+                    .map(|k| format!("Ω{}", k + 1))
+                    .collect();
+                if !onset.is_empty() {
+                    events.push(format!(
+                        "{}: rotor(s) {} saturated (commanded speed beyond the rotors' limits)",
+                        v.name,
+                        onset.join(", ")
+                    ));
+                }
+                v.was_saturated = vehicle.saturated;
+            }
         }
         for text in events {
             self.event(frame.time, "WARN", &text)?;
@@ -264,9 +302,9 @@ impl Recorder {
         };
         for (channel, [output, sigma, lyapunov, input, disturbance]) in self.plots.iter_mut() {
             let y_d = frame.references[channel].value;
-            let (h_b, h_c) = (self.barriers[channel], self.constraints[channel]);
+            let c = &frame.corridors[channel];
             row.clear();
-            row.extend([y_d, y_d + h_b, y_d - h_b, h_c, -h_c]);
+            row.extend([y_d, y_d + c.barrier.above, y_d - c.barrier.below, c.upper, c.lower]);
             per_vehicle(row, &|v| v.state.output(channel));
             output.push(time, row);
             row.clear();
@@ -291,6 +329,7 @@ impl Recorder {
             row.extend([x, y].map(|p| if v.active { p } else { f64::NAN }));
         }
         self.horizontal.push(time, row);
+        self.extras.push(frame, time, row);
     }
 
     fn record_release(&mut self, sim_time: f64, time: i64, release: Release) -> RecordResult<()> {

@@ -6,6 +6,8 @@ use rerun::{Color, LineStrips3D, RecordingStream, SeriesLines, Transform3D, View
 use super::layout::{self, Quantity};
 use super::{RecordResult, airframe};
 use crate::channel::Channel;
+use crate::constraint::Bounds;
+use crate::reference::Reference;
 use crate::scenario::Scenario;
 
 /// A colour darkened by `k` in (0, 1].
@@ -66,16 +68,18 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult
         Color::from_rgb(120, 120, 120),
         Color::from_rgb(200, 30, 30),
     );
-    for channel in Channel::ALL {
+    for (channel, spec) in scenario.channels.iter() {
+        // The paper's names where the constraint is the paper's |y| ≤ h_c with a fixed h_b.
+        let bands = if spec.constraint.varies() {
+            ["y_d", "y_d + k_b", "y_d − k_a", "y_hi", "y_lo"]
+        } else {
+            ["y_d", "y_d + h_b", "y_d − h_b", "+h_c", "−h_c"]
+        };
         for quantity in Quantity::ALL {
             let style = match quantity {
                 Quantity::Output => SeriesLines::new()
                     .with_colors([black, grey, grey, red, red].into_iter().chain(colors.iter().copied()))
-                    .with_names(
-                        ["y_d", "y_d + h_b", "y_d − h_b", "+h_c", "−h_c"]
-                            .into_iter()
-                            .chain(names.iter().copied()),
-                    )
+                    .with_names(bands.into_iter().chain(names.iter().copied()))
                     .with_widths(
                         [1.0, 1.0, 1.0, 2.0, 2.0]
                             .into_iter()
@@ -100,6 +104,29 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult
             .with_names(names.iter().flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k}"))))
             .with_widths([1.0]),
     )?;
+    let shaded = |suffix: &'static str| {
+        SeriesLines::new()
+            .with_colors(colors.iter().map(|&c| shade(c, 0.6)))
+            .with_names(names.iter().map(move |n| format!("{n} {suffix}")))
+            .with_widths([1.0])
+    };
+    if !scenario.motors.is_ideal() {
+        rec.log_static(
+            layout::ACTUAL_ROTORS,
+            &SeriesLines::new()
+                .with_colors(colors.iter().flat_map(|&c| [0.9, 0.7, 0.5, 0.3].map(|k| shade(c, k))))
+                .with_names(names.iter().flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k} actual"))))
+                .with_widths([1.0]),
+        )?;
+        for channel in Channel::ALL {
+            rec.log_static(layout::realised_input(channel), &shaded("realised"))?;
+        }
+    }
+    if scenario.channels.values().any(|c| !c.sensor.is_ideal()) {
+        for channel in Channel::ALL {
+            rec.log_static(layout::measured_output(channel), &shaded("measured"))?;
+        }
+    }
     rec.log_static(
         layout::HORIZONTAL,
         &SeriesLines::new()
@@ -120,17 +147,62 @@ pub(super) fn log_pacing_style(rec: &RecordingStream) -> RecordResult<()> {
     )
 }
 
-/// The altitude constraint z ≤ h_c as a rectangle under the lanes (z points down, so this is the
-/// floor the vehicles must stay above).
+/// The altitude constraint as rectangles under and over the lanes (z points down: the upper bound
+/// on z is the floor the vehicles must stay above, the lower bound the ceiling). The paper's
+/// |z| ≤ h_c draws its floor only; bounds that move are logged over time by the recorder.
 fn log_constraint_planes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
-    let h_c = scenario.channels[Channel::Altitude].constraint as f32;
-    let half_width = (scenario.controllers.len().saturating_sub(1) as f32 * scenario.record.spacing as f32) / 2.0 + 0.5;
+    let constraint = scenario.channels[Channel::Altitude].constraint;
+    match constraint.bounds {
+        Bounds::Symmetric(h_c) => rec.log_static(
+            layout::FLOOR,
+            &plane(plane_half_width(scenario), h_c, "altitude constraint z = h_c"),
+        ),
+        Bounds::Between { lower, upper } if is_constant(&lower) && is_constant(&upper) => log_corridor_planes(
+            rec,
+            plane_half_width(scenario),
+            lower.sample(0.0).value,
+            upper.sample(0.0).value,
+            true,
+        ),
+        Bounds::Between { .. } => Ok(()),
+    }
+}
+
+/// Whether a bound stays put.
+pub(super) fn is_constant(bound: &Reference) -> bool {
+    matches!(bound, Reference::Constant { .. })
+}
+
+/// The floor (z = y_hi) and ceiling (z = y_lo) planes, statically or at the stream's time.
+pub(super) fn log_corridor_planes(
+    rec: &RecordingStream,
+    half_width: f32,
+    lower: f64,
+    upper: f64,
+    fixed: bool,
+) -> RecordResult<()> {
+    let floor = plane(half_width, upper, "floor: upper bound on z");
+    let ceiling = plane(half_width, lower, "ceiling: lower bound on z");
+    if fixed {
+        rec.log_static(layout::FLOOR, &floor)?;
+        rec.log_static(layout::CEILING, &ceiling)
+    } else {
+        rec.log(layout::FLOOR, &floor)?;
+        rec.log(layout::CEILING, &ceiling)
+    }
+}
+
+/// Half the width (m) of a plane that spans every lane.
+pub(super) fn plane_half_width(scenario: &Scenario) -> f32 {
+    (scenario.controllers.len().saturating_sub(1) as f32 * scenario.record.spacing as f32) / 2.0 + 0.5
+}
+
+/// A rectangle `2 half_width` wide across the lanes at depth `z`, m.
+fn plane(half_width: f32, z: f64, label: &str) -> LineStrips3D {
+    let z = z as f32;
     let (x, y) = (0.6, half_width);
-    rec.log_static(
-        format!("{}/constraint", layout::WORLD),
-        &LineStrips3D::new([[[x, -y, h_c], [x, y, h_c], [-x, y, h_c], [-x, -y, h_c], [x, -y, h_c]]])
-            .with_colors([Color::from_rgb(200, 30, 30)])
-            .with_radii([0.005])
-            .with_labels(["altitude constraint z = h_c"]),
-    )
+    LineStrips3D::new([[[x, -y, z], [x, y, z], [-x, y, z], [-x, -y, z], [x, -y, z]]])
+        .with_colors([Color::from_rgb(200, 30, 30)])
+        .with_radii([0.005])
+        .with_labels([label])
 }

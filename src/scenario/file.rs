@@ -1,14 +1,19 @@
 //! The scenario file as serde reads it, before validation. Every field's unit and default is
 //! documented in `scenarios/reference.toml`.
 
-use serde::Deserialize;
+use std::fmt;
+
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::{Deserialize, de::value::MapAccessDeserializer};
 
 use super::{MetricsSettings, RecordSettings, Start};
 use crate::channel::PerChannel;
 use crate::control::{DisturbanceTerm, Equations, Law};
 use crate::disturbance::Disturbance;
 use crate::model::Vehicle;
+use crate::motors::Motors;
 use crate::reference::Reference;
+use crate::sensors::Sensor;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -19,10 +24,13 @@ pub(super) struct RawScenario {
     pub duration: f64,
     #[serde(default = "default_dt")]
     pub dt: f64,
+    pub control_rate: Option<f64>,
     #[serde(default)]
     pub seed: u64,
     #[serde(default)]
     pub vehicle: Vehicle,
+    #[serde(default)]
+    pub motors: Motors,
     #[serde(default)]
     pub start: Start,
     #[serde(default)]
@@ -57,11 +65,71 @@ impl RawChannels {
 pub(super) struct RawChannel {
     pub reference: Reference,
     pub initial: Option<Initial>,
-    pub constraint: f64,
-    pub barrier: Option<f64>,
+    pub constraint: Option<f64>,
+    pub lower: Option<RawBound>,
+    pub upper: Option<RawBound>,
+    pub barrier: Option<RawBarrier>,
     pub gains: RawGains,
     #[serde(default)]
     pub disturbance: Disturbance,
+    #[serde(default)]
+    pub sensor: Sensor,
+}
+
+/// A bound on an output: a number (constant), or a signal in the forms of a reference.
+pub(super) struct RawBound(pub Reference);
+
+impl<'de> Deserialize<'de> for RawBound {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct BoundVisitor;
+        impl<'de> Visitor<'de> for BoundVisitor {
+            type Value = RawBound;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number, or a table such as { kind = \"funnel\", from = 0.5, to = 0.2, rate = 1.0 }")
+            }
+            fn visit_f64<E: de::Error>(self, value: f64) -> Result<RawBound, E> {
+                Ok(RawBound(Reference::Constant { value }))
+            }
+            fn visit_i64<E: de::Error>(self, value: i64) -> Result<RawBound, E> {
+                self.visit_f64(value as f64)
+            }
+            fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<RawBound, M::Error> {
+                Reference::deserialize(MapAccessDeserializer::new(map)).map(RawBound)
+            }
+        }
+        deserializer.deserialize_any(BoundVisitor)
+    }
+}
+
+/// A channel's barrier: a number (a fixed symmetric h_b), or "corridor".
+pub(super) enum RawBarrier {
+    Fixed(f64),
+    Corridor,
+}
+
+impl<'de> Deserialize<'de> for RawBarrier {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct BarrierVisitor;
+        impl Visitor<'_> for BarrierVisitor {
+            type Value = RawBarrier;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number (h_b) or \"corridor\"")
+            }
+            fn visit_f64<E: de::Error>(self, value: f64) -> Result<RawBarrier, E> {
+                Ok(RawBarrier::Fixed(value))
+            }
+            fn visit_i64<E: de::Error>(self, value: i64) -> Result<RawBarrier, E> {
+                self.visit_f64(value as f64)
+            }
+            fn visit_str<E: de::Error>(self, value: &str) -> Result<RawBarrier, E> {
+                match value {
+                    "corridor" => Ok(RawBarrier::Corridor),
+                    _ => Err(E::unknown_variant(value, &["corridor"])),
+                }
+            }
+        }
+        deserializer.deserialize_any(BarrierVisitor)
+    }
 }
 
 #[derive(Deserialize)]
@@ -115,4 +183,38 @@ pub(super) struct RawController {
     pub color: Option<[u8; 3]>,
     #[serde(default)]
     pub gains: GainOverrides,
+    #[serde(default)]
+    pub model: VehicleOverride,
+}
+
+/// A controller's model of the vehicle: the fields it gets wrong, the rest the plant's.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct VehicleOverride {
+    mass: Option<f64>,
+    gravity: Option<f64>,
+    arm_length: Option<f64>,
+    ix: Option<f64>,
+    iy: Option<f64>,
+    iz: Option<f64>,
+    rotor_inertia: Option<f64>,
+    thrust_coefficient: Option<f64>,
+    drag_coefficient: Option<f64>,
+}
+
+impl VehicleOverride {
+    /// `plant` with this override's fields.
+    pub fn over(&self, plant: Vehicle) -> Vehicle {
+        Vehicle {
+            mass: self.mass.unwrap_or(plant.mass),
+            gravity: self.gravity.unwrap_or(plant.gravity),
+            arm_length: self.arm_length.unwrap_or(plant.arm_length),
+            ix: self.ix.unwrap_or(plant.ix),
+            iy: self.iy.unwrap_or(plant.iy),
+            iz: self.iz.unwrap_or(plant.iz),
+            rotor_inertia: self.rotor_inertia.unwrap_or(plant.rotor_inertia),
+            thrust_coefficient: self.thrust_coefficient.unwrap_or(plant.thrust_coefficient),
+            drag_coefficient: self.drag_coefficient.unwrap_or(plant.drag_coefficient),
+        }
+    }
 }

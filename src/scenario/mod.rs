@@ -4,6 +4,7 @@
 //! types. The file as serde reads it is in `file`, the located errors in `diagnostics`. The
 //! commented reference of every field, with units and defaults, is `scenarios/reference.toml`.
 
+mod channels;
 mod diagnostics;
 mod file;
 mod validate;
@@ -16,10 +17,13 @@ use serde::Deserialize;
 use toml_edit::ImDocument;
 
 use crate::channel::PerChannel;
+use crate::constraint::Constraint;
 use crate::control::{Controller, Gains};
 use crate::disturbance::Disturbance;
 use crate::model::Vehicle;
+use crate::motors::Motors;
 use crate::reference::Reference;
+use crate::sensors::Sensor;
 use diagnostics::Locator;
 use file::RawScenario;
 
@@ -35,13 +39,19 @@ pub struct Scenario {
     pub name: String,
     /// Simulated time, s.
     pub duration: f64,
-    /// Integration and control step, s.
+    /// Integration step, s.
     pub dt: f64,
     /// Number of steps: duration / dt, rounded.
     pub steps: u64,
+    /// Steps between two control updates (the command is held in between): 1 unless
+    /// `control_rate` is below the simulation rate 1/dt.
+    pub control_every: u64,
     /// Seeds the disturbance noise.
     pub seed: u64,
+    /// The plant.
     pub vehicle: Vehicle,
+    /// The plant's rotors.
+    pub motors: Motors,
     pub start: Start,
     pub channels: PerChannel<ChannelSpec>,
     pub controllers: Vec<ControllerSpec>,
@@ -57,12 +67,18 @@ pub struct ChannelSpec {
     pub reference: Reference,
     /// (y(0), ẏ(0)), channel units and per second.
     pub initial: (f64, f64),
-    /// Output constraint h_c: |y| ≤ h_c (eq. 14), channel units.
-    pub constraint: f64,
-    /// Error barrier h_b: |η1| < h_b, channel units.
-    pub barrier: f64,
+    /// The output constraint and the barrier SMC-BLF puts on the error.
+    pub constraint: Constraint,
+    /// The narrowest the barrier gets over the run (h_b for a fixed one), channel units: the
+    /// settling band is a fraction of it.
+    pub narrowest_barrier: f64,
+    /// The gains every controller uses unless it overrides them.
     pub gains: Gains,
     pub disturbance: Disturbance,
+    /// What the controllers' sensor adds to this channel.
+    pub sensor: Sensor,
+    /// The sensor's delay in control samples.
+    pub sensor_delay: usize,
 }
 
 /// One controller to run, on its own copy of the plant.
@@ -73,6 +89,9 @@ pub struct ControllerSpec {
     /// RGB, used for every series of this controller.
     pub color: [u8; 3],
     pub controller: Controller,
+    /// The vehicle the controller believes it flies: the plant's, unless the scenario gives it a
+    /// mismatched `model`.
+    pub model: Vehicle,
 }
 
 /// Horizontal initial state (x and y are not controlled).

@@ -4,14 +4,16 @@
 
 use toml_edit::{Item, Value};
 
+use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::diagnostics::{Locator, Segment};
-use super::file::{GainOverride, RawChannel, RawController, RawScenario};
+use super::file::{GainOverride, RawController, RawScenario};
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario, ScenarioError};
-use crate::channel::{Channel, PerChannel};
-use crate::control::{ChannelTuning, Controller, Gains, Law};
-use crate::reference::Reference;
+use crate::channel::PerChannel;
+use crate::control::{Controller, Gains, Law};
+use crate::model::Vehicle;
+use crate::motors::Motors;
 
-type Checked<T> = Result<T, ScenarioError>;
+pub(super) type Checked<T> = Result<T, ScenarioError>;
 
 /// Colours given to controllers that do not choose one (colour-blind-safe, high contrast).
 const PALETTE: [[u8; 3]; 6] = [
@@ -24,29 +26,29 @@ const PALETTE: [[u8; 3]; 6] = [
 ];
 
 /// Located failures for one file.
-struct Checks<'a> {
-    locator: &'a Locator<'a>,
+pub(super) struct Checks<'a> {
+    pub locator: &'a Locator<'a>,
 }
 
 impl Checks<'_> {
     /// Fail at `path` with `message`.
-    fn fail<T>(&self, path: FieldPath, message: String) -> Checked<T> {
+    pub fn fail<T>(&self, path: FieldPath, message: String) -> Checked<T> {
         Err(self.locator.field(&path, message))
     }
 
     /// Fail at `path` with `message` unless `ok`.
-    fn ensure(&self, ok: bool, path: FieldPath, message: impl FnOnce() -> String) -> Checked<()> {
+    pub fn ensure(&self, ok: bool, path: FieldPath, message: impl FnOnce() -> String) -> Checked<()> {
         if ok { Ok(()) } else { self.fail(path, message()) }
     }
 
     /// `value` > 0, or "`what` must be > 0, got `value`".
-    fn positive(&self, path: FieldPath, value: f64, what: &str) -> Checked<()> {
+    pub fn positive(&self, path: FieldPath, value: f64, what: &str) -> Checked<()> {
         self.ensure(value > 0.0, path, || format!("{what} must be > 0, got {value}"))
     }
 }
 
 /// `v` with at most six decimals, for messages (0.30000000000000004 reads as 0.3).
-fn round6(v: f64) -> f64 {
+pub(super) fn round6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
@@ -117,23 +119,25 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         )
     })?;
 
-    let v = raw.vehicle;
-    for (field, value) in [
-        ("mass", v.mass),
-        ("gravity", v.gravity),
-        ("arm_length", v.arm_length),
-        ("ix", v.ix),
-        ("iy", v.iy),
-        ("iz", v.iz),
-        ("thrust_coefficient", v.thrust_coefficient),
-        ("drag_coefficient", v.drag_coefficient),
-    ] {
-        checks.positive(at("vehicle").key(field), value, &format!("vehicle.{field}"))?;
-    }
-    checks.ensure(v.rotor_inertia >= 0.0, at("vehicle").key("rotor_inertia"), || {
-        format!("rotor_inertia must be ≥ 0 kg·m², got {}", v.rotor_inertia)
-    })?;
-
+    check_vehicle(&checks, &raw.vehicle, at("vehicle"))?;
+    check_motors(&checks, &raw.motors, at("motors"))?;
+    let control_every = match raw.control_rate {
+        None => 1,
+        Some(rate) => {
+            checks.positive(at("control_rate"), rate, "control_rate (Hz)")?;
+            let every = 1.0 / (rate * raw.dt);
+            let whole = every.round();
+            checks.ensure(whole >= 1.0 && (every - whole).abs() <= 1e-9 * whole, at("control_rate"), || {
+                let sim_rate = 1.0 / raw.dt;
+                format!(
+                    "control_rate = {rate} Hz does not divide the simulation rate 1/dt = {sim_rate} Hz: use {sim_rate}/k Hz, e.g. {} or {} Hz",
+                    sim_rate / 2.0,
+                    sim_rate / 4.0
+                )
+            })?;
+            whole as u64
+        }
+    };
     let record = raw.record;
     for (field, rate) in [("scalar_rate", record.scalar_rate), ("pose_rate", record.pose_rate)] {
         if let Some(rate) = rate {
@@ -168,16 +172,25 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     let any_blf = raw.controllers.iter().any(|c| c.law == Law::SmcBlf);
 
     let raw_channels = raw.channels.into_per_channel();
-    let channels = PerChannel::try_from_fn(|channel| {
-        let path = at("channels").key(channel.name());
-        validate_channel(&checks, channel, &raw_channels[channel], &path, any_blf)
-    })?;
+    let paths = PerChannel::from_fn(|channel| at("channels").key(channel.name()));
+    let context = |channel| ChannelContext {
+        channel,
+        path: &paths[channel],
+        any_blf,
+        steps: steps as u64,
+        dt: raw.dt,
+        control_period: control_every as f64 * raw.dt,
+    };
+    let channels = PerChannel::try_from_fn(|channel| validate_channel(&checks, &raw_channels[channel], &context(channel)))?;
 
     let mut warnings = Vec::new();
     let mut controllers: Vec<ControllerSpec> = Vec::with_capacity(raw.controllers.len());
     for (i, rc) in raw.controllers.into_iter().enumerate() {
-        let spec = validate_controller(&checks, i, rc, &controllers, &channels, &mut warnings)?;
+        let spec = validate_controller(&checks, i, rc, &controllers, &channels, &raw.vehicle, &mut warnings)?;
         controllers.push(spec);
+    }
+    for (channel, spec) in channels.iter() {
+        check_closing(&checks, spec, &controllers, &context(channel))?;
     }
 
     Ok(Scenario {
@@ -185,8 +198,10 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         duration: raw.duration,
         dt: raw.dt,
         steps: steps as u64,
+        control_every,
         seed: raw.seed,
         vehicle: raw.vehicle,
+        motors: raw.motors,
         start: raw.start,
         channels,
         controllers,
@@ -196,13 +211,53 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     })
 }
 
-/// Controller `i`, against those before it (names are unique) and the channels' defaults.
+/// A vehicle's parameters: every one > 0 but the rotor inertia, which may be 0.
+fn check_vehicle(checks: &Checks, vehicle: &Vehicle, path: FieldPath) -> Checked<()> {
+    for (field, value, unit) in vehicle.parameters() {
+        if field == "rotor_inertia" {
+            checks.ensure(value >= 0.0, path.clone().key(field), || {
+                format!("rotor_inertia must be ≥ 0 {unit}, got {value}")
+            })?;
+        } else {
+            checks.positive(path.clone().key(field), value, &format!("vehicle.{field}"))?;
+        }
+    }
+    Ok(())
+}
+
+fn check_motors(checks: &Checks, motors: &Motors, path: FieldPath) -> Checked<()> {
+    let at = |key: &str| path.clone().key(key);
+    checks.ensure(motors.time_constant >= 0.0, at("time_constant"), || {
+        format!(
+            "time_constant τ_m must be ≥ 0 s (0 = ideal rotors), got {}",
+            motors.time_constant
+        )
+    })?;
+    checks.ensure(motors.min_speed >= 0.0, at("min_speed"), || {
+        format!("min_speed must be ≥ 0 rad/s, got {}", motors.min_speed)
+    })?;
+    if let Some(max) = motors.max_speed {
+        checks.ensure(max > motors.min_speed, at("max_speed"), || {
+            format!(
+                "max_speed = {max} rad/s must exceed min_speed = {} rad/s",
+                motors.min_speed
+            )
+        })?;
+    }
+    checks.ensure(motors.noise >= 0.0, at("noise"), || {
+        format!("noise is a standard deviation and must be ≥ 0 rad/s, got {}", motors.noise)
+    })
+}
+
+/// Controller `i`, against those before it (names are unique), the channels' defaults and the
+/// plant its model defaults to.
 fn validate_controller(
     checks: &Checks,
     i: usize,
     rc: RawController,
     earlier: &[ControllerSpec],
     channels: &PerChannel<ChannelSpec>,
+    plant: &Vehicle,
     warnings: &mut Vec<String>,
 ) -> Checked<ControllerSpec> {
     let path = FieldPath::default().key("controllers").index(i);
@@ -227,8 +282,10 @@ fn validate_controller(
         path.clone().key("disturbance_term"),
         || "disturbance_term applies to law = \"smc-blf\" only".into(),
     )?;
+    let model = rc.model.over(*plant);
+    check_vehicle(checks, &model, path.clone().key("model"))?;
     let overrides = rc.gains.into_per_channel();
-    let tunings = PerChannel::try_from_fn(|channel| {
+    let gains = PerChannel::try_from_fn(|channel| {
         let spec = &channels[channel];
         let over: Option<&GainOverride> = overrides[channel].as_ref();
         let base = spec.gains;
@@ -251,10 +308,7 @@ fn validate_controller(
                 gains.l_delta
             ));
         }
-        Ok(ChannelTuning {
-            gains,
-            barrier: spec.barrier,
-        })
+        Ok(gains)
     })?;
     Ok(ControllerSpec {
         name: rc.name,
@@ -263,100 +317,9 @@ fn validate_controller(
             law: rc.law,
             disturbance_term: rc.disturbance_term.unwrap_or_default(),
             equations: rc.equations,
-            channels: tunings,
+            gains,
         },
-    })
-}
-
-fn validate_channel(
-    checks: &Checks,
-    channel: Channel,
-    raw: &RawChannel,
-    path: &FieldPath,
-    any_blf: bool,
-) -> Checked<ChannelSpec> {
-    let unit = channel.unit();
-    let at = |key: &str| path.clone().key(key);
-    let reference_path = at("reference");
-    if let Reference::MinimumJerk { duration, .. } = raw.reference {
-        checks.ensure(duration > 0.0, reference_path.clone().key("duration"), || {
-            format!("a minimum-jerk move needs duration > 0 s, got {duration}")
-        })?;
-    }
-    if let Some(gust) = raw.disturbance.gust {
-        checks.ensure(
-            gust.duration > 0.0,
-            at("disturbance").key("gust").key("duration"),
-            || format!("gust duration must be > 0 s, got {}", gust.duration),
-        )?;
-    }
-    checks.ensure(raw.disturbance.noise >= 0.0, at("disturbance").key("noise"), || {
-        format!("noise is a half-width and must be ≥ 0, got {}", raw.disturbance.noise)
-    })?;
-    let h_c = raw.constraint;
-    checks.ensure(h_c > 0.0, at("constraint"), || {
-        format!("constraint h_c must be > 0 {unit}, got {h_c}")
-    })?;
-    let sup = raw.reference.sup_abs();
-    let room = h_c - sup;
-    let barrier = match raw.barrier {
-        Some(h_b) if h_b <= 0.0 => {
-            return checks.fail(at("barrier"), format!("barrier h_b must be > 0 {unit}, got {h_b}"));
-        }
-        Some(h_b) if h_b > room + 1e-12 => {
-            return checks.fail(
-                at("barrier"),
-                format!(
-                    "barrier h_b = {h_b} {unit} is wider than h_c − sup|y_d| = {h_c} − {sup} = {room}: |y| could leave the constraint"
-                ),
-            );
-        }
-        Some(h_b) => h_b,
-        None if room <= 0.0 => {
-            return checks.fail(
-                reference_path,
-                format!(
-                    "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise constraint or shrink the reference)",
-                    round6(room)
-                ),
-            );
-        }
-        None => room,
-    };
-    let reference0 = raw.reference.sample(0.0);
-    let finite = [reference0.value, reference0.rate, reference0.acceleration, sup]
-        .iter()
-        .all(|v| v.is_finite());
-    checks.ensure(finite, reference_path, || {
-        format!(
-            "the reference overflows (y_d, ẏ_d, ÿ_d at t = 0: {reference0:?}): use amplitudes and frequencies of a sane size"
-        )
-    })?;
-    let initial = raw
-        .initial
-        .as_ref()
-        .map_or((reference0.value, reference0.rate), |i| (i.value, i.rate));
-    let eta10 = initial.0 - reference0.value;
-    checks.ensure(!any_blf || eta10.abs() < barrier, at("initial").key("value"), || {
-        format!(
-            "the initial error |η1(0)| = |{} − {}| = {} {unit} is not inside the barrier h_b = {} {unit}: the SMC-BLF law is defined only for |η1(0)| < h_b",
-            initial.0,
-            reference0.value,
-            round6(eta10.abs()),
-            round6(barrier)
-        )
-    })?;
-    Ok(ChannelSpec {
-        reference: raw.reference,
-        initial,
-        constraint: h_c,
-        barrier,
-        gains: Gains {
-            c1: raw.gains.c1,
-            kappa: raw.gains.kappa,
-            l_delta: raw.gains.l_delta,
-        },
-        disturbance: raw.disturbance,
+        model,
     })
 }
 

@@ -5,30 +5,43 @@
 mod fault;
 mod pacing;
 mod thread;
+mod vehicle;
 
 pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
 pub use thread::{Block, FrameStream, ThreadOutcome, spawn};
 
 use crate::channel::PerChannel;
-use crate::control::{Command, Controller};
+use crate::constraint::{Constraint, Corridor};
+use crate::control::Command;
 use crate::disturbance::DisturbanceSource;
-use crate::integrate::{Stage, rk4_step};
-use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
+use crate::model::{Inputs, State};
+use crate::motors::MotorNoise;
 use crate::reference::{Reference, ReferenceSample};
 use crate::scenario::Scenario;
+use crate::sensors::{Reading, SensorModel};
+use vehicle::{Plant, VehicleRun};
 
 /// One controller's vehicle at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VehicleFrame {
     /// Plant state at the frame's time.
     pub state: State,
-    /// What the controller commands from this state (held over the next step).
+    /// What the controller commands (held until its next sample).
     pub command: Command,
-    /// Rotor speeds Ω1..Ω4 realising the command, rad/s.
+    /// (y, ẏ) per channel as the controller saw them at its last sample: the true values unless
+    /// the scenario gives the sensors noise, bias or delay.
+    pub measured: PerChannel<Reading>,
+    /// Rotor speeds Ω1..Ω4 commanded to realise the command, within the rotors' limits, rad/s.
     pub rotor_speeds: [f64; 4],
+    /// Rotor speeds Ω1..Ω4 now, rad/s: the commanded ones unless the rotors lag or are noisy.
+    pub actual_rotor_speeds: [f64; 4],
+    /// The input U1..U4 the rotors realise now.
+    pub realised: Inputs,
     /// Rotors clamped at Ω² = 0 for this command.
     pub clamped: u32,
+    /// Rotors whose commanded speed was outside their limits (Ω² < 0 included).
+    pub saturated: [bool; 4],
     /// False once the controller has stopped on a fault: the frame is stale and not recorded.
     pub active: bool,
 }
@@ -41,6 +54,8 @@ pub struct Frame {
     /// s.
     pub time: f64,
     pub references: PerChannel<ReferenceSample>,
+    /// Each channel's bounds and barrier at this instant.
+    pub corridors: PerChannel<Corridor>,
     /// δ per channel at this instant.
     pub disturbance: PerChannel<f64>,
     /// One per controller, in scenario order.
@@ -57,6 +72,7 @@ impl Clone for Frame {
             step: 0,
             time: 0.0,
             references: self.references,
+            corridors: self.corridors,
             disturbance: self.disturbance,
             vehicles: Vec::new(),
             faults: Vec::new(),
@@ -73,6 +89,7 @@ impl Clone for Frame {
         self.step = source.step;
         self.time = source.time;
         self.references = source.references;
+        self.corridors = source.corridors;
         self.disturbance = source.disturbance;
         self.vehicles.clone_from(&source.vehicles);
         self.faults.clone_from(&source.faults);
@@ -80,27 +97,19 @@ impl Clone for Frame {
     }
 }
 
-struct Run {
-    controller: Controller,
-    /// The input held over the current step (the command, or what clamped rotors realise).
-    applied: Inputs,
-    /// Ωr of the rotor speeds held over the current step.
-    omega_r: f64,
-    /// Trigonometry of the attitude at the current state, shared by the controller and the
-    /// plant's first RK4 stage.
-    attitude: Attitude,
-    stopped: bool,
-}
-
 /// A whole scenario's runs, advanced together.
 pub struct Simulation {
-    vehicle: Vehicle,
-    coefficients: Coefficients,
+    plant: Plant,
     dt: f64,
     steps: u64,
+    control_every: u64,
     references: PerChannel<Reference>,
+    constraints: PerChannel<Constraint>,
     disturbance: DisturbanceSource,
-    runs: Vec<Run>,
+    /// None for ideal rotors and perfect sensors.
+    motor_noise: Option<MotorNoise>,
+    sensors: Option<SensorModel>,
+    runs: Vec<VehicleRun>,
     frame: Frame,
 }
 
@@ -114,39 +123,54 @@ impl Simulation {
         }
         let start = scenario.start;
         x0.set_horizontal([start.x, start.y, start.vx, start.vy]);
-        let runs: Vec<Run> = scenario
+        let plant = Plant {
+            vehicle: scenario.vehicle,
+            coefficients: scenario.vehicle.coefficients(),
+            motors: scenario.motors,
+        };
+        let sensors = SensorModel::new(
+            scenario.channels.map(|c| c.sensor),
+            scenario.channels.map(|c| c.sensor_delay),
+            scenario.seed,
+        );
+        let sensors = (!sensors.is_ideal()).then_some(sensors);
+        let longest_delay = sensors.as_ref().map_or(0, SensorModel::longest_delay);
+        let runs: Vec<VehicleRun> = scenario
             .controllers
             .iter()
-            .map(|spec| Run {
-                controller: spec.controller.clone(),
-                applied: Inputs::zeros(),
-                omega_r: 0.0,
-                attitude: Attitude::of(&x0),
-                stopped: false,
-            })
+            .map(|spec| VehicleRun::new(spec.controller.clone(), spec.model, &plant, &x0, longest_delay))
             .collect();
         let vehicles = vec![
             VehicleFrame {
                 state: x0,
                 command: Command::default(),
+                measured: PerChannel::default(),
                 rotor_speeds: [0.0; 4],
+                actual_rotor_speeds: [0.0; 4],
+                realised: Inputs::zeros(),
                 clamped: 0,
+                saturated: [false; 4],
                 active: true
             };
             runs.len()
         ];
+        let motor_noise = (scenario.motors.noise > 0.0).then(|| MotorNoise::new(&scenario.motors, scenario.seed));
         let mut simulation = Simulation {
-            vehicle: scenario.vehicle,
-            coefficients: scenario.vehicle.coefficients(),
+            plant,
             dt: scenario.dt,
             steps: scenario.steps,
+            control_every: scenario.control_every,
             references: scenario.channels.map(|c| c.reference),
+            constraints: scenario.channels.map(|c| c.constraint),
             disturbance: DisturbanceSource::new(scenario.channels.map(|c| c.disturbance), scenario.seed),
+            motor_noise,
+            sensors,
             runs,
             frame: Frame {
                 step: 0,
                 time: 0.0,
                 references: PerChannel::default(),
+                corridors: PerChannel::default(),
                 disturbance: PerChannel::default(),
                 vehicles,
                 faults: Vec::new(),
@@ -174,22 +198,12 @@ impl Simulation {
             return;
         }
         let (t, dt) = (self.frame.time, self.dt);
-        let coefficients = &self.coefficients;
         let disturbance = self.disturbance.step(t, dt);
-        for (run, vehicle) in self.runs.iter().zip(self.frame.vehicles.iter_mut()) {
-            if run.stopped {
-                continue;
+        let noise = self.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
+        for (run, vehicle) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()) {
+            if !run.stopped {
+                run.integrate(&mut vehicle.state, &self.plant, t, dt, &disturbance, &noise);
             }
-            let (u, omega_r, attitude) = (run.applied, run.omega_r, run.attitude);
-            vehicle.state = rk4_step(t, &vehicle.state, dt, |stage, _, x| {
-                // The first stage evaluates the current state, whose trigonometry is known.
-                let attitude = if stage == Stage::First {
-                    attitude
-                } else {
-                    Attitude::of(x)
-                };
-                coefficients.derivative_with(x, &attitude, &u, omega_r, disturbance.at(stage.point()))
-            });
         }
         self.frame.step += 1;
         self.frame.time = self.frame.step as f64 * dt;
@@ -205,74 +219,32 @@ impl Simulation {
         }
     }
 
-    /// References, disturbance and every controller's command at the current step.
+    /// References, corridors, disturbance and every controller's command at the current step.
     fn compute_frame(&mut self) {
         let t = self.frame.time;
         self.frame.references = self.references.map(|r| r.sample(t));
+        let references = &self.frame.references;
+        self.frame.corridors = PerChannel::from_fn(|c| self.constraints[c].at(t, &references[c]));
         self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
+        let control_step = self.frame.step.is_multiple_of(self.control_every);
+        let barriers = self.frame.corridors.map(|c| c.barrier);
+        let offsets = match &mut self.sensors {
+            Some(sensors) if control_step => Some(sensors.draw()),
+            _ => None,
+        };
+        let sensors = self.sensors.as_ref().zip(offsets.as_ref());
+        let control = control_step.then_some((&self.frame.references, &barriers, sensors));
         for (i, (run, vehicle)) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()).enumerate() {
             if run.stopped {
                 vehicle.active = false;
                 continue;
             }
-            match command(
-                &self.vehicle,
-                &self.coefficients,
-                run,
-                &vehicle.state,
-                &self.frame.references,
-            ) {
-                Ok((command, rotors)) => {
-                    vehicle.command = command;
-                    vehicle.rotor_speeds = rotors.speeds;
-                    vehicle.clamped = rotors.clamped;
-                }
-                Err(fault) => {
-                    run.stopped = true;
-                    vehicle.active = false;
-                    self.frame.faults.push((i, fault));
-                }
+            if let Err(fault) = run.step(&self.plant, vehicle, control) {
+                run.stopped = true;
+                vehicle.active = false;
+                self.frame.faults.push((i, fault));
             }
         }
     }
-}
-
-/// One controller's command at state `x`, and the rotor speeds that realise it. Updates the run's
-/// held input and Ωr for the coming step.
-fn command(
-    vehicle: &Vehicle,
-    coefficients: &Coefficients,
-    run: &mut Run,
-    x: &State,
-    references: &PerChannel<ReferenceSample>,
-) -> Result<(Command, RotorSpeeds), Fault> {
-    // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
-    if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-        return Err(if x.components().all(f64::is_finite) {
-            Fault::Diverged
-        } else {
-            Fault::NonFinite
-        });
-    }
-    run.attitude = Attitude::of(x);
-    let tilt_cos = run.attitude.tilt_cos();
-    if tilt_cos < FLIP_TILT_COS {
-        return Err(Fault::Flipped { tilt_cos });
-    }
-    let command = run
-        .controller
-        .command(coefficients, x, &run.attitude, references, run.omega_r)
-        .map_err(Fault::Barrier)?;
-    if !command.inputs.is_finite() {
-        return Err(Fault::NonFinite);
-    }
-    let rotors = vehicle.rotor_speeds(&command.inputs);
-    run.applied = if rotors.clamped == 0 {
-        command.inputs
-    } else {
-        vehicle.inputs_from_rotor_speeds(&rotors.speeds)
-    };
-    run.omega_r = rotors.residual();
-    Ok((command, rotors))
 }

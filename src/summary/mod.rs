@@ -6,7 +6,8 @@ mod table;
 use serde::Serialize;
 
 use crate::channel::{Channel, PerChannel};
-use crate::control::Controller;
+use crate::constraint::Corridor;
+use crate::control::{Controller, Errors};
 use crate::scenario::Scenario;
 use crate::sim::{self, Frame};
 
@@ -17,16 +18,16 @@ pub struct ChannelSummary {
     pub unit: &'static str,
     /// max |y| over the run, channel units.
     pub max_abs_output: f64,
-    /// h_c, channel units.
-    pub constraint: f64,
-    /// max |y| ≤ h_c.
+    /// h_c of a constraint |y| ≤ h_c, channel units; none for bounds y_lo(t) ≤ y ≤ y_hi(t).
+    pub constraint: Option<f64>,
+    /// y stayed within its bounds (|y| ≤ h_c, or y_lo(t) ≤ y ≤ y_hi(t)) throughout.
     pub constraint_held: bool,
-    /// Time spent with |y| > h_c, s.
+    /// Time spent outside the bounds, s.
     pub time_outside_constraint: f64,
-    /// max |η1|, channel units.
+    /// max |η1| of the true state, channel units.
     pub max_abs_error: f64,
-    /// h_b, channel units.
-    pub barrier: f64,
+    /// A fixed barrier h_b, channel units; none for a corridor barrier k_a(t), k_b(t).
+    pub barrier: Option<f64>,
     /// First time σ reached or crossed 0, s; none if it never did.
     pub reaching_time: Option<f64>,
     /// The law's bound on the reaching time (eq. 30 / eq. 46), s.
@@ -56,6 +57,12 @@ pub struct ControllerSummary {
     pub end_time: f64,
     /// Why the controller stopped early, if it did.
     pub fault: Option<FaultRecord>,
+    /// Time each rotor's command spent outside the rotors' limits, s (only with `[motors]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotor_saturation: Option<[f64; 4]>,
+    /// Where the controller's model of the vehicle differs from the plant (only if it does).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub model_mismatch: Vec<String>,
 }
 
 /// When and why a controller stopped.
@@ -118,15 +125,15 @@ impl SummaryBuilder {
                         channel: channel.name(),
                         unit: channel.unit(),
                         max_abs_output: 0.0,
-                        constraint: c.constraint,
+                        constraint: c.constraint.symmetric_bound(),
                         constraint_held: true,
                         time_outside_constraint: 0.0,
                         max_abs_error: 0.0,
-                        barrier: c.barrier,
+                        barrier: c.constraint.fixed_barrier(),
                         reaching_time: None,
                         reaching_bound: f64::NAN,
                         settling_time: None,
-                        settling_band: scenario.metrics.settling_band * c.barrier,
+                        settling_band: scenario.metrics.settling_band * c.narrowest_barrier,
                         rms_error: 0.0,
                         chattering: 0.0,
                         steady_chattering: 0.0,
@@ -135,6 +142,8 @@ impl SummaryBuilder {
                 clamped_steps: 0,
                 end_time: 0.0,
                 fault: None,
+                rotor_saturation: (!scenario.motors.is_ideal()).then_some([0.0; 4]),
+                model_mismatch: spec.model.differences(&scenario.vehicle),
             })
             .collect();
         Self {
@@ -166,7 +175,7 @@ impl SummaryBuilder {
             // The state that faulted still happened: it counts for the constraint and the error.
             let state = &frame.vehicles[*i].state;
             for (channel, m) in summary.channels.iter_mut() {
-                m.observe_output(state.output(channel));
+                m.observe_output(state.output(channel), &frame.corridors[channel]);
             }
             if let sim::Fault::Barrier(b) = fault {
                 let m = &mut summary.channels[b.channel];
@@ -182,17 +191,26 @@ impl SummaryBuilder {
             }
             summary.end_time = t;
             summary.clamped_steps += u64::from(vehicle.clamped > 0);
+            if let Some(saturation) = &mut summary.rotor_saturation {
+                for (time, saturated) in saturation.iter_mut().zip(vehicle.saturated) {
+                    *time += if saturated { self.dt } else { 0.0 };
+                }
+            }
             for channel in Channel::ALL {
                 let m = &mut summary.channels[channel];
                 let acc = &mut accumulators[channel];
                 let signals = &vehicle.command.channels[channel];
-                let e = signals.errors;
-                if m.observe_output(vehicle.state.output(channel)) {
+                let law = controller.sliding_law(channel);
+                // The true errors: the controller's own may come from noisy or delayed sensors.
+                let (x, reference) = (&vehicle.state, &frame.references[channel]);
+                let e = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
+                let corridor = &frame.corridors[channel];
+                if m.observe_output(x.output(channel), corridor) {
                     m.time_outside_constraint += self.dt;
                 }
                 if acc.samples == 0 {
                     acc.first_time = t;
-                    m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e);
+                    m.reaching_bound = law.reaching_bound(&e, &corridor.barrier);
                 }
                 m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
                 if m.reaching_time.is_none() {
@@ -253,10 +271,10 @@ impl SummaryBuilder {
 }
 
 impl ChannelSummary {
-    /// Take output `y` into max|y| and the constraint; true when it is outside |y| ≤ h_c.
-    fn observe_output(&mut self, y: f64) -> bool {
+    /// Take output `y` into max|y| and the constraint; true when it is outside its bounds.
+    fn observe_output(&mut self, y: f64, corridor: &Corridor) -> bool {
         self.max_abs_output = self.max_abs_output.max(y.abs());
-        let outside = y.abs() > self.constraint;
+        let outside = corridor.excludes(y);
         self.constraint_held &= !outside;
         outside
     }

@@ -9,6 +9,8 @@ impl Summary {
     pub fn table(&self) -> String {
         let mut out = String::new();
         let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
+        // A bound or barrier that moves has no single value: "t" (it varies in time).
+        let fixed = |v: Option<f64>| v.map_or("t".to_owned(), |v| format!("{v:.3}"));
         let _ = writeln!(
             out,
             "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11} {:>11}",
@@ -30,14 +32,14 @@ impl Summary {
             for m in c.channels.values() {
                 let _ = writeln!(
                     out,
-                    "{:<16} {:<8} {:>9.4} {:>7.3} {:>5} {:>9.4} {:>7.3} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4} {:>11.4}",
+                    "{:<16} {:<8} {:>9.4} {:>7} {:>5} {:>9.4} {:>7} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4} {:>11.4}",
                     c.name,
                     m.channel,
                     m.max_abs_output,
-                    m.constraint,
+                    fixed(m.constraint),
                     if m.constraint_held { "yes" } else { "NO" },
                     m.max_abs_error,
-                    m.barrier,
+                    fixed(m.barrier),
                     opt(m.reaching_time),
                     m.reaching_bound,
                     opt(m.settling_time),
@@ -51,6 +53,22 @@ impl Summary {
                     out,
                     "{:<16} rotors clamped at Ω = 0 in {} steps",
                     c.name, c.clamped_steps
+                );
+            }
+            if let Some(saturation) = c.rotor_saturation {
+                let [a, b, c_, d] = saturation;
+                let _ = writeln!(
+                    out,
+                    "{:<16} rotors saturated for {a:.3}, {b:.3}, {c_:.3}, {d:.3} s (Ω1..Ω4)",
+                    c.name
+                );
+            }
+            if !c.model_mismatch.is_empty() {
+                let _ = writeln!(
+                    out,
+                    "{:<16} controller's model differs from the plant: {}",
+                    c.name,
+                    c.model_mismatch.join(", ")
                 );
             }
             if let Some(fault) = &c.fault {

@@ -2,13 +2,17 @@
 //! each 1 ms control sample and the plant integrated finely in between.
 
 use nalgebra::SVector;
-use quadviz::control::{DisturbanceTerm, Errors, Gains, Law, SlidingLaw, sgn};
+use quadviz::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, SlidingLaw, sgn};
 use quadviz::integrate::rk4_step;
 use quadviz::reference::{Reference, ReferenceSample};
 
 type Xi = SVector<f64, 2>;
 
 const CONTROL_DT: f64 = 1e-3;
+
+/// The paper's roll barrier h_b.
+const H_B: f64 = 0.25;
+const BARRIER: Barrier = Barrier { below: H_B, above: H_B };
 const SUBSTEPS: usize = 10;
 
 fn law(law: Law, disturbance_term: DisturbanceTerm) -> SlidingLaw {
@@ -19,7 +23,6 @@ fn law(law: Law, disturbance_term: DisturbanceTerm) -> SlidingLaw {
             kappa: 5.0,
             l_delta: 1.0,
         },
-        barrier: 0.25,
         disturbance_term,
         signed_barrier_term: false,
     }
@@ -69,7 +72,7 @@ fn simulate(
             trace.tail_mean_eta1 += e.eta1;
             tail_samples += 1;
         }
-        let u = law.input(&e, f(&x), G, r.acceleration).expect("inside the barrier");
+        let u = law.input(&e, f(&x), G, r.acceleration, &BARRIER).expect("inside the barrier");
         let d = delta(t, &e);
         assert!(d.abs() <= law.gains.l_delta + 1e-12);
         let h = CONTROL_DT / SUBSTEPS as f64;
@@ -109,7 +112,7 @@ fn smc_reaches_sigma_zero_within_its_bound_under_worst_case_disturbance() {
     let smc = law(Law::Smc, DisturbanceTerm::Linear);
     for x0 in [Xi::new(0.25, 1.5), Xi::new(-0.3, 2.0), Xi::new(0.0, -3.0)] {
         let e0 = Errors::new(x0[0], x0[1], &reference().sample(0.0), 2.0);
-        let bound = smc.reaching_bound(&e0);
+        let bound = smc.reaching_bound(&e0, &BARRIER);
         for (name, delta) in worst_cases() {
             let trace = simulate(&smc, reference(), x0, 3.0, delta);
             let reached = trace
@@ -129,7 +132,7 @@ fn blf_reaches_sigma_zero_within_its_bound() {
         let blf = law(Law::SmcBlf, term);
         for x0 in [Xi::new(0.25, 1.5), Xi::new(-0.05, -2.0), Xi::new(0.3, 0.0)] {
             let e0 = Errors::new(x0[0], x0[1], &reference().sample(0.0), 2.0);
-            let bound = blf.reaching_bound(&e0);
+            let bound = blf.reaching_bound(&e0, &BARRIER);
             let cases = worst_cases();
             // The printed (linear) L_δ σ term does not dominate δ for |σ| < 1 (MODEL.md item 7):
             // only the rigorous variant is promised the bound under adversarial disturbances.
@@ -165,10 +168,10 @@ fn blf_keeps_the_error_inside_the_barrier_under_worst_case_disturbance() {
             for (name, delta) in worst_cases() {
                 let trace = simulate(&blf, reference(), x0, 5.0, delta);
                 assert!(
-                    trace.max_abs_eta1 < blf.barrier,
+                    trace.max_abs_eta1 < H_B,
                     "{term:?} {name}: max|η1| = {} reached h_b = {} from {x0:?}",
                     trace.max_abs_eta1,
-                    blf.barrier
+                    H_B
                 );
             }
         }

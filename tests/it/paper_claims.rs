@@ -33,16 +33,16 @@ fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
     for (smc, blf) in pairs(&metrics) {
         assert!(
             !smc.constraint_held,
-            "SMC {}: max|y| = {} ≤ h_c = {}",
+            "SMC {}: max|y| = {} ≤ h_c = {:?}",
             smc.channel, smc.max_abs_output, smc.constraint
         );
         assert!(
             blf.constraint_held,
-            "SMC-BLF {}: max|y| = {} > h_c = {}",
+            "SMC-BLF {}: max|y| = {} > h_c = {:?}",
             blf.channel, blf.max_abs_output, blf.constraint
         );
         assert!(
-            blf.max_abs_error < blf.barrier,
+            blf.max_abs_error < blf.barrier.expect("the paper's barrier is fixed"),
             "SMC-BLF {}: max|η1| = {} ≥ h_b",
             blf.channel,
             blf.max_abs_error

@@ -37,8 +37,14 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             prop_assert!(s.duration.is_finite() && s.steps >= 1);
             prop_assert!(!s.controllers.is_empty());
             for c in &s.channels {
-                prop_assert!(c.constraint > 0.0 && c.constraint.is_finite());
-                prop_assert!(c.barrier > 0.0 && c.barrier <= c.constraint + 1e-9);
+                // The base scenario's form: |y| ≤ h_c with a fixed h_b inside it.
+                let (Some(h_c), Some(h_b)) = (c.constraint.symmetric_bound(), c.constraint.fixed_barrier()) else {
+                    prop_assert!(false, "{:?}", c.constraint);
+                    continue;
+                };
+                prop_assert!(h_c > 0.0 && h_c.is_finite());
+                prop_assert!(h_b > 0.0 && h_b <= h_c + 1e-9);
+                prop_assert!(c.narrowest_barrier == h_b);
             }
         }
         Err(ScenarioError::Read { .. }) => prop_assert!(false, "parse gave a read error"),

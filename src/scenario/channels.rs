@@ -1,0 +1,286 @@
+//! Validation of one channel: its reference, constraint, barrier, disturbance and sensor; and,
+//! once the controllers are known, the conditions of the SMC-BLF guarantee on its corridor.
+
+use super::file::{RawBarrier, RawBound, RawChannel};
+use super::validate::{Checked, Checks, round6};
+use super::{ChannelSpec, ControllerSpec, FieldPath};
+use crate::channel::Channel;
+use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
+use crate::control::{Gains, Law};
+use crate::reference::Reference;
+
+/// Where the channel is in the file, and what the run is.
+pub(super) struct ChannelContext<'a> {
+    pub channel: Channel,
+    pub path: &'a FieldPath,
+    pub any_blf: bool,
+    pub steps: u64,
+    pub dt: f64,
+    /// s.
+    pub control_period: f64,
+}
+
+impl ChannelContext<'_> {
+    fn at(&self, key: &str) -> FieldPath {
+        self.path.clone().key(key)
+    }
+}
+
+pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<ChannelSpec> {
+    let unit = cx.channel.unit();
+    let reference_path = cx.at("reference");
+    check_signal(checks, &raw.reference, &reference_path)?;
+    if let Some(gust) = raw.disturbance.gust {
+        checks.ensure(gust.duration > 0.0, cx.at("disturbance").key("gust").key("duration"), || {
+            format!("gust duration must be > 0 s, got {}", gust.duration)
+        })?;
+    }
+    checks.ensure(raw.disturbance.noise >= 0.0, cx.at("disturbance").key("noise"), || {
+        format!("noise is a half-width and must be ≥ 0, got {}", raw.disturbance.noise)
+    })?;
+    let sensor_delay = check_sensor(checks, raw, cx)?;
+    let bounds = bounds(checks, raw, cx)?;
+    let reference0 = raw.reference.sample(0.0);
+    let sup = raw.reference.sup_abs();
+    let barrier = match (bounds, &raw.barrier) {
+        (Bounds::Symmetric(h_c), None | Some(RawBarrier::Fixed(_))) => {
+            let given = match raw.barrier {
+                Some(RawBarrier::Fixed(h_b)) => Some(h_b),
+                _ => None,
+            };
+            BarrierSpec::Fixed(symmetric_barrier(checks, h_c, sup, given, cx)?)
+        }
+        (_, Some(RawBarrier::Corridor)) | (Bounds::Between { .. }, None) => BarrierSpec::Corridor,
+        (Bounds::Between { .. }, Some(RawBarrier::Fixed(h_b))) => {
+            checks.ensure(*h_b > 0.0, cx.at("barrier"), || {
+                format!("barrier h_b must be > 0 {unit}, got {h_b}")
+            })?;
+            BarrierSpec::Fixed(*h_b)
+        }
+    };
+    let finite = [reference0.value, reference0.rate, reference0.acceleration, sup]
+        .iter()
+        .all(|v| v.is_finite());
+    checks.ensure(finite, reference_path, || {
+        format!(
+            "the reference overflows (y_d, ẏ_d, ÿ_d at t = 0: {reference0:?}): use amplitudes and frequencies of a sane size"
+        )
+    })?;
+    let constraint = Constraint { bounds, barrier };
+    let narrowest_barrier = match constraint.fixed_barrier() {
+        Some(h_b) if !constraint.varies() => h_b,
+        _ => constraint::check(&constraint, &raw.reference, cx.steps, cx.dt, None)
+            .map_err(|failure| condition_error(checks, &constraint, failure, None, cx))?,
+    };
+    let initial = raw
+        .initial
+        .as_ref()
+        .map_or((reference0.value, reference0.rate), |i| (i.value, i.rate));
+    let eta10 = initial.0 - reference0.value;
+    let k0 = constraint.at(0.0, &reference0).barrier.for_error(eta10);
+    checks.ensure(!cx.any_blf || eta10.abs() < k0, cx.at("initial").key("value"), || {
+        let barrier = match barrier {
+            BarrierSpec::Fixed(_) => "h_b",
+            BarrierSpec::Corridor if eta10 > 0.0 => "k_b(0)",
+            BarrierSpec::Corridor => "k_a(0)",
+        };
+        format!(
+            "the initial error |η1(0)| = |{} − {}| = {} {unit} is not inside the barrier {barrier} = {} {unit}: the SMC-BLF law is defined only for |η1(0)| < {barrier}",
+            initial.0,
+            reference0.value,
+            round6(eta10.abs()),
+            round6(k0)
+        )
+    })?;
+    Ok(ChannelSpec {
+        reference: raw.reference,
+        initial,
+        constraint,
+        narrowest_barrier,
+        gains: Gains {
+            c1: raw.gains.c1,
+            kappa: raw.gains.kappa,
+            l_delta: raw.gains.l_delta,
+        },
+        disturbance: raw.disturbance,
+        sensor: raw.sensor,
+        sensor_delay,
+    })
+}
+
+/// A reference's or a bound's own parameters.
+fn check_signal(checks: &Checks, signal: &Reference, path: &FieldPath) -> Checked<()> {
+    match *signal {
+        Reference::MinimumJerk { duration, .. } => checks.ensure(duration > 0.0, path.clone().key("duration"), || {
+            format!("a minimum-jerk move needs duration > 0 s, got {duration}")
+        }),
+        Reference::Funnel { rate, .. } => checks.ensure(rate > 0.0, path.clone().key("rate"), || {
+            format!("a funnel needs rate > 0 1/s, got {rate}")
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The sensor's noise and delay; returns the delay in control samples.
+fn check_sensor(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<usize> {
+    let sensor = raw.sensor;
+    let at = |key: &str| cx.at("sensor").key(key);
+    for (key, std) in [("noise", sensor.noise), ("rate_noise", sensor.rate_noise)] {
+        checks.ensure(std >= 0.0, at(key), || {
+            format!("{key} is a standard deviation and must be ≥ 0, got {std}")
+        })?;
+    }
+    let samples = sensor.delay / cx.control_period;
+    let whole = samples.round();
+    checks.ensure(
+        sensor.delay >= 0.0 && (samples - whole).abs() <= 1e-9 * whole.max(1.0),
+        at("delay"),
+        || {
+            format!(
+                "delay = {} s is not a whole number of control periods of {} s: use a multiple such as {} s",
+                sensor.delay,
+                cx.control_period,
+                whole.max(1.0) * cx.control_period
+            )
+        },
+    )?;
+    Ok(whole as usize)
+}
+
+/// `constraint = h_c`, or `lower` and `upper`.
+fn bounds(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<Bounds> {
+    let unit = cx.channel.unit();
+    match (raw.constraint, &raw.lower, &raw.upper) {
+        (Some(h_c), None, None) => {
+            checks.ensure(h_c > 0.0, cx.at("constraint"), || {
+                format!("constraint h_c must be > 0 {unit}, got {h_c}")
+            })?;
+            Ok(Bounds::Symmetric(h_c))
+        }
+        (None, Some(RawBound(lower)), Some(RawBound(upper))) => {
+            for (key, bound) in [("lower", lower), ("upper", upper)] {
+                checks.ensure(!matches!(bound, Reference::Step { .. }), cx.at(key), || {
+                    format!("{key} must be smooth in time, and a step jumps: use kind = \"minimum-jerk\"")
+                })?;
+                check_signal(checks, bound, &cx.at(key))?;
+            }
+            Ok(Bounds::Between {
+                lower: *lower,
+                upper: *upper,
+            })
+        }
+        (Some(_), _, _) => checks.fail(
+            cx.at(if raw.lower.is_some() { "lower" } else { "upper" }),
+            "give either `constraint = h_c` (|y| ≤ h_c) or `lower` and `upper` bounds, not both".into(),
+        ),
+        (None, Some(_), None) => checks.fail(
+            cx.at("upper"),
+            "missing field `upper`: with `lower`, a channel needs `upper` too".into(),
+        ),
+        (None, None, Some(_)) => checks.fail(
+            cx.at("lower"),
+            "missing field `lower`: with `upper`, a channel needs `lower` too".into(),
+        ),
+        (None, None, None) => checks.fail(
+            cx.at("constraint"),
+            "missing field `constraint`: a channel needs `constraint = h_c` (|y| ≤ h_c), or `lower` and `upper` bounds"
+                .into(),
+        ),
+    }
+}
+
+/// The paper's barrier under |y| ≤ h_c: as given, or h_c − sup|y_d|.
+fn symmetric_barrier(checks: &Checks, h_c: f64, sup: f64, given: Option<f64>, cx: &ChannelContext) -> Checked<f64> {
+    let unit = cx.channel.unit();
+    let room = h_c - sup;
+    match given {
+        Some(h_b) if h_b <= 0.0 => checks.fail(cx.at("barrier"), format!("barrier h_b must be > 0 {unit}, got {h_b}")),
+        Some(h_b) if h_b > room + 1e-12 => checks.fail(
+            cx.at("barrier"),
+            format!(
+                "barrier h_b = {h_b} {unit} is wider than h_c − sup|y_d| = {h_c} − {sup} = {room}: |y| could leave the constraint"
+            ),
+        ),
+        Some(h_b) => Ok(h_b),
+        None if room <= 0.0 => checks.fail(
+            cx.at("reference"),
+            format!(
+                "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise constraint or shrink the reference)",
+                round6(room)
+            ),
+        ),
+        None => Ok(room),
+    }
+}
+
+/// For each SMC-BLF controller, the corridor barrier closes no faster than e^(−c1 t) on `channel`.
+pub(super) fn check_closing(
+    checks: &Checks,
+    spec: &ChannelSpec,
+    controllers: &[ControllerSpec],
+    cx: &ChannelContext,
+) -> Checked<()> {
+    if spec.constraint.barrier != BarrierSpec::Corridor {
+        return Ok(());
+    }
+    for controller in controllers.iter().filter(|c| c.controller.law == Law::SmcBlf) {
+        let c1 = controller.controller.gains[cx.channel].c1;
+        constraint::check(&spec.constraint, &spec.reference, cx.steps, cx.dt, Some(c1))
+            .map_err(|failure| condition_error(checks, &spec.constraint, failure, Some((controller, c1)), cx))?;
+    }
+    Ok(())
+}
+
+/// A failed condition, located at the bound or barrier it is about.
+fn condition_error(
+    checks: &Checks,
+    constraint: &Constraint,
+    failure: ConditionFailure,
+    controller: Option<(&ControllerSpec, f64)>,
+    cx: &ChannelContext,
+) -> super::ScenarioError {
+    let unit = cx.channel.unit();
+    let bound_path = |side: Side| match constraint.bounds {
+        Bounds::Between { .. } => cx.at(if side == Side::Below { "lower" } else { "upper" }),
+        Bounds::Symmetric(_) => cx.at("constraint"),
+    };
+    let (path, message) = match failure {
+        ConditionFailure::ReferenceOutside { time, side, room } => (
+            bound_path(side),
+            format!(
+                "the bound crosses the reference: at t = {time:.3} s, {} = {} {unit} ≤ 0; the reference must stay strictly between lower and upper",
+                side.name(),
+                round6(room)
+            ),
+        ),
+        ConditionFailure::BarrierWider { time, side, room } => (
+            cx.at("barrier"),
+            format!(
+                "the barrier is wider than the corridor: at t = {time:.3} s, {} = {} {unit}; use barrier ≤ that, or barrier = \"corridor\"",
+                side.name(),
+                round6(room)
+            ),
+        ),
+        ConditionFailure::ClosesTooFast { time, side, rate } => {
+            let (spec, c1) = controller.expect("closing is checked with a controller's c1");
+            let mut advice = format!("raise c1 to at least {:.3}", -rate);
+            if let Bounds::Between { lower, upper } = constraint.bounds
+                && let Reference::Funnel { rate: r, .. } = if side == Side::Below { lower } else { upper }
+            {
+                advice += &format!(", or slow the funnel to about rate = {:.3} 1/s", r * c1 / -rate);
+            }
+            (
+                bound_path(side),
+                format!(
+                    "the barrier {} closes too fast for controller {:?}: at t = {time:.3} s, k̇/k = {:.3} 1/s, and c1 + k̇/k = {} + {:.3} < 0 (the guarantee needs the barrier to close no faster than e^(−c1 t)): {advice}",
+                    side.name(),
+                    spec.name,
+                    rate,
+                    c1,
+                    rate
+                ),
+            )
+        }
+    };
+    checks.locator.field(&path, message)
+}

@@ -1,0 +1,236 @@
+//! One controller's vehicle over a run: its plant, its rotors, what its controller sees and
+//! commands. The paper's case (ideal rotors, perfect sensors, the controller's model the plant's)
+//! takes exactly the path it always took, so that its numbers stay bit-identical.
+
+use std::ops::{Add, Mul};
+
+use nalgebra::Vector4;
+
+use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
+use crate::channel::PerChannel;
+use crate::control::{Barrier, Command, Controller};
+use crate::disturbance::StepDisturbance;
+use crate::integrate::{Stage, rk4_step};
+use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
+use crate::motors::Motors;
+use crate::reference::ReferenceSample;
+use crate::sensors::{DelayLine, Reading, SensorModel};
+
+/// What every vehicle of a run shares.
+pub(super) struct Plant {
+    pub vehicle: Vehicle,
+    pub coefficients: Coefficients,
+    pub motors: Motors,
+}
+
+/// The rigid body and the rotor speeds (rad/s) as one state, for rotors with lag.
+#[derive(Debug, Clone, Copy)]
+struct WithRotors {
+    body: State,
+    rotors: Vector4<f64>,
+}
+
+impl Add for WithRotors {
+    type Output = Self;
+    fn add(self, other: Self) -> Self {
+        Self {
+            body: self.body + other.body,
+            rotors: self.rotors + other.rotors,
+        }
+    }
+}
+
+impl Mul<f64> for WithRotors {
+    type Output = Self;
+    fn mul(self, k: f64) -> Self {
+        Self {
+            body: self.body * k,
+            rotors: self.rotors * k,
+        }
+    }
+}
+
+pub(super) struct VehicleRun {
+    controller: Controller,
+    /// The vehicle the controller believes in, and its coefficients.
+    model: Vehicle,
+    model_coefficients: Coefficients,
+    /// Whether the plant's input is exactly the command whenever no rotor saturates: the
+    /// controller's model is the plant and the rotors are ideal.
+    exact: bool,
+    /// The input held over the current step, and its Ωr (exact runs).
+    applied: Inputs,
+    omega_r: f64,
+    /// The rotor speeds last commanded, within the limits (rad/s), and the Ωr the controller
+    /// computes from them for its next sample.
+    commanded: [f64; 4],
+    controller_omega_r: f64,
+    /// The rotor speeds now, rad/s.
+    actual: [f64; 4],
+    /// Trigonometry of the true attitude at the current state, shared by the fault checks and
+    /// the plant's first RK4 stage.
+    attitude: Attitude,
+    history: DelayLine,
+    pub stopped: bool,
+}
+
+impl VehicleRun {
+    pub fn new(controller: Controller, model: Vehicle, plant: &Plant, x0: &State, longest_delay: usize) -> Self {
+        Self {
+            controller,
+            model,
+            model_coefficients: model.coefficients(),
+            exact: model == plant.vehicle && plant.motors.is_ideal(),
+            applied: Inputs::zeros(),
+            omega_r: 0.0,
+            commanded: [0.0; 4],
+            controller_omega_r: 0.0,
+            actual: [f64::NAN; 4],
+            attitude: Attitude::of(x0),
+            history: DelayLine::new(longest_delay),
+            stopped: false,
+        }
+    }
+
+    /// Integrate the plant over the step from `t` by `dt`; `noise` is the rotor-speed noise held
+    /// over it.
+    pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
+        let attitude = self.attitude;
+        let c = &plant.coefficients;
+        let tau = plant.motors.time_constant;
+        if tau > 0.0 {
+            let commanded = Vector4::from(self.commanded);
+            let start = WithRotors {
+                body: *x,
+                rotors: Vector4::from(self.actual),
+            };
+            let next = rk4_step(t, &start, dt, |stage, _, s| {
+                let attitude = if stage == Stage::First { attitude } else { Attitude::of(&s.body) };
+                let felt: [f64; 4] = std::array::from_fn(|k| s.rotors[k] + noise[k]);
+                let rotors = RotorSpeeds { speeds: felt, clamped: 0 };
+                let u = plant.vehicle.inputs_from_rotor_speeds(&felt);
+                WithRotors {
+                    body: c.derivative_with(&s.body, &attitude, &u, rotors.residual(), d.at(stage.point())),
+                    rotors: (commanded - s.rotors) / tau,
+                }
+            });
+            *x = next.body;
+            self.actual = next.rotors.into();
+            return;
+        }
+        let (u, omega_r) = if self.exact {
+            (self.applied, self.omega_r)
+        } else {
+            self.actual = std::array::from_fn(|k| self.commanded[k] + noise[k]);
+            let rotors = RotorSpeeds {
+                speeds: self.actual,
+                clamped: 0,
+            };
+            (plant.vehicle.inputs_from_rotor_speeds(&self.actual), rotors.residual())
+        };
+        *x = rk4_step(t, x, dt, |stage, _, x| {
+            let attitude = if stage == Stage::First { attitude } else { Attitude::of(x) };
+            c.derivative_with(x, &attitude, &u, omega_r, d.at(stage.point()))
+        });
+    }
+
+    /// Check the state at the frame's time; then, at a control sample (`control` given: the
+    /// references, barriers and sensor offsets), compute the command from what the controller
+    /// sees. Fills in the vehicle's frame.
+    pub fn step(
+        &mut self,
+        plant: &Plant,
+        frame: &mut VehicleFrame,
+        control: Option<(&PerChannel<ReferenceSample>, &PerChannel<Barrier>, Option<(&SensorModel, &PerChannel<Reading>)>)>,
+    ) -> Result<(), Fault> {
+        let x = &frame.state;
+        // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
+        if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
+            return Err(if x.components().all(f64::is_finite) {
+                Fault::Diverged
+            } else {
+                Fault::NonFinite
+            });
+        }
+        self.attitude = Attitude::of(x);
+        let tilt_cos = self.attitude.tilt_cos();
+        if tilt_cos < FLIP_TILT_COS {
+            return Err(Fault::Flipped { tilt_cos });
+        }
+        if let Some((references, barriers, sensors)) = control {
+            let command = match sensors {
+                None => {
+                    frame.measured = true_readings(x);
+                    self.command(x, &self.attitude, references, barriers)?
+                }
+                Some((model, offsets)) => {
+                    frame.measured = model.measure(x, offsets, &mut self.history);
+                    let mut seen = *x;
+                    for (channel, [value, rate]) in frame.measured.iter() {
+                        seen.set_output(channel, *value, *rate);
+                    }
+                    self.command(&seen, &Attitude::of(&seen), references, barriers)?
+                }
+            };
+            self.apply(plant, &command, frame);
+            frame.command = command;
+        }
+        frame.rotor_speeds = self.commanded;
+        frame.actual_rotor_speeds = self.actual;
+        frame.realised = if self.exact {
+            self.applied
+        } else {
+            plant.vehicle.inputs_from_rotor_speeds(&self.actual)
+        };
+        Ok(())
+    }
+
+    fn command(
+        &self,
+        seen: &State,
+        attitude: &Attitude,
+        references: &PerChannel<ReferenceSample>,
+        barriers: &PerChannel<Barrier>,
+    ) -> Result<Command, Fault> {
+        let command = self
+            .controller
+            .command(&self.model_coefficients, seen, attitude, references, barriers, self.controller_omega_r)
+            .map_err(Fault::Barrier)?;
+        if !command.inputs.is_finite() {
+            return Err(Fault::NonFinite);
+        }
+        Ok(command)
+    }
+
+    /// The rotor speeds that realise `command`, within the limits, held until the next sample.
+    fn apply(&mut self, plant: &Plant, command: &Command, frame: &mut VehicleFrame) {
+        let rotors = self.model.rotor_speeds(&command.inputs);
+        frame.clamped = rotors.clamped;
+        let mut limited = rotors;
+        for k in 0..4 {
+            let (speed, clipped) = plant.motors.clip(rotors.speeds[k]);
+            limited.speeds[k] = speed;
+            frame.saturated[k] = clipped || (rotors.speeds[k] == 0.0 && rotors.clamped > 0);
+        }
+        self.commanded = limited.speeds;
+        self.controller_omega_r = limited.residual();
+        if self.actual[0].is_nan() {
+            // The rotors start spun up to the first command.
+            self.actual = limited.speeds;
+        }
+        if self.exact {
+            self.applied = if rotors.clamped == 0 {
+                command.inputs
+            } else {
+                plant.vehicle.inputs_from_rotor_speeds(&rotors.speeds)
+            };
+            self.omega_r = rotors.residual();
+            self.actual = rotors.speeds;
+        }
+    }
+}
+
+/// (y, ẏ) of every channel of `x`: what perfect sensors read.
+fn true_readings(x: &State) -> PerChannel<Reading> {
+    PerChannel::from_fn(|c| [x.output(c), x.rate(c)])
+}
