@@ -64,10 +64,16 @@ impl Constraint {
     /// The corridor and the barrier's rates at time `t` (s).
     pub fn sample(&self, t: f64, reference: &ReferenceSample) -> CorridorSample {
         let (lower, upper) = match self.bounds {
-            Bounds::Symmetric(h_c) => (ReferenceSample { value: -h_c, ..Default::default() }, ReferenceSample {
-                value: h_c,
-                ..Default::default()
-            }),
+            Bounds::Symmetric(h_c) => (
+                ReferenceSample {
+                    value: -h_c,
+                    ..Default::default()
+                },
+                ReferenceSample {
+                    value: h_c,
+                    ..Default::default()
+                },
+            ),
             Bounds::Between { lower, upper } => (lower.sample(t), upper.sample(t)),
         };
         let (barrier, barrier_rate) = match self.barrier {
@@ -225,7 +231,13 @@ mod tests {
             bounds: Bounds::Symmetric(0.35),
             barrier: BarrierSpec::Fixed(0.25),
         };
-        let c = paper.at(3.0, &ReferenceSample { value: 0.1, ..Default::default() });
+        let c = paper.at(
+            3.0,
+            &ReferenceSample {
+                value: 0.1,
+                ..Default::default()
+            },
+        );
         assert_eq!((c.lower, c.upper, c.barrier), (-0.35, 0.35, Barrier::symmetric(0.25)));
         assert!(!paper.varies());
         assert!(c.excludes(0.36) && c.excludes(-0.36) && !c.excludes(0.35));
@@ -234,10 +246,23 @@ mod tests {
     #[test]
     fn a_corridor_barrier_is_the_room_on_each_side_of_the_reference() {
         let c = between(Reference::Constant { value: -0.2 }, Reference::Constant { value: 0.5 });
-        let sample = c.sample(0.0, &ReferenceSample { value: 0.1, rate: 0.3, ..Default::default() });
+        let sample = c.sample(
+            0.0,
+            &ReferenceSample {
+                value: 0.1,
+                rate: 0.3,
+                ..Default::default()
+            },
+        );
         assert!((sample.corridor.barrier.below - 0.3).abs() < 1e-15);
         assert!((sample.corridor.barrier.above - 0.4).abs() < 1e-15);
-        assert_eq!(sample.barrier_rate, Barrier { below: 0.3, above: -0.3 });
+        assert_eq!(
+            sample.barrier_rate,
+            Barrier {
+                below: 0.3,
+                above: -0.3
+            }
+        );
     }
 
     #[test]
@@ -280,4 +305,3 @@ mod tests {
         ));
     }
 }
-

@@ -72,7 +72,9 @@ impl MotorNoise {
             rng
         });
         // A validated std is finite and ≥ 0, which Normal accepts.
-        let normal = (motors.noise > 0.0).then(|| Normal::new(0.0, motors.noise).ok()).flatten();
+        let normal = (motors.noise > 0.0)
+            .then(|| Normal::new(0.0, motors.noise).ok())
+            .flatten();
         Self { generators, normal }
     }
 

@@ -164,9 +164,9 @@ impl Reference {
             Reference::Sine { offset, amplitude, .. } | Reference::Cosine { offset, amplitude, .. } => {
                 offset.abs() + amplitude.abs()
             }
-            Reference::Step { from, to, .. } | Reference::MinimumJerk { from, to, .. } | Reference::Funnel { from, to, .. } => {
-                from.abs().max(to.abs())
-            }
+            Reference::Step { from, to, .. }
+            | Reference::MinimumJerk { from, to, .. }
+            | Reference::Funnel { from, to, .. } => from.abs().max(to.abs()),
         }
     }
 }

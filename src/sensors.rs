@@ -162,7 +162,11 @@ mod tests {
         for (k, reading) in read.iter().enumerate() {
             assert_eq!(reading[Channel::Roll], [k as f64, 10.0 * k as f64], "undelayed");
             let seen = k.saturating_sub(2) as f64;
-            assert_eq!(reading[Channel::Pitch], [seen, 10.0 * seen], "2 samples late, the first held");
+            assert_eq!(
+                reading[Channel::Pitch],
+                [seen, 10.0 * seen],
+                "2 samples late, the first held"
+            );
         }
     }
 
@@ -181,7 +185,10 @@ mod tests {
         let a = draws(3);
         assert_eq!(a, draws(3));
         assert_ne!(a, draws(4));
-        assert!(a.iter().all(|d| d[Channel::Roll] == [0.0, 0.0] && d[Channel::Yaw][1] == 0.0));
+        assert!(
+            a.iter()
+                .all(|d| d[Channel::Roll] == [0.0, 0.0] && d[Channel::Yaw][1] == 0.0)
+        );
         let yaw: Vec<f64> = a.iter().map(|d| d[Channel::Yaw][0] - 0.5).collect();
         let mean = yaw.iter().sum::<f64>() / yaw.len() as f64;
         let std = (yaw.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / yaw.len() as f64).sqrt();

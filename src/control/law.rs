@@ -166,7 +166,9 @@ impl SlidingLaw {
         let Gains { kappa, l_delta, .. } = self.gains;
         match self.law {
             Law::Smc => std::f64::consts::SQRT_2 * e0.sigma.abs() / (kappa - l_delta),
-            Law::SmcBlf => std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt(),
+            Law::SmcBlf => {
+                std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt()
+            }
         }
     }
 }

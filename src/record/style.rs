@@ -115,7 +115,11 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult
             layout::ACTUAL_ROTORS,
             &SeriesLines::new()
                 .with_colors(colors.iter().flat_map(|&c| [0.9, 0.7, 0.5, 0.3].map(|k| shade(c, k))))
-                .with_names(names.iter().flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k} actual"))))
+                .with_names(
+                    names
+                        .iter()
+                        .flat_map(|n| (1..=4).map(move |k| format!("{n} Ω{k} actual"))),
+                )
                 .with_widths([1.0]),
         )?;
         for channel in Channel::ALL {

@@ -31,9 +31,11 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
     let reference_path = cx.at("reference");
     check_signal(checks, &raw.reference, &reference_path)?;
     if let Some(gust) = raw.disturbance.gust {
-        checks.ensure(gust.duration > 0.0, cx.at("disturbance").key("gust").key("duration"), || {
-            format!("gust duration must be > 0 s, got {}", gust.duration)
-        })?;
+        checks.ensure(
+            gust.duration > 0.0,
+            cx.at("disturbance").key("gust").key("duration"),
+            || format!("gust duration must be > 0 s, got {}", gust.duration),
+        )?;
     }
     checks.ensure(raw.disturbance.noise >= 0.0, cx.at("disturbance").key("noise"), || {
         format!("noise is a half-width and must be ≥ 0, got {}", raw.disturbance.noise)

@@ -185,6 +185,8 @@ pub(super) struct RawController {
     pub gains: GainOverrides,
     #[serde(default)]
     pub model: VehicleOverride,
+    #[serde(default)]
+    pub ideal: bool,
 }
 
 /// A controller's model of the vehicle: the fields it gets wrong, the rest the plant's.

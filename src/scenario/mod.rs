@@ -92,6 +92,16 @@ pub struct ControllerSpec {
     /// The vehicle the controller believes it flies: the plant's, unless the scenario gives it a
     /// mismatched `model`.
     pub model: Vehicle,
+    /// Fly the paper's ideal vehicle (ideal rotors, perfect sensors) whatever the scenario's
+    /// `[motors]` and sensors, for comparison.
+    pub ideal: bool,
+}
+
+impl ControllerSpec {
+    /// Whether this controller's rotors are the scenario's non-ideal ones.
+    pub fn has_motors(&self, scenario_motors: &Motors) -> bool {
+        !self.ideal && !scenario_motors.is_ideal()
+    }
 }
 
 /// Horizontal initial state (x and y are not controlled).

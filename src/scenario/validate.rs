@@ -181,7 +181,8 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         dt: raw.dt,
         control_period: control_every as f64 * raw.dt,
     };
-    let channels = PerChannel::try_from_fn(|channel| validate_channel(&checks, &raw_channels[channel], &context(channel)))?;
+    let channels =
+        PerChannel::try_from_fn(|channel| validate_channel(&checks, &raw_channels[channel], &context(channel)))?;
 
     let mut warnings = Vec::new();
     let mut controllers: Vec<ControllerSpec> = Vec::with_capacity(raw.controllers.len());
@@ -245,7 +246,10 @@ fn check_motors(checks: &Checks, motors: &Motors, path: FieldPath) -> Checked<()
         })?;
     }
     checks.ensure(motors.noise >= 0.0, at("noise"), || {
-        format!("noise is a standard deviation and must be ≥ 0 rad/s, got {}", motors.noise)
+        format!(
+            "noise is a standard deviation and must be ≥ 0 rad/s, got {}",
+            motors.noise
+        )
     })
 }
 
@@ -320,6 +324,7 @@ fn validate_controller(
             gains,
         },
         model,
+        ideal: rc.ideal,
     })
 }
 

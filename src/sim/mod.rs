@@ -138,7 +138,7 @@ impl Simulation {
         let runs: Vec<VehicleRun> = scenario
             .controllers
             .iter()
-            .map(|spec| VehicleRun::new(spec.controller.clone(), spec.model, &plant, &x0, longest_delay))
+            .map(|spec| VehicleRun::new(spec, &plant, &x0, longest_delay))
             .collect();
         let vehicles = vec![
             VehicleFrame {

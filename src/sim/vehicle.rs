@@ -14,12 +14,14 @@ use crate::integrate::{Stage, rk4_step};
 use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::motors::Motors;
 use crate::reference::ReferenceSample;
+use crate::scenario::ControllerSpec;
 use crate::sensors::{DelayLine, Reading, SensorModel};
 
 /// What every vehicle of a run shares.
 pub(super) struct Plant {
     pub vehicle: Vehicle,
     pub coefficients: Coefficients,
+    /// The scenario's rotors (a controller may fly ideal ones instead).
     pub motors: Motors,
 }
 
@@ -52,6 +54,11 @@ impl Mul<f64> for WithRotors {
 
 pub(super) struct VehicleRun {
     controller: Controller,
+    /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
+    /// paper's ideal vehicle.
+    motors: Motors,
+    /// Whether this controller sees through the scenario's sensors (else the true state).
+    sensed: bool,
     /// The vehicle the controller believes in, and its coefficients.
     model: Vehicle,
     model_coefficients: Coefficients,
@@ -75,12 +82,17 @@ pub(super) struct VehicleRun {
 }
 
 impl VehicleRun {
-    pub fn new(controller: Controller, model: Vehicle, plant: &Plant, x0: &State, longest_delay: usize) -> Self {
+    /// `ideal`: this vehicle has ideal rotors and perfect sensors whatever the scenario's.
+    pub fn new(spec: &ControllerSpec, plant: &Plant, x0: &State, longest_delay: usize) -> Self {
+        let motors = if spec.ideal { Motors::default() } else { plant.motors };
+        let model = spec.model;
         Self {
-            controller,
+            controller: spec.controller.clone(),
+            motors,
+            sensed: !spec.ideal,
             model,
             model_coefficients: model.coefficients(),
-            exact: model == plant.vehicle && plant.motors.is_ideal(),
+            exact: model == plant.vehicle && motors.is_ideal(),
             applied: Inputs::zeros(),
             omega_r: 0.0,
             commanded: [0.0; 4],
@@ -97,7 +109,7 @@ impl VehicleRun {
     pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
         let attitude = self.attitude;
         let c = &plant.coefficients;
-        let tau = plant.motors.time_constant;
+        let tau = self.motors.time_constant;
         if tau > 0.0 {
             let commanded = Vector4::from(self.commanded);
             let start = WithRotors {
@@ -105,9 +117,16 @@ impl VehicleRun {
                 rotors: Vector4::from(self.actual),
             };
             let next = rk4_step(t, &start, dt, |stage, _, s| {
-                let attitude = if stage == Stage::First { attitude } else { Attitude::of(&s.body) };
+                let attitude = if stage == Stage::First {
+                    attitude
+                } else {
+                    Attitude::of(&s.body)
+                };
                 let felt: [f64; 4] = std::array::from_fn(|k| s.rotors[k] + noise[k]);
-                let rotors = RotorSpeeds { speeds: felt, clamped: 0 };
+                let rotors = RotorSpeeds {
+                    speeds: felt,
+                    clamped: 0,
+                };
                 let u = plant.vehicle.inputs_from_rotor_speeds(&felt);
                 WithRotors {
                     body: c.derivative_with(&s.body, &attitude, &u, rotors.residual(), d.at(stage.point())),
@@ -129,7 +148,11 @@ impl VehicleRun {
             (plant.vehicle.inputs_from_rotor_speeds(&self.actual), rotors.residual())
         };
         *x = rk4_step(t, x, dt, |stage, _, x| {
-            let attitude = if stage == Stage::First { attitude } else { Attitude::of(x) };
+            let attitude = if stage == Stage::First {
+                attitude
+            } else {
+                Attitude::of(x)
+            };
             c.derivative_with(x, &attitude, &u, omega_r, d.at(stage.point()))
         });
     }
@@ -141,7 +164,11 @@ impl VehicleRun {
         &mut self,
         plant: &Plant,
         frame: &mut VehicleFrame,
-        control: Option<(&PerChannel<ReferenceSample>, &PerChannel<Barrier>, Option<(&SensorModel, &PerChannel<Reading>)>)>,
+        control: Option<(
+            &PerChannel<ReferenceSample>,
+            &PerChannel<Barrier>,
+            Option<(&SensorModel, &PerChannel<Reading>)>,
+        )>,
     ) -> Result<(), Fault> {
         let x = &frame.state;
         // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
@@ -158,7 +185,7 @@ impl VehicleRun {
             return Err(Fault::Flipped { tilt_cos });
         }
         if let Some((references, barriers, sensors)) = control {
-            let command = match sensors {
+            let command = match sensors.filter(|_| self.sensed) {
                 None => {
                     frame.measured = true_readings(x);
                     self.command(x, &self.attitude, references, barriers)?
@@ -194,7 +221,14 @@ impl VehicleRun {
     ) -> Result<Command, Fault> {
         let command = self
             .controller
-            .command(&self.model_coefficients, seen, attitude, references, barriers, self.controller_omega_r)
+            .command(
+                &self.model_coefficients,
+                seen,
+                attitude,
+                references,
+                barriers,
+                self.controller_omega_r,
+            )
             .map_err(Fault::Barrier)?;
         if !command.inputs.is_finite() {
             return Err(Fault::NonFinite);
@@ -208,7 +242,7 @@ impl VehicleRun {
         frame.clamped = rotors.clamped;
         let mut limited = rotors;
         for k in 0..4 {
-            let (speed, clipped) = plant.motors.clip(rotors.speeds[k]);
+            let (speed, clipped) = self.motors.clip(rotors.speeds[k]);
             limited.speeds[k] = speed;
             frame.saturated[k] = clipped || (rotors.speeds[k] == 0.0 && rotors.clamped > 0);
         }

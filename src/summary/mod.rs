@@ -142,7 +142,7 @@ impl SummaryBuilder {
                 clamped_steps: 0,
                 end_time: 0.0,
                 fault: None,
-                rotor_saturation: (!scenario.motors.is_ideal()).then_some([0.0; 4]),
+                rotor_saturation: spec.has_motors(&scenario.motors).then_some([0.0; 4]),
                 model_mismatch: spec.model.differences(&scenario.vehicle),
             })
             .collect();
