@@ -20,7 +20,7 @@ use crate::motors::MotorNoise;
 use crate::reference::{Reference, ReferenceSample};
 use crate::scenario::Scenario;
 use crate::sensors::{Reading, SensorModel};
-use vehicle::{Plant, VehicleRun};
+use vehicle::{ControlSample, Plant, VehicleRun};
 
 /// One controller's vehicle at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -234,7 +234,12 @@ impl Simulation {
             _ => None,
         };
         let sensors = self.sensors.as_ref().zip(offsets.as_ref());
-        let control = control_step.then_some((&self.frame.references, &barriers, sensors));
+        let sample = ControlSample {
+            references: &self.frame.references,
+            barriers: &barriers,
+            sensors,
+        };
+        let control = control_step.then_some(&sample);
         for (i, (run, vehicle)) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()).enumerate() {
             if run.stopped {
                 vehicle.active = false;

@@ -52,6 +52,14 @@ impl Mul<f64> for WithRotors {
     }
 }
 
+/// What a control sample gives every controller: the references and barriers now and, with
+/// imperfect sensors, the sensor model and this sample's noise and bias.
+pub(super) struct ControlSample<'a> {
+    pub references: &'a PerChannel<ReferenceSample>,
+    pub barriers: &'a PerChannel<Barrier>,
+    pub sensors: Option<(&'a SensorModel, &'a PerChannel<Reading>)>,
+}
+
 pub(super) struct VehicleRun {
     controller: Controller,
     /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
@@ -157,18 +165,13 @@ impl VehicleRun {
         });
     }
 
-    /// Check the state at the frame's time; then, at a control sample (`control` given: the
-    /// references, barriers and sensor offsets), compute the command from what the controller
-    /// sees. Fills in the vehicle's frame.
+    /// Check the state at the frame's time; then, at a control sample, compute the command from
+    /// what the controller sees. Fills in the vehicle's frame.
     pub fn step(
         &mut self,
         plant: &Plant,
         frame: &mut VehicleFrame,
-        control: Option<(
-            &PerChannel<ReferenceSample>,
-            &PerChannel<Barrier>,
-            Option<(&SensorModel, &PerChannel<Reading>)>,
-        )>,
+        control: Option<&ControlSample>,
     ) -> Result<(), Fault> {
         let x = &frame.state;
         // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
@@ -184,7 +187,12 @@ impl VehicleRun {
         if tilt_cos < FLIP_TILT_COS {
             return Err(Fault::Flipped { tilt_cos });
         }
-        if let Some((references, barriers, sensors)) = control {
+        if let Some(&ControlSample {
+            references,
+            barriers,
+            sensors,
+        }) = control
+        {
             let command = match sensors.filter(|_| self.sensed) {
                 None => {
                     frame.measured = true_readings(x);

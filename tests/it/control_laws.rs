@@ -72,7 +72,9 @@ fn simulate(
             trace.tail_mean_eta1 += e.eta1;
             tail_samples += 1;
         }
-        let u = law.input(&e, f(&x), G, r.acceleration, &BARRIER).expect("inside the barrier");
+        let u = law
+            .input(&e, f(&x), G, r.acceleration, &BARRIER)
+            .expect("inside the barrier");
         let d = delta(t, &e);
         assert!(d.abs() <= law.gains.l_delta + 1e-12);
         let h = CONTROL_DT / SUBSTEPS as f64;

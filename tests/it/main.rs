@@ -6,6 +6,8 @@ mod control_laws;
 mod end_to_end;
 mod faults;
 mod golden;
+mod option_errors;
+mod options;
 mod paper_claims;
 mod physics;
 mod scenario_errors;

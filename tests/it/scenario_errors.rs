@@ -12,23 +12,23 @@ use std::process::{Command, Output, Stdio};
 use tempfile::TempDir;
 
 /// The valid scenario every bad one is made from.
-const BASE: &str = include_str!("../../scenarios/paper.toml");
+pub(crate) const BASE: &str = include_str!("../../scenarios/paper.toml");
 
 // ---- Building bad scenarios. ----
 
 /// `text` with its first `from` replaced by `to`.
-fn replace(text: &str, from: &str, to: &str) -> String {
+pub(crate) fn replace(text: &str, from: &str, to: &str) -> String {
     assert!(text.contains(from), "the scenario no longer contains {from:?}:\n{text}");
     text.replacen(from, to, 1)
 }
 
 /// The base scenario with its first `from` replaced by `to`.
-fn edit(from: &str, to: &str) -> String {
+pub(crate) fn edit(from: &str, to: &str) -> String {
     replace(BASE, from, to)
 }
 
 /// `text` without the whole line that contains `needle`.
-fn delete_line(text: &str, needle: &str) -> String {
+pub(crate) fn delete_line(text: &str, needle: &str) -> String {
     let start = text.find(needle).unwrap_or_else(|| panic!("no {needle:?} in:\n{text}"));
     let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
     let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i + 1);
@@ -36,7 +36,7 @@ fn delete_line(text: &str, needle: &str) -> String {
 }
 
 /// The base scenario with `lines` inserted after the line that starts `dt = ` (before any table).
-fn with_top_level_table(lines: &str) -> String {
+pub(crate) fn with_top_level_table(lines: &str) -> String {
     let dt = BASE.find("\ndt = ").expect("the base scenario sets dt") + 1;
     let after = dt + BASE[dt..].find('\n').expect("dt is not the last line") + 1;
     format!("{}\n{lines}\n{}", &BASE[..after], &BASE[after..])
@@ -50,7 +50,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Where `target` inside the first `context` in `text` is: where an error about it must point.
-fn position(text: &str, context: &str, target: &str) -> (usize, usize) {
+pub(crate) fn position(text: &str, context: &str, target: &str) -> (usize, usize) {
     let start = text
         .find(context)
         .unwrap_or_else(|| panic!("no {context:?} in:\n{text}"));
@@ -147,7 +147,7 @@ fn assert_bad_input(case: &Case, output: &Output, what: &str) -> String {
 }
 
 /// What a located error must look like.
-struct Rejected<'a> {
+pub(crate) struct Rejected<'a> {
     case: Case,
     header: String,
     text: &'a str,
@@ -155,7 +155,7 @@ struct Rejected<'a> {
 
 impl Rejected<'_> {
     /// `quadviz check` rejects the scenario the same way.
-    fn also_by_check(self) {
+    pub(crate) fn also_by_check(self) {
         let output = self.case.check();
         let err = assert_bad_input(&self.case, &output, "check");
         assert!(
@@ -169,7 +169,12 @@ impl Rejected<'_> {
 
 /// `text`, run with `--save`, fails at `line:column` in `field` with every one of `phrases` in the
 /// message, and shows the offending source line with a caret under `column`.
-fn assert_invalid<'a>(text: &'a str, (line, column): (usize, usize), field: &str, phrases: &[&str]) -> Rejected<'a> {
+pub(crate) fn assert_invalid<'a>(
+    text: &'a str,
+    (line, column): (usize, usize),
+    field: &str,
+    phrases: &[&str],
+) -> Rejected<'a> {
     let case = Case::new(text);
     let output = case.run();
     let err = assert_bad_input(&case, &output, "run");
