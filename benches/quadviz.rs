@@ -1,8 +1,10 @@
-//! `cargo bench` (or `cargo bench -- sim record live long` for a subset): the four figures of
+//! `cargo bench` (or `cargo bench -- sim options record live long` for a subset): the four figures of
 //! quadviz's speed, each a median over several runs where a run is short.
 //!
 //! 1. sim:    simulation and summary, unrecorded: closed-loop controller-steps per second on
 //!    scenarios/paper.toml.
+//!    With `options`: the same with lagging, noisy rotors and noisy, delayed sensors on every
+//!    channel, against the ideal plant in the same run (interleaved), as a ratio.
 //! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
@@ -40,6 +42,9 @@ fn main() {
     if wants("sim") {
         simulation_only();
     }
+    if wants("options") {
+        options_cost();
+    }
     if wants("record") {
         headless_record();
     }
@@ -53,14 +58,7 @@ fn main() {
 
 fn simulation_only() {
     let scenario = paper();
-    let controller_steps = (scenario.steps * scenario.controllers.len() as u64) as f64;
-    let rates: Vec<f64> = (0..15)
-        .map(|_| {
-            let started = Instant::now();
-            std::hint::black_box(session::run_headless(&scenario));
-            controller_steps / started.elapsed().as_secs_f64()
-        })
-        .collect();
+    let rates: Vec<f64> = (0..15).map(|_| sim_rate(&scenario)).collect();
     let (lo, hi) = (
         rates.iter().copied().fold(f64::MAX, f64::min),
         rates.iter().copied().fold(0.0, f64::max),
@@ -70,6 +68,53 @@ fn simulation_only() {
         median(rates) / 1e6,
         lo / 1e6,
         hi / 1e6
+    );
+}
+
+/// Controller-steps per second of one unrecorded run of `scenario`.
+fn sim_rate(scenario: &Scenario) -> f64 {
+    let controller_steps = (scenario.steps * scenario.controllers.len() as u64) as f64;
+    let started = Instant::now();
+    std::hint::black_box(session::run_headless(scenario));
+    controller_steps / started.elapsed().as_secs_f64()
+}
+
+/// paper.toml with rotor lag and noise, and noisy, delayed sensors on every channel: options
+/// under which neither controller stops early, so that both run every step.
+fn paper_with_options() -> Scenario {
+    let mut text = paper_text().replacen(
+        "dt = 0.001",
+        "dt = 0.001
+[motors]
+time_constant = 0.02
+noise = 1.0
+",
+        1,
+    );
+    text = text.replace(
+        "gains = { c1 = 2.0, kappa",
+        "sensor = { noise = 0.001, rate_noise = 0.01, delay = 0.001 }
+gains = { c1 = 2.0, kappa",
+    );
+    let scenario = Scenario::parse(&text, Path::new("options.toml")).expect("valid");
+    assert!(scenario.channels.values().all(|c| !c.sensor.is_ideal()) && !scenario.motors.is_ideal());
+    scenario
+}
+
+fn options_cost() {
+    let (ideal, options) = (paper(), paper_with_options());
+    let (mut ideal_rates, mut option_rates, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..15 {
+        let (a, b) = (sim_rate(&ideal), sim_rate(&options));
+        ideal_rates.push(a);
+        option_rates.push(b);
+        ratios.push(b / a);
+    }
+    println!(
+        "1b. sim with motors (lag, noise) and sensors (noise, delay): median {:.2} M controller-steps/s against {:.2} M ideal, interleaved over 15 pairs; median ratio {:.2}",
+        median(option_rates) / 1e6,
+        median(ideal_rates) / 1e6,
+        median(ratios)
     );
 }
 
