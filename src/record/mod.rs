@@ -117,6 +117,18 @@ impl Recorder {
         });
         let dt = scenario.dt;
         let trail_every = RecordSettings::every(Some(TRAIL_RATE), dt);
+        rec.set_duration_secs(TIMELINE, 0.0);
+        for spec in &scenario.controllers {
+            let differences = spec.model.differences(&scenario.vehicle);
+            if !differences.is_empty() {
+                let text = format!(
+                    "{}: the controller's model differs from the plant: {}",
+                    spec.name,
+                    differences.join(", ")
+                );
+                rec.log(layout::EVENTS, &TextLog::new(text).with_level("INFO"))?;
+            }
+        }
         Ok(Self {
             rec,
             vehicles,
