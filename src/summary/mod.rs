@@ -24,6 +24,9 @@ pub struct ChannelSummary {
     pub constraint_held: bool,
     /// Time spent outside the bounds, s.
     pub time_outside_constraint: f64,
+    /// The least distance from y to its nearer bound over the run, channel units: negative where
+    /// y left them.
+    pub margin: f64,
     /// max |η1| of the true state, channel units.
     pub max_abs_error: f64,
     /// A fixed barrier h_b, channel units; none for a corridor barrier k_a(t), k_b(t).
@@ -128,6 +131,7 @@ impl SummaryBuilder {
                         constraint: c.constraint.symmetric_bound(),
                         constraint_held: true,
                         time_outside_constraint: 0.0,
+                        margin: f64::INFINITY,
                         max_abs_error: 0.0,
                         barrier: c.constraint.fixed_barrier(),
                         reaching_time: None,
@@ -274,6 +278,7 @@ impl ChannelSummary {
     /// Take output `y` into max|y| and the constraint; true when it is outside its bounds.
     fn observe_output(&mut self, y: f64, corridor: &Corridor) -> bool {
         self.max_abs_output = self.max_abs_output.max(y.abs());
+        self.margin = self.margin.min((corridor.upper - y).min(y - corridor.lower));
         let outside = corridor.excludes(y);
         self.constraint_held &= !outside;
         outside
