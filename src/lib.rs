@@ -13,6 +13,7 @@
 //! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary`, `record` → `session` → `cli`.
 
+pub mod campaign;
 pub mod channel;
 pub mod cli;
 pub mod constraint;

@@ -17,7 +17,13 @@ fn main() -> ExitCode {
         }
     };
     // A usage error exits 2 with clap's message.
-    let plan = Cli::parse().plan();
+    let plan = match Cli::parse().plan() {
+        Ok(plan) => plan,
+        Err(e) => {
+            eprintln!("quadviz: {e}");
+            return ExitCode::from(2);
+        }
+    };
     match execute(plan, signals.stop.clone()) {
         Ok(()) => signals.exit_code(),
         Err(failure) => {

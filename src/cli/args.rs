@@ -37,6 +37,75 @@ pub enum Command {
         /// Scenario file (TOML).
         scenario: PathBuf,
     },
+    /// Run a campaign: Monte Carlo runs and sweeps of a scenario, on every core, into Parquet.
+    Campaign(CampaignArgs),
+}
+
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    pub merge: Option<CampaignCommand>,
+
+    /// Campaign file (TOML). Every field is documented in campaigns/reference.toml.
+    #[arg(required = true)]
+    pub campaign: Option<PathBuf>,
+
+    /// The results file. Default: next to the campaign file, named after it
+    /// (NAME.parquet, or NAME.shard-I-of-N.parquet for a shard).
+    #[arg(long, value_name = "FILE.parquet")]
+    pub out: Option<PathBuf>,
+
+    /// Also write the campaign summary as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub summary: Option<PathBuf>,
+
+    /// Write the N runs with the least margin of each controller as scenario files
+    /// (worst-CONTROLLER-K.toml, next to the results).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub keep_worst: usize,
+
+    /// Run shard I of N (0-based) and write its own results. Default: from Slurm's
+    /// SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT, or Kubernetes' JOB_COMPLETION_INDEX
+    /// with --shards N, else the whole campaign.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard, conflicts_with = "shards")]
+    pub shard: Option<(u64, u64)>,
+
+    /// The number of shards, for a shard index from JOB_COMPLETION_INDEX (Kubernetes Indexed
+    /// Jobs do not pass the count).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub shards: Option<u64>,
+
+    /// Worker threads. Default: one per core.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+
+    /// Print only warnings and errors, not the summary table or progress.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum CampaignCommand {
+    /// Merge the results of a campaign's shards into one file and summary, the same as one
+    /// process would have made.
+    Merge {
+        /// Shard results: files, or directories whose *.parquet files are all taken.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+
+        /// The merged results file.
+        #[arg(long, value_name = "FILE.parquet")]
+        out: PathBuf,
+
+        /// Also write the summary as JSON to this file.
+        #[arg(long, value_name = "FILE.json")]
+        summary: Option<PathBuf>,
+
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
 }
 
 #[derive(Debug, clap::Args)]
@@ -108,6 +177,27 @@ fn parse_speed(text: &str) -> Result<f64, String> {
             SPEED_RANGE.end()
         ))
     }
+}
+
+/// `I/N` with I < N.
+fn parse_shard(text: &str) -> Result<(u64, u64), String> {
+    let (index, count) = text
+        .split_once('/')
+        .ok_or_else(|| format!("{text:?} is not I/N, e.g. 0/4"))?;
+    let (index, count): (u64, u64) = (
+        index
+            .trim()
+            .parse()
+            .map_err(|_| format!("{index:?} is not a shard index"))?,
+        count
+            .trim()
+            .parse()
+            .map_err(|_| format!("{count:?} is not a shard count"))?,
+    );
+    if count == 0 || index >= count {
+        return Err(format!("shard {index}/{count}: the index must be in 0..{count}"));
+    }
+    Ok((index, count))
 }
 
 fn parse_viewer_url(text: &str) -> Result<ProxyUri, String> {

@@ -56,6 +56,8 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
             );
             Ok(())
         }
+        Plan::Campaign(plan) => super::campaign::run(plan, stop),
+        Plan::Merge(plan) => super::campaign::merge(plan),
         Plan::Run(plan) => {
             let scenario = load(&plan.scenario)?;
             let (report, pacing) = match record(&scenario, &plan, stop) {

@@ -3,11 +3,13 @@
 //! code.
 
 mod args;
+mod campaign;
 mod execute;
 mod plan;
 mod signals;
 
-pub use args::{Cli, Command, RunArgs, SinkArgs};
+pub use args::{CampaignArgs, CampaignCommand, Cli, Command, RunArgs, SinkArgs};
+pub use campaign::{CampaignPlan, MergePlan};
 pub use execute::{Failure, execute};
 pub use plan::{Plan, RunPlan, Sink};
 pub use signals::Signals;

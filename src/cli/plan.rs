@@ -7,6 +7,7 @@ use std::str::FromStr;
 use rerun::external::re_uri::ProxyUri;
 
 use super::args::{Cli, Command, RunArgs, SinkArgs};
+use super::campaign::{CampaignPlan, MergePlan};
 use crate::sim::Pacing;
 
 /// What the command line asks for.
@@ -16,6 +17,10 @@ pub enum Plan {
     Check { scenario: PathBuf },
     /// Run a scenario.
     Run(RunPlan),
+    /// Run a campaign, or this process's shard of it.
+    Campaign(CampaignPlan),
+    /// Merge shard results.
+    Merge(MergePlan),
 }
 
 /// A run, resolved.
@@ -62,11 +67,13 @@ impl Sink {
 }
 
 impl Cli {
-    /// Resolve the arguments into what to do.
-    pub fn plan(self) -> Plan {
+    /// Resolve the arguments, and for a campaign's shard the environment, into what to do; or
+    /// say why they make no sense together.
+    pub fn plan(self) -> Result<Plan, String> {
         match (self.command, self.run) {
-            (Some(Command::Check { scenario }), _) => Plan::Check { scenario },
-            (None, run) => Plan::Run(run.plan()),
+            (Some(Command::Check { scenario }), _) => Ok(Plan::Check { scenario }),
+            (Some(Command::Campaign(args)), _) => args.plan(|name| std::env::var(name).ok()),
+            (None, run) => Ok(Plan::Run(run.plan())),
         }
     }
 }
@@ -133,6 +140,7 @@ mod tests {
         Cli::try_parse_from(std::iter::once("quadviz").chain(args.iter().copied()))
             .unwrap_or_else(|e| panic!("{args:?}: {e}"))
             .plan()
+            .unwrap_or_else(|e| panic!("{args:?}: {e}"))
     }
 
     fn run(args: &[&str]) -> RunPlan {

@@ -3,7 +3,7 @@
 
 use super::file::{RawBarrier, RawBound, RawChannel};
 use super::validate::{Checked, Checks, round6};
-use super::{ChannelSpec, ControllerSpec, FieldPath};
+use super::{ChannelSpec, ControllerSpec, FieldPath, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
 use crate::control::{Gains, Law};
@@ -80,7 +80,7 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         .map_or((reference0.value, reference0.rate), |i| (i.value, i.rate));
     let eta10 = initial.0 - reference0.value;
     let k0 = constraint.at(0.0, &reference0).barrier.for_error(eta10);
-    checks.ensure(!cx.any_blf || eta10.abs() < k0, cx.at("initial").key("value"), || {
+    checks.ensure_jointly(!cx.any_blf || eta10.abs() < k0, cx.at("initial").key("value"), || {
         let barrier = match barrier {
             BarrierSpec::Fixed(_) => "h_b",
             BarrierSpec::Corridor if eta10 > 0.0 => "k_b(0)",
@@ -134,18 +134,17 @@ fn check_sensor(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Check
     }
     let samples = sensor.delay / cx.control_period;
     let whole = samples.round();
-    checks.ensure(
-        sensor.delay >= 0.0 && (samples - whole).abs() <= 1e-9 * whole.max(1.0),
-        at("delay"),
-        || {
-            format!(
-                "delay = {} s is not a whole number of control periods of {} s: use a multiple such as {} s",
-                sensor.delay,
-                cx.control_period,
-                whole.max(1.0) * cx.control_period
-            )
-        },
-    )?;
+    checks.ensure(sensor.delay >= 0.0, at("delay"), || {
+        format!("delay must be ≥ 0 s, got {}", sensor.delay)
+    })?;
+    checks.ensure_jointly((samples - whole).abs() <= 1e-9 * whole.max(1.0), at("delay"), || {
+        format!(
+            "delay = {} s is not a whole number of control periods of {} s: use a multiple such as {} s",
+            sensor.delay,
+            cx.control_period,
+            whole.max(1.0) * cx.control_period
+        )
+    })?;
     Ok(whole as usize)
 }
 
@@ -197,14 +196,14 @@ fn symmetric_barrier(checks: &Checks, h_c: f64, sup: f64, given: Option<f64>, cx
     let room = h_c - sup;
     match given {
         Some(h_b) if h_b <= 0.0 => checks.fail(cx.at("barrier"), format!("barrier h_b must be > 0 {unit}, got {h_b}")),
-        Some(h_b) if h_b > room + 1e-12 => checks.fail(
+        Some(h_b) if h_b > room + 1e-12 => checks.fail_jointly(
             cx.at("barrier"),
             format!(
                 "barrier h_b = {h_b} {unit} is wider than h_c − sup|y_d| = {h_c} − {sup} = {room}: |y| could leave the constraint"
             ),
         ),
         Some(h_b) => Ok(h_b),
-        None if room <= 0.0 => checks.fail(
+        None if room <= 0.0 => checks.fail_jointly(
             cx.at("reference"),
             format!(
                 "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise constraint or shrink the reference)",
@@ -284,5 +283,5 @@ fn condition_error(
             )
         }
     };
-    checks.locator.field(&path, message)
+    checks.locator.field(&path, message).of_kind(Problem::Infeasible)
 }

@@ -18,9 +18,40 @@ pub enum ScenarioError {
     Invalid(Box<Diagnostic>),
 }
 
+/// What kind of problem a diagnostic is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Problem {
+    /// Not a scenario: TOML syntax, an unknown or missing field, a wrong type.
+    Format,
+    /// A value outside its own valid range (a mass ≤ 0, a negative noise).
+    Range,
+    /// Values each valid alone that do not fit together (an initial error outside the barrier,
+    /// κ ≤ L_δ for SMC, a bound that crosses the reference).
+    Infeasible,
+}
+
+impl ScenarioError {
+    /// The same error, of `kind`.
+    pub fn of_kind(mut self, kind: Problem) -> Self {
+        if let ScenarioError::Invalid(d) = &mut self {
+            d.kind = kind;
+        }
+        self
+    }
+
+    /// The located diagnostic, for an invalid (not unreadable) scenario.
+    pub fn diagnostic(&self) -> Option<&Diagnostic> {
+        match self {
+            ScenarioError::Invalid(d) => Some(d),
+            ScenarioError::Read { .. } => None,
+        }
+    }
+}
+
 /// One located problem in a scenario file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Diagnostic {
+    pub kind: Problem,
     pub file: PathBuf,
     /// 1-based.
     pub line: usize,
@@ -108,6 +139,7 @@ impl Locator<'_> {
         let line = self.text[..at].matches('\n').count() + 1;
         let column = self.text[line_start..at].chars().count() + 1;
         ScenarioError::Invalid(Box::new(Diagnostic {
+            kind: Problem::Format,
             file: self.file.to_owned(),
             line,
             column,

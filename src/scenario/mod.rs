@@ -9,7 +9,9 @@ mod diagnostics;
 mod file;
 mod validate;
 
-pub use diagnostics::{Diagnostic, FieldPath, ScenarioError, Segment};
+pub(crate) use diagnostics::Locator;
+pub use diagnostics::{Diagnostic, FieldPath, Problem, ScenarioError, Segment};
+pub(crate) use validate::check_finite;
 
 use std::path::Path;
 
@@ -24,7 +26,6 @@ use crate::model::Vehicle;
 use crate::motors::Motors;
 use crate::reference::Reference;
 use crate::sensors::Sensor;
-use diagnostics::Locator;
 use file::RawScenario;
 
 /// The longest run quadviz accepts, s (one day of simulated time).

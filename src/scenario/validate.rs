@@ -7,7 +7,7 @@ use toml_edit::{Item, Value};
 use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::diagnostics::{Locator, Segment};
 use super::file::{GainOverride, RawController, RawScenario};
-use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario, ScenarioError};
+use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Problem, Scenario, ScenarioError};
 use crate::channel::PerChannel;
 use crate::control::{Controller, Gains, Law};
 use crate::model::Vehicle;
@@ -31,9 +31,19 @@ pub(super) struct Checks<'a> {
 }
 
 impl Checks<'_> {
-    /// Fail at `path` with `message`.
+    /// Fail at `path` with `message`: a value outside its range.
     pub fn fail<T>(&self, path: FieldPath, message: String) -> Checked<T> {
-        Err(self.locator.field(&path, message))
+        Err(self.locator.field(&path, message).of_kind(Problem::Range))
+    }
+
+    /// Fail at `path` with `message`: values that do not fit together.
+    pub fn fail_jointly<T>(&self, path: FieldPath, message: String) -> Checked<T> {
+        Err(self.locator.field(&path, message).of_kind(Problem::Infeasible))
+    }
+
+    /// Fail at `path` with `message` unless `ok`, where `ok` depends on other fields too.
+    pub fn ensure_jointly(&self, ok: bool, path: FieldPath, message: impl FnOnce() -> String) -> Checked<()> {
+        if ok { Ok(()) } else { self.fail_jointly(path, message()) }
     }
 
     /// Fail at `path` with `message` unless `ok`.
@@ -53,7 +63,7 @@ pub(super) fn round6(v: f64) -> f64 {
 }
 
 /// TOML allows `inf` and `nan`; quadviz does not, anywhere.
-pub(super) fn check_finite(locator: &Locator, item: &Item, path: &mut FieldPath) -> Checked<()> {
+pub(crate) fn check_finite(locator: &Locator, item: &Item, path: &mut FieldPath) -> Checked<()> {
     let mut child = |segment: Segment, item: &Item| {
         path.0.push(segment);
         let result = check_finite(locator, item, path);
@@ -106,14 +116,14 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         )
     })?;
     checks.positive(at("dt"), raw.dt, "dt (s)")?;
-    checks.ensure(raw.dt <= raw.duration, at("dt"), || {
+    checks.ensure_jointly(raw.dt <= raw.duration, at("dt"), || {
         format!(
             "dt = {} s is longer than duration = {} s: dt must be in (0, duration]",
             raw.dt, raw.duration
         )
     })?;
     let steps = (raw.duration / raw.dt).round();
-    checks.ensure(steps <= MAX_STEPS, at("dt"), || {
+    checks.ensure_jointly(steps <= MAX_STEPS, at("dt"), || {
         format!(
             "duration / dt = {steps:.0} steps is more than the {MAX_STEPS:.0} quadviz accepts: raise dt or shorten the run"
         )
@@ -127,7 +137,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
             checks.positive(at("control_rate"), rate, "control_rate (Hz)")?;
             let every = 1.0 / (rate * raw.dt);
             let whole = every.round();
-            checks.ensure(whole >= 1.0 && (every - whole).abs() <= 1e-9 * whole, at("control_rate"), || {
+            checks.ensure_jointly(whole >= 1.0 && (every - whole).abs() <= 1e-9 * whole, at("control_rate"), || {
                 let sim_rate = 1.0 / raw.dt;
                 format!(
                     "control_rate = {rate} Hz does not divide the simulation rate 1/dt = {sim_rate} Hz: use {sim_rate}/k Hz, e.g. {} or {} Hz",
@@ -340,7 +350,7 @@ fn check_gains(checks: &Checks, gains: &Gains, law: Law, path: &FieldPath) -> Ch
         format!("l_delta is a bound on |δ| and must be ≥ 0, got {}", gains.l_delta)
     })?;
     checks.positive(at("kappa"), gains.kappa, "kappa")?;
-    checks.ensure(law != Law::Smc || gains.kappa > gains.l_delta, at("kappa"), || {
+    checks.ensure_jointly(law != Law::Smc || gains.kappa > gains.l_delta, at("kappa"), || {
         format!(
             "for law = \"smc\", kappa = {} must exceed l_delta = {} (eq. 28: κ > L_δ), e.g. kappa = {}",
             gains.kappa,

@@ -1,0 +1,288 @@
+//! The campaign's summary, computed from the result rows alone, so that one process and merged
+//! shards give the same numbers: per controller, the violation rate with its 95 % Wilson
+//! interval, the worst margin and its run, and per channel the median and p95 of the settling
+//! time and of the input's total variation.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use super::results::Row;
+use crate::channel::Channel;
+
+/// z of a two-sided 95 % interval.
+const Z95: f64 = 1.959_963_984_540_054;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampaignSummary {
+    pub campaign: String,
+    /// Runs in the results (all shards, when merged).
+    pub runs: u64,
+    /// Runs whose sampled scenario was not valid, and why (reason → count).
+    pub rejected: u64,
+    pub rejections: BTreeMap<String, u64>,
+    pub controllers: Vec<ControllerStats>,
+    /// Whether the campaign was stopped (signal) before its end: the figures cover what ran.
+    pub interrupted: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControllerStats {
+    pub name: String,
+    pub law: String,
+    /// Runs simulated (not rejected).
+    pub runs: u64,
+    /// Runs in which some channel left its bounds, or the controller stopped on a fault (its
+    /// error reached the barrier, it flipped or diverged): the guarantee did not hold.
+    pub violations: u64,
+    /// Of those, the runs in which the controller stopped on a fault.
+    pub faults: u64,
+    pub violation_rate: f64,
+    /// 95 % Wilson interval of the violation rate.
+    pub violation_interval: [f64; 2],
+    /// The least margin over every run and channel, channel units, and where.
+    pub worst_margin: Option<f64>,
+    pub worst_run: Option<u64>,
+    pub worst_channel: Option<String>,
+    pub channels: Vec<ChannelStats>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChannelStats {
+    pub channel: String,
+    /// s; none when more than that share of the runs never settled.
+    pub settling_median: Option<f64>,
+    pub settling_p95: Option<f64>,
+    /// Runs that ended outside the settling band.
+    pub never_settled: u64,
+    /// Total variation of the input per second, input units per s.
+    pub tv_median: f64,
+    pub tv_p95: f64,
+}
+
+/// What the summary keeps of one controller's rows: O(1) per run and channel.
+#[derive(Default)]
+struct Gathered {
+    law: String,
+    /// Per run: violated, and its least margin with the channel.
+    runs: BTreeMap<u64, (bool, f64, String)>,
+    /// Runs that stopped on a fault.
+    faulted: BTreeSet<u64>,
+    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs.
+    channels: BTreeMap<usize, (String, Vec<f64>, Vec<f64>)>,
+}
+
+/// A campaign summary being gathered, row by row.
+#[derive(Default)]
+pub struct StatsBuilder {
+    order: Vec<String>,
+    gathered: BTreeMap<String, Gathered>,
+    rejected: BTreeMap<u64, String>,
+    runs: BTreeSet<u64>,
+}
+
+impl StatsBuilder {
+    pub fn observe(&mut self, row: &Row) {
+        self.runs.insert(row.run);
+        if !self.order.contains(&row.controller) {
+            self.order.push(row.controller.clone());
+        }
+        let g = self.gathered.entry(row.controller.clone()).or_default();
+        g.law.clone_from(&row.law);
+        let Some(m) = &row.metrics else {
+            if let Some(reason) = &row.rejected {
+                self.rejected.insert(row.run, reason.clone());
+            }
+            return;
+        };
+        let entry = g.runs.entry(row.run).or_insert((false, f64::INFINITY, String::new()));
+        entry.0 |= !m.constraint_held || m.fault.is_some();
+        if m.fault.is_some() {
+            g.faulted.insert(row.run);
+        }
+        if m.margin < entry.1 {
+            (entry.1, entry.2) = (m.margin, row.channel.clone());
+        }
+        let index = Channel::ALL
+            .iter()
+            .position(|c| c.name() == row.channel)
+            .unwrap_or(Channel::ALL.len());
+        let channel = g
+            .channels
+            .entry(index)
+            .or_insert((row.channel.clone(), Vec::new(), Vec::new()));
+        channel.1.push(m.settling_time.unwrap_or(f64::INFINITY));
+        channel.2.push(m.chattering);
+    }
+
+    /// The summary of every row observed.
+    pub fn finish(self, campaign: &str, interrupted: bool) -> CampaignSummary {
+        let controllers = self
+            .order
+            .iter()
+            .map(|name| {
+                let g = &self.gathered[name];
+                let n = g.runs.len() as u64;
+                let violations = g.runs.values().filter(|(v, _, _)| *v).count() as u64;
+                let worst = g
+                    .runs
+                    .iter()
+                    .min_by(|a, b| a.1.1.total_cmp(&b.1.1).then(a.0.cmp(b.0)))
+                    .map(|(run, (_, margin, channel))| (*run, *margin, channel.clone()));
+                ControllerStats {
+                    name: name.clone(),
+                    law: g.law.clone(),
+                    runs: n,
+                    violations,
+                    faults: g.faulted.len() as u64,
+                    violation_rate: if n > 0 { violations as f64 / n as f64 } else { 0.0 },
+                    violation_interval: wilson(violations, n),
+                    worst_margin: worst.as_ref().map(|w| w.1),
+                    worst_run: worst.as_ref().map(|w| w.0),
+                    worst_channel: worst.map(|w| w.2),
+                    channels: g
+                        .channels
+                        .values()
+                        .map(|(channel, settling, tv)| {
+                            let finite = |v: f64| v.is_finite().then_some(v);
+                            ChannelStats {
+                                channel: channel.clone(),
+                                settling_median: finite(quantile(settling, 0.5)),
+                                settling_p95: finite(quantile(settling, 0.95)),
+                                never_settled: settling.iter().filter(|s| s.is_infinite()).count() as u64,
+                                tv_median: quantile(tv, 0.5),
+                                tv_p95: quantile(tv, 0.95),
+                            }
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        let mut rejections = BTreeMap::new();
+        for reason in self.rejected.values() {
+            *rejections.entry(reason.clone()).or_insert(0) += 1;
+        }
+        CampaignSummary {
+            campaign: campaign.to_owned(),
+            runs: self.runs.len() as u64,
+            rejected: self.rejected.len() as u64,
+            rejections,
+            controllers,
+            interrupted,
+        }
+    }
+}
+
+/// The 95 % Wilson score interval of k successes in n trials ([0, 1] for none).
+pub fn wilson(k: u64, n: u64) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = Z95 * Z95;
+    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+    let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / (1.0 + z2 / n);
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
+
+/// The nearest-rank `p` quantile (NaN for no values).
+fn quantile(values: &[f64], p: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+impl CampaignSummary {
+    /// The summary as a text table.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
+        let _ = writeln!(
+            out,
+            "campaign {}: {} runs, {} rejected",
+            self.campaign, self.runs, self.rejected
+        );
+        let _ = writeln!(
+            out,
+            "violations: runs that left a bound or stopped on a fault (barrier reached, flip, divergence)"
+        );
+        for (reason, count) in &self.rejections {
+            let _ = writeln!(out, "  rejected {count}×: {reason}");
+        }
+        let _ = writeln!(
+            out,
+            "{:<16} {:>6} {:>10} {:>7} {:>9} {:>17} {:>12} {:>6}",
+            "controller", "runs", "violations", "faults", "rate", "95% Wilson", "worst margin", "run"
+        );
+        for c in &self.controllers {
+            let _ = writeln!(
+                out,
+                "{:<16} {:>6} {:>10} {:>7} {:>8.2}% {:>7.2}%–{:>6.2}% {:>12} {:>6}",
+                c.name,
+                c.runs,
+                c.violations,
+                c.faults,
+                100.0 * c.violation_rate,
+                100.0 * c.violation_interval[0],
+                100.0 * c.violation_interval[1],
+                c.worst_margin.map_or("-".into(), |m| format!("{m:.5}")),
+                c.worst_run.map_or("-".into(), |r| r.to_string())
+            );
+        }
+        let _ = writeln!(
+            out,
+            "{:<16} {:<8} {:>11} {:>11} {:>7} {:>12} {:>12}",
+            "controller", "channel", "settle p50", "settle p95", "never", "TV/s p50", "TV/s p95"
+        );
+        for c in &self.controllers {
+            for ch in &c.channels {
+                let _ = writeln!(
+                    out,
+                    "{:<16} {:<8} {:>11} {:>11} {:>7} {:>12.4} {:>12.4}",
+                    c.name,
+                    ch.channel,
+                    opt(ch.settling_median),
+                    opt(ch.settling_p95),
+                    ch.never_settled,
+                    ch.tv_median,
+                    ch.tv_p95
+                );
+            }
+        }
+        if self.interrupted {
+            let _ = writeln!(out, "interrupted: the figures cover the runs that finished");
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_intervals_match_known_values() {
+        // 0 of 1000: [0, 0.38 %]; 50 of 100: 50 % ± 9.6 %.
+        let [lo, hi] = wilson(0, 1000);
+        assert_eq!(lo, 0.0);
+        assert!((hi - 0.003_826).abs() < 1e-5, "{hi}");
+        let [lo, hi] = wilson(50, 100);
+        assert!((lo - 0.4038).abs() < 1e-4 && (hi - 0.5962).abs() < 1e-4, "{lo} {hi}");
+        assert_eq!(wilson(0, 0), [0.0, 1.0]);
+    }
+
+    #[test]
+    fn quantiles_are_nearest_rank() {
+        let values: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!(quantile(&values, 0.5), 50.0);
+        assert_eq!(quantile(&values, 0.95), 95.0);
+        assert_eq!(quantile(&[3.0], 0.95), 3.0);
+        assert!(quantile(&[], 0.5).is_nan());
+    }
+}

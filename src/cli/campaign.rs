@@ -1,0 +1,240 @@
+//! `quadviz campaign`: which shard, where the results go, and carrying it out; and `campaign
+//! merge`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use anyhow::Context as _;
+
+use super::args::{CampaignArgs, CampaignCommand};
+use super::execute::Failure;
+use super::plan::Plan;
+use crate::campaign::{self, Campaign, CampaignOptions, CampaignSummary, Shard};
+
+/// A campaign run, resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampaignPlan {
+    pub campaign: PathBuf,
+    /// The results file, if not the default next to the campaign.
+    pub out: Option<PathBuf>,
+    pub summary: Option<PathBuf>,
+    pub keep_worst: usize,
+    pub shard: Shard,
+    pub threads: Option<usize>,
+    pub quiet: bool,
+}
+
+/// A merge of shard results.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MergePlan {
+    pub shards: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub summary: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+impl CampaignArgs {
+    /// `env` reads the environment (the shard of a cluster job).
+    pub(super) fn plan(self, env: impl Fn(&str) -> Option<String>) -> Result<Plan, String> {
+        if let Some(CampaignCommand::Merge {
+            shards,
+            out,
+            summary,
+            quiet,
+        }) = self.merge
+        {
+            return Ok(Plan::Merge(MergePlan {
+                shards,
+                out,
+                summary,
+                quiet,
+            }));
+        }
+        Ok(Plan::Campaign(CampaignPlan {
+            // clap requires the campaign whenever there is no `merge`.
+            campaign: self.campaign.unwrap_or_default(),
+            out: self.out,
+            summary: self.summary,
+            keep_worst: self.keep_worst,
+            shard: shard(self.shard, self.shards, env)?,
+            threads: self.threads.map(|t| t as usize),
+            quiet: self.quiet,
+        }))
+    }
+}
+
+/// The shard: `--shard I/N`; else a Slurm array task (SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN
+/// of SLURM_ARRAY_TASK_COUNT); else a Kubernetes Indexed Job (JOB_COMPLETION_INDEX of
+/// `--shards N`); else the whole campaign.
+pub fn shard(
+    explicit: Option<(u64, u64)>,
+    shards: Option<u64>,
+    env: impl Fn(&str) -> Option<String>,
+) -> Result<Shard, String> {
+    let number = |name: &str| -> Result<Option<u64>, String> {
+        env(name)
+            .map(|v| {
+                v.trim()
+                    .parse::<u64>()
+                    .map_err(|_| format!("{name}={v:?} is not a whole number"))
+            })
+            .transpose()
+    };
+    let (index, count) = if let Some(pair) = explicit {
+        pair
+    } else if let (Some(id), Some(count)) = (number("SLURM_ARRAY_TASK_ID")?, number("SLURM_ARRAY_TASK_COUNT")?) {
+        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        (
+            id.checked_sub(min)
+                .ok_or("SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN")?,
+            count,
+        )
+    } else if let Some(index) = number("JOB_COMPLETION_INDEX")? {
+        let count = shards.ok_or(
+            "JOB_COMPLETION_INDEX is set but not the shard count: give --shards N (Kubernetes does not pass it)",
+        )?;
+        (index, count)
+    } else {
+        return Ok(Shard::WHOLE);
+    };
+    if count == 0 || index >= count {
+        return Err(format!("shard {index} of {count}: the index must be in 0..{count}"));
+    }
+    Ok(Shard { index, count })
+}
+
+/// Where a shard's results go by default: NAME.parquet, or NAME.shard-I-of-N.parquet.
+fn default_out(campaign: &Path, shard: Shard) -> PathBuf {
+    let stem = campaign
+        .file_stem()
+        .map_or("campaign".into(), |s| s.to_string_lossy().into_owned());
+    let name = if shard == Shard::WHOLE {
+        format!("{stem}.parquet")
+    } else {
+        format!("{stem}.shard-{}-of-{}.parquet", shard.index, shard.count)
+    };
+    campaign.with_file_name(name)
+}
+
+pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
+    let campaign = Campaign::load(&plan.campaign).map_err(|e| Failure::BadInput(e.to_string()))?;
+    let out = plan
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&plan.campaign, plan.shard));
+    let options = CampaignOptions {
+        out: out.clone(),
+        shard: plan.shard,
+        threads: plan.threads,
+        keep_worst: plan.keep_worst,
+        stop,
+        progress: !plan.quiet,
+    };
+    let report = campaign::execute(&campaign, &options).map_err(Failure::Run)?;
+    if !plan.quiet {
+        println!("{}", report.summary.table());
+        println!(
+            "{} runs in {:.2} s wall, results in {}",
+            report.runs_done,
+            report.wall_time,
+            out.display()
+        );
+        for path in &report.worst {
+            println!("worst run: {}", path.display());
+        }
+    }
+    write_summary(plan.summary.as_deref(), &report.summary)
+}
+
+pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
+    let mut files = Vec::new();
+    for path in &plan.shards {
+        if path.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+                .with_context(|| format!("reading {}", path.display()))
+                .map_err(Failure::Run)?
+                .filter_map(|entry| entry.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "parquet") && *p != plan.out)
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    let name = plan
+        .out
+        .file_stem()
+        .map_or("campaign".into(), |s| s.to_string_lossy().into_owned());
+    let summary = campaign::merge(&name, &files, &plan.out).map_err(Failure::Run)?;
+    if !plan.quiet {
+        println!("{}", summary.table());
+        println!("{} shard file(s) merged into {}", files.len(), plan.out.display());
+    }
+    write_summary(plan.summary.as_deref(), &summary)
+}
+
+fn write_summary(path: Option<&Path>, summary: &CampaignSummary) -> Result<(), Failure> {
+    let Some(path) = path else { return Ok(()) };
+    let json = serde_json::to_string_pretty(summary)
+        .context("encoding the summary")
+        .map_err(Failure::Run)?;
+    std::fs::write(path, json + "\n")
+        .with_context(|| format!("writing the summary to {}", path.display()))
+        .map_err(Failure::Run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn env<'a>(vars: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |name| vars.iter().find(|(k, _)| *k == name).map(|(_, v)| (*v).to_owned())
+    }
+
+    #[test]
+    fn the_shard_comes_from_the_flag_slurm_or_kubernetes() {
+        let slurm = [
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+            ("SLURM_ARRAY_TASK_MIN", "3"),
+        ];
+        assert_eq!(shard(None, None, env(&slurm)), Ok(Shard { index: 2, count: 4 }));
+        assert_eq!(
+            shard(Some((1, 3)), None, env(&slurm)),
+            Ok(Shard { index: 1, count: 3 }),
+            "the flag wins"
+        );
+        let k8s = [("JOB_COMPLETION_INDEX", "2")];
+        assert_eq!(shard(None, Some(3), env(&k8s)), Ok(Shard { index: 2, count: 3 }));
+        assert!(shard(None, None, env(&k8s)).unwrap_err().contains("--shards N"));
+        assert!(shard(None, Some(2), env(&k8s)).unwrap_err().contains("0..2"));
+        assert_eq!(shard(None, None, env(&[])), Ok(Shard::WHOLE));
+        assert!(shard(None, None, env(&[("JOB_COMPLETION_INDEX", "x")])).is_err());
+    }
+
+    #[test]
+    fn shards_cover_every_run_once() {
+        for count in 1..=7 {
+            let mut covered = Vec::new();
+            for index in 0..count {
+                covered.extend(Shard { index, count }.runs(1000));
+            }
+            assert_eq!(covered, (0..1000).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn results_go_next_to_the_campaign_by_default() {
+        let c = Path::new("campaigns/paper-robustness.toml");
+        assert_eq!(
+            default_out(c, Shard::WHOLE),
+            Path::new("campaigns/paper-robustness.parquet")
+        );
+        assert_eq!(
+            default_out(c, Shard { index: 1, count: 3 }),
+            Path::new("campaigns/paper-robustness.shard-1-of-3.parquet")
+        );
+    }
+}
