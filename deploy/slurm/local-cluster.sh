@@ -95,7 +95,7 @@ SelectTypeParameters=CR_CPU
 SchedulerType=sched/backfill
 # Cancel a job whose dependency can never be met (e.g. afterok on a failed array) instead of
 # leaving it pending forever, so a CI step waiting on it ends.
-SchedulerParameters=kill_invalid_depend
+DependencyParameters=kill_invalid_depend
 ReturnToService=2
 MpiDefault=none
 MaxArraySize=10001
