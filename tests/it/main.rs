@@ -2,6 +2,7 @@
 
 mod common;
 
+mod campaigns;
 mod control_laws;
 mod end_to_end;
 mod faults;

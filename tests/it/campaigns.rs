@@ -1,0 +1,277 @@
+//! Campaigns: the paper's claim over its feasibility region, rows identical whatever the threads
+//! and shards, rejected runs counted, located errors, a clean stop that keeps what finished.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use quadviz::campaign::{self, Campaign, CampaignOptions, Row, Shard};
+
+use crate::common::quadviz;
+use crate::scenario_errors::position;
+
+fn campaigns_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns")
+}
+
+fn options(out: &Path) -> CampaignOptions {
+    CampaignOptions {
+        out: out.to_owned(),
+        shard: Shard::WHOLE,
+        threads: None,
+        keep_worst: 0,
+        stop: Arc::new(AtomicBool::new(false)),
+        progress: false,
+    }
+}
+
+/// A small campaign in `dir`: the paper shortened to 2 s, a grid of two masses, random phases
+/// and initial errors, 15 runs per cell.
+fn small_campaign(dir: &Path) -> PathBuf {
+    let paper = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).unwrap();
+    std::fs::write(
+        dir.join("short.toml"),
+        paper.replace("duration = 10.0", "duration = 2.0"),
+    )
+    .unwrap();
+    let path = dir.join("small.toml");
+    std::fs::write(
+        &path,
+        r#"base = "short.toml"
+runs = 15
+seed = 11
+
+[[vary]]
+field = "vehicle.mass"
+grid = [0.6, 0.7]
+
+[[vary]]
+field = "channels.*.disturbance.phase"
+uniform = [0.0, 6.28]
+
+[[vary]]
+field = "channels.roll.initial.value"
+uniform = [-0.2, 0.4]    # beyond the barrier (0.1 ± 0.25) in part: those runs are rejected
+
+[[vary]]
+field = "controllers.SMC-BLF.gains.roll.kappa"
+log_uniform = [2.0, 8.0]
+"#,
+    )
+    .unwrap();
+    path
+}
+
+fn read(path: &Path) -> Vec<Row> {
+    campaign::read_results(path).unwrap().1
+}
+
+#[test]
+fn smc_blf_never_leaves_the_constraint_over_the_papers_feasibility_region_and_smc_does() {
+    let campaign = Campaign::load(&campaigns_dir().join("paper-robustness.toml")).unwrap();
+    assert!(campaign.total_runs() >= 1000);
+    let dir = tempfile::tempdir().unwrap();
+    let report = campaign::execute(&campaign, &options(&dir.path().join("r.parquet"))).unwrap();
+    let s = &report.summary;
+    assert_eq!((s.runs, s.rejected), (campaign.total_runs(), 0));
+    let [smc, blf] = [&s.controllers[0], &s.controllers[1]];
+    assert_eq!(
+        (blf.name.as_str(), blf.violations, blf.faults),
+        ("SMC-BLF", 0, 0),
+        "{blf:?}"
+    );
+    assert!(blf.worst_margin.is_some_and(|m| m > 0.0));
+    assert!(smc.violations > 0 && smc.violation_interval[0] > 0.0, "{smc:?}");
+    assert_eq!(read(&dir.path().join("r.parquet")).len() as u64, 1000 * 2 * 4);
+}
+
+#[test]
+fn rows_are_identical_whatever_the_threads_and_the_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let campaign = Campaign::load(&small_campaign(dir.path())).unwrap();
+    assert_eq!(campaign.total_runs(), 30);
+    let run = |name: &str, threads: Option<usize>, shard: Shard| {
+        let out = dir.path().join(name);
+        let mut o = options(&out);
+        (o.threads, o.shard) = (threads, shard);
+        (campaign::execute(&campaign, &o).unwrap().summary, out)
+    };
+    let (one_summary, one) = run("one.parquet", Some(1), Shard::WHOLE);
+    let (two_summary, two) = run("two.parquet", Some(2), Shard::WHOLE);
+    let rows = read(&one);
+    assert_eq!(rows, read(&two));
+    assert_eq!(one_summary, two_summary);
+    assert!(one_summary.rejected > 0 && one_summary.rejected < 30, "{one_summary:?}");
+    assert!(
+        rows.iter()
+            .any(|r| r.rejected.as_deref().is_some_and(|w| w.contains("initial error")))
+    );
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|index| run(&format!("s{index}.parquet"), Some(2), Shard { index, count: 3 }).1)
+        .collect();
+    let merged = dir.path().join("merged.parquet");
+    let merged_summary = campaign::merge("small", &shards, &merged).unwrap();
+    assert_eq!(read(&merged), rows);
+    assert_eq!(merged_summary.controllers, one_summary.controllers);
+    // The grid: 15 runs at each mass; the masses are the run's own column.
+    let masses: Vec<f64> = rows.iter().step_by(8).map(|r| r.values[0]).collect();
+    assert_eq!(masses, [[0.6; 15], [0.7; 15]].concat());
+}
+
+#[test]
+fn kubernetes_shards_from_job_completion_index_merge_into_the_same_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_campaign(dir.path());
+    let whole = dir.path().join("whole.parquet");
+    let status = quadviz()
+        .args(["campaign", "-q"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&whole)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for index in 0..3 {
+        let status = quadviz()
+            .args(["campaign", "-q", "--shards", "3"])
+            .arg(&file)
+            .env("JOB_COMPLETION_INDEX", index.to_string())
+            .status()
+            .unwrap();
+        assert!(status.success());
+        assert!(dir.path().join(format!("small.shard-{index}-of-3.parquet")).is_file());
+    }
+    let merged = dir.path().join("merged.parquet");
+    let output = quadviz()
+        .args(["campaign", "merge"])
+        .args((0..3).map(|i| dir.path().join(format!("small.shard-{i}-of-3.parquet"))))
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(String::from_utf8_lossy(&output.stdout).contains("95% Wilson"));
+    assert_eq!(read(&merged), read(&whole));
+}
+
+/// `quadviz campaign FILE` on `text` in a fresh folder beside a copy of the paper: (exit, stderr).
+fn campaign_error(text: &str) -> (Option<i32>, String) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml"),
+        dir.path().join("paper.toml"),
+    )
+    .unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, text).unwrap();
+    let output = quadviz().arg("campaign").arg(&path).output().unwrap();
+    assert!(
+        !dir.path().join("bad.parquet").exists(),
+        "no results for a bad campaign"
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr).replace(&*path.to_string_lossy(), "bad.toml");
+    (output.status.code(), stderr)
+}
+
+#[test]
+fn bad_campaigns_are_located_errors() {
+    let head = "base = \"paper.toml\"\nruns = 10\n";
+    let cases = [
+        (
+            format!("{head}[[vary]]\nfield = \"vehicle.mas\"\nuniform = [0.5, 0.8]\n"),
+            "\"vehicle.mas\"",
+            "vary[0].field",
+            "did you mean `mass`?",
+        ),
+        (
+            format!("{head}[[vary]]\nfield = \"controllers.SMCBLF.gains.roll.kappa\"\nuniform = [2.0, 8.0]\n"),
+            "\"controllers.SMCBLF",
+            "vary[0].field",
+            "did you mean `SMC-BLF`?",
+        ),
+        (
+            format!("{head}[[vary]]\nfield = \"vehicle.mass\"\nuniform = [-0.1, 0.8]\n"),
+            "[-0.1, 0.8]",
+            "vary[0].uniform",
+            "vehicle.mass = -0.1 is outside its valid range: vehicle.mass must be > 0",
+        ),
+        (
+            format!("{head}[[vary]]\nfield = \"motors.noise\"\nuniform = [0.0, 1.0]\ngrid = [1.0]\n"),
+            "\"motors.noise\"",
+            "vary[0].field",
+            "exactly one of uniform, log_uniform, normal, choose, grid; got uniform, grid",
+        ),
+        (
+            "base = \"paper.toml\"\nruns = 0\n".to_owned(),
+            "0",
+            "runs",
+            "runs must be in [1, ",
+        ),
+        (
+            format!("{head}[[vary]]\nfield = \"channels.*.gains.c1\"\nlog_uniform = [0.0, 3.0]\n"),
+            "[0.0, 3.0]",
+            "vary[0].log_uniform",
+            "log_uniform needs 0 < lo",
+        ),
+    ];
+    for (text, at, field, phrase) in cases {
+        let (code, stderr) = campaign_error(&text);
+        assert_eq!(code, Some(2), "{text}\n{stderr}");
+        let (line, column) = position(&text, at, at);
+        let header = format!("bad.toml:{line}:{column}: error in `{field}`: ");
+        assert!(
+            stderr.starts_with(&header),
+            "expected {header:?} for\n{text}\ngot:\n{stderr}"
+        );
+        assert!(
+            stderr.lines().next().unwrap_or_default().contains(phrase),
+            "{phrase:?} in {stderr}"
+        );
+    }
+}
+
+#[test]
+fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_campaign(dir.path());
+    std::fs::write(
+        &file,
+        std::fs::read_to_string(&file)
+            .unwrap()
+            .replace("runs = 15", "runs = 50000"),
+    )
+    .unwrap();
+    let out = dir.path().join("r.parquet");
+    let summary = dir.path().join("s.json");
+    let mut child = quadviz()
+        .args(["campaign", "-q"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--summary")
+        .arg(&summary)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // The sign: the first row groups are on disk.
+    let partial = out.with_extension("parquet.partial");
+    let started = Instant::now();
+    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 20_000 {
+        assert!(started.elapsed() < Duration::from_secs(30), "no results appeared");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let rows = read(&out);
+    assert!(!rows.is_empty() && rows.len() % 8 == 0 && (rows.len() as u64) < 100_000 * 8);
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(json["interrupted"], true);
+    assert_eq!(json["runs"].as_u64().unwrap() * 8, rows.len() as u64);
+}
