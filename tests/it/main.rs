@@ -14,4 +14,5 @@ mod physics;
 mod scenario_errors;
 mod scenario_fuzz;
 mod signals;
+mod slurm;
 mod structure;

@@ -1,0 +1,89 @@
+//! A campaign on a real Slurm cluster (one node, on this machine): the shipped job-array
+//! template runs one task per shard, the merge runs as a job that depends on the array, and the
+//! merged rows are those of one process. `deploy/slurm/local-cluster.sh start` installs and starts
+//! the cluster if it is not up (it is idempotent; `.ci/run` starts it before the tests).
+
+use std::path::Path;
+use std::process::Command;
+
+use quadviz::campaign;
+
+use crate::common::quadviz;
+
+fn deploy(file: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/slurm").join(file)
+}
+
+#[test]
+fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
+    let started = Command::new(deploy("local-cluster.sh"))
+        .arg("start")
+        .status()
+        .expect("bash runs");
+    assert!(started.success(), "the local Slurm cluster did not start");
+    let dir = tempfile::tempdir().unwrap();
+    let paper = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).unwrap();
+    std::fs::write(
+        dir.path().join("short.toml"),
+        paper.replace("duration = 10.0", "duration = 1.0"),
+    )
+    .unwrap();
+    let campaign_file = dir.path().join("slurm.toml");
+    std::fs::write(
+        &campaign_file,
+        "base = \"short.toml\"\nruns = 40\nseed = 3\n[[vary]]\nfield = \"channels.*.disturbance.phase\"\nuniform = [0.0, 6.28]\n",
+    )
+    .unwrap();
+    let sbatch = |args: &[&std::ffi::OsStr]| {
+        let output = Command::new("sbatch")
+            .args(args)
+            .current_dir(dir.path())
+            .env("QUADVIZ", env!("CARGO_BIN_EXE_quadviz"))
+            .output()
+            .expect("sbatch runs");
+        assert!(
+            output.status.success(),
+            "sbatch {args:?}: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        String::from_utf8_lossy(&output.stdout).trim().to_owned()
+    };
+    let out = dir.path().join("out");
+    let array = sbatch(&[
+        "--parsable".as_ref(),
+        "--array=0-2".as_ref(),
+        deploy("campaign.sbatch").as_os_str(),
+        campaign_file.as_os_str(),
+        out.as_os_str(),
+    ]);
+    let merged = dir.path().join("merged.parquet");
+    sbatch(&[
+        "--wait".as_ref(),
+        format!("--dependency=afterok:{array}").as_ref(),
+        deploy("merge.sbatch").as_os_str(),
+        out.as_os_str(),
+        merged.as_os_str(),
+    ]);
+    // A dependency that failed cancels the merge, and `--wait` still returns 0: look for it.
+    assert!(
+        merged.is_file(),
+        "the merge did not run: {:?}",
+        std::fs::read_dir(dir.path()).unwrap().collect::<Vec<_>>()
+    );
+    for shard in 0..3 {
+        assert!(out.join(format!("shard-{shard}.parquet")).is_file());
+    }
+    let single = dir.path().join("single.parquet");
+    let status = quadviz()
+        .args(["campaign", "-q"])
+        .arg(&campaign_file)
+        .arg("--out")
+        .arg(&single)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let rows = |path: &Path| campaign::read_results(path).unwrap().1;
+    assert_eq!(rows(&merged).len(), 40 * 8);
+    assert_eq!(rows(&merged), rows(&single));
+    assert!(dir.path().join("merged.json").is_file(), "the merge wrote its summary");
+}
