@@ -270,7 +270,7 @@ fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
     let rows = read(&out);
-    assert!(!rows.is_empty() && rows.len() % 8 == 0 && (rows.len() as u64) < 100_000 * 8);
+    assert!(!rows.is_empty() && rows.len().is_multiple_of(8) && (rows.len() as u64) < 100_000 * 8);
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(json["interrupted"], true);
     assert_eq!(json["runs"].as_u64().unwrap() * 8, rows.len() as u64);
