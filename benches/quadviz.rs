@@ -1,4 +1,4 @@
-//! `cargo bench` (or `cargo bench -- sim options record live long` for a subset): the four figures of
+//! `cargo bench` (or `cargo bench -- sim options record live long campaign` for a subset): the four figures of
 //! quadviz's speed, each a median over several runs where a run is short.
 //!
 //! 1. sim:    simulation and summary, unrecorded: closed-loop controller-steps per second on
@@ -8,6 +8,10 @@
 //! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
+//! 5. campaign: 1000 runs of paper.toml (2 controllers × 10 s at 1 kHz, 2×10⁷ controller-steps):
+//!    wall time on every core and on one, the parallel efficiency, the per-core speed against a
+//!    plain loop of the same math (benches/plain.rs) as a ratio, and peak RSS at 1000 and 10000
+//!    runs (child processes).
 //! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
 //!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
 
@@ -15,6 +19,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+#[path = "support/plain.rs"]
+mod plain;
+
+use quadviz::campaign::{self, Campaign, CampaignOptions, Shard};
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, RunOptions};
 use quadviz::sim::Pacing;
@@ -53,6 +61,9 @@ fn main() {
     }
     if wants("long") {
         long_runs();
+    }
+    if wants("campaign") {
+        campaign();
     }
 }
 
@@ -167,6 +178,81 @@ fn live_pacing() {
         p.p99_period_error * 1e6,
         p.max_period_error * 1e6,
         p.max_lateness * 1e6
+    );
+}
+
+/// A campaign of `runs` runs of the paper, written into `dir`.
+fn paper_campaign(dir: &Path, runs: u64) -> PathBuf {
+    let path = dir.join(format!("bench-{runs}.toml"));
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    std::fs::write(
+        &path,
+        format!("base = {:?}\nruns = {runs}\nseed = 1\n", base.display().to_string()),
+    )
+    .unwrap();
+    path
+}
+
+fn campaign() {
+    let dir = tempfile::tempdir().unwrap();
+    let campaign = Campaign::load(&paper_campaign(dir.path(), 1000)).expect("valid");
+    let controller_steps = 2e7;
+    let wall = |threads: usize| {
+        let options = CampaignOptions {
+            out: dir.path().join("bench.parquet"),
+            shard: Shard::WHOLE,
+            threads: Some(threads),
+            keep_worst: 0,
+            stop: Default::default(),
+            progress: false,
+        };
+        let started = Instant::now();
+        let report = campaign::execute(&campaign, &options).expect("runs");
+        assert_eq!(report.runs_done, 1000);
+        started.elapsed().as_secs_f64()
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (mut all, mut one, mut reference) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..3 {
+        all.push(wall(cores));
+        one.push(wall(1));
+        // The plain loop, SMC and SMC-BLF in lockstep, 10 000 steps, over as many runs.
+        let started = Instant::now();
+        let mut checksum = 0.0;
+        for _ in 0..1000 {
+            checksum += plain::run_pair(10_000);
+        }
+        std::hint::black_box(checksum);
+        reference.push(started.elapsed().as_secs_f64());
+    }
+    let (all, one, reference) = (median(all), median(one), median(reference));
+    println!(
+        "5. campaign, 1000 runs of paper.toml: {all:.2} s wall on {cores} threads (target ≤ 4 s), {one:.2} s on 1; parallel efficiency {:.0} % (target ≥ 85 %)",
+        100.0 * one / (cores as f64 * all)
+    );
+    println!(
+        "   per core {:.2} M controller-steps/s against {:.2} M for the plain loop of the same math: {:.0} % (target ≥ 60 %)",
+        controller_steps / one / 1e6,
+        controller_steps / reference / 1e6,
+        100.0 * reference / one
+    );
+    let rss = |runs: u64| {
+        let file = paper_campaign(dir.path(), runs);
+        let out = dir.path().join(format!("rss-{runs}.parquet"));
+        child_run(&[
+            "campaign".as_ref(),
+            "-q".as_ref(),
+            file.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ])
+    };
+    let ((small, _), (large, large_wall)) = (rss(1000), rss(10_000));
+    println!(
+        "   peak RSS {:.1} MB at 1000 runs, {:.1} MB at 10 000 ({large_wall:.1} s): {:+.0} % (target within 20 %)",
+        small as f64 / 1e6,
+        large as f64 / 1e6,
+        100.0 * (large as f64 / small as f64 - 1.0)
     );
 }
 

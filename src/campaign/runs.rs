@@ -71,10 +71,7 @@ impl Campaign {
 
     /// The base scenario's text with the run's seed and values written in: an ordinary scenario.
     pub fn scenario_text(&self, spec: &RunSpec) -> String {
-        let mut document: DocumentMut = self
-            .base_text
-            .parse()
-            .unwrap_or_else(|e| unreachable!("the base scenario parsed when the campaign was loaded: {e}"));
+        let mut document: DocumentMut = self.base_document.clone();
         document.insert("seed", toml_edit::value(spec.seed as i64));
         let targets = self.variations.iter().flat_map(|v| &v.targets);
         for (target, value) in targets.zip(&spec.values) {

@@ -56,6 +56,8 @@ pub struct Campaign {
     /// The base scenario's file and text (every run is this text with its values written in).
     pub base_path: PathBuf,
     pub base_text: String,
+    /// The same, as an editable document (parsed once; each run edits a copy).
+    pub base_document: toml_edit::DocumentMut,
     /// The base scenario, validated.
     pub base: Scenario,
     /// Runs per cell of the grid.
@@ -184,6 +186,12 @@ impl Campaign {
             )
         })?;
         let base = Scenario::parse(&base_text, &base_path).map_err(invalid)?;
+        let base_document = base_text.parse().map_err(|e| {
+            fail(
+                root.clone().key("base"),
+                format!("the base scenario {}: {e}", base_path.display()),
+            )
+        })?;
         let fields = FieldSet::new(&base_text, &base);
         let mut variations = Vec::with_capacity(raw.vary.len());
         for (i, vary) in raw.vary.iter().enumerate() {
@@ -227,6 +235,7 @@ impl Campaign {
             path: path.to_owned(),
             base_path,
             base_text,
+            base_document,
             base,
             runs: raw.runs,
             seed: raw.seed,

@@ -3,7 +3,7 @@
 //! interval, the worst margin and its run, and per channel the median and p95 of the settling
 //! time and of the input's total variation.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use serde::Serialize;
@@ -61,16 +61,48 @@ pub struct ChannelStats {
     pub tv_p95: f64,
 }
 
-/// What the summary keeps of one controller's rows: O(1) per run and channel.
+/// One run of one controller, as its rows come in.
+#[derive(Clone, Copy)]
+struct RunSoFar {
+    run: u64,
+    violated: bool,
+    faulted: bool,
+    /// The least margin, and its channel's index.
+    margin: f64,
+    channel: usize,
+}
+
+/// What the summary keeps of one controller's rows: counters, the worst run, and the settling
+/// times and TVs for their quantiles (8 bytes per run and channel), so that a campaign's memory
+/// hardly grows with its runs. A run's rows come together (one process writes them so, and a
+/// merge sorts by run).
 #[derive(Default)]
 struct Gathered {
     law: String,
-    /// Per run: violated, and its least margin with the channel.
-    runs: BTreeMap<u64, (bool, f64, String)>,
-    /// Runs that stopped on a fault.
-    faulted: BTreeSet<u64>,
-    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs.
-    channels: BTreeMap<usize, (String, Vec<f64>, Vec<f64>)>,
+    runs: u64,
+    violations: u64,
+    faults: u64,
+    current: Option<RunSoFar>,
+    worst: Option<RunSoFar>,
+    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs, as f32.
+    channels: BTreeMap<usize, (String, Vec<f32>, Vec<f32>)>,
+}
+
+impl Gathered {
+    /// Count the run in progress.
+    fn close_run(&mut self) {
+        if let Some(done) = self.current.take() {
+            self.runs += 1;
+            self.violations += u64::from(done.violated);
+            self.faults += u64::from(done.faulted);
+            let worse = self
+                .worst
+                .is_none_or(|w| done.margin.total_cmp(&w.margin).then(done.run.cmp(&w.run)).is_lt());
+            if worse {
+                self.worst = Some(done);
+            }
+        }
+    }
 }
 
 /// A campaign summary being gathered, row by row.
@@ -79,12 +111,17 @@ pub struct StatsBuilder {
     order: Vec<String>,
     gathered: BTreeMap<String, Gathered>,
     rejected: BTreeMap<u64, String>,
-    runs: BTreeSet<u64>,
+    runs: u64,
+    last_run: Option<u64>,
 }
 
 impl StatsBuilder {
+    /// Take one row; the rows of a run must come together.
     pub fn observe(&mut self, row: &Row) {
-        self.runs.insert(row.run);
+        if self.last_run != Some(row.run) {
+            self.runs += 1;
+            self.last_run = Some(row.run);
+        }
         if !self.order.contains(&row.controller) {
             self.order.push(row.controller.clone());
         }
@@ -96,46 +133,54 @@ impl StatsBuilder {
             }
             return;
         };
-        let entry = g.runs.entry(row.run).or_insert((false, f64::INFINITY, String::new()));
-        entry.0 |= !m.constraint_held || m.fault.is_some();
-        if m.fault.is_some() {
-            g.faulted.insert(row.run);
-        }
-        if m.margin < entry.1 {
-            (entry.1, entry.2) = (m.margin, row.channel.clone());
-        }
         let index = Channel::ALL
             .iter()
             .position(|c| c.name() == row.channel)
             .unwrap_or(Channel::ALL.len());
+        if g.current.is_some_and(|c| c.run != row.run) {
+            g.close_run();
+        }
+        let current = g.current.get_or_insert(RunSoFar {
+            run: row.run,
+            violated: false,
+            faulted: false,
+            margin: f64::INFINITY,
+            channel: index,
+        });
+        current.violated |= !m.constraint_held || m.fault.is_some();
+        current.faulted |= m.fault.is_some();
+        if m.margin < current.margin {
+            (current.margin, current.channel) = (m.margin, index);
+        }
         let channel = g
             .channels
             .entry(index)
             .or_insert((row.channel.clone(), Vec::new(), Vec::new()));
-        channel.1.push(m.settling_time.unwrap_or(f64::INFINITY));
-        channel.2.push(m.chattering);
+        channel.1.push(m.settling_time.map_or(f32::INFINITY, |t| t as f32));
+        channel.2.push(m.chattering as f32);
     }
 
     /// The summary of every row observed.
-    pub fn finish(self, campaign: &str, interrupted: bool) -> CampaignSummary {
+    pub fn finish(mut self, campaign: &str, interrupted: bool) -> CampaignSummary {
+        for g in self.gathered.values_mut() {
+            g.close_run();
+        }
         let controllers = self
             .order
             .iter()
             .map(|name| {
                 let g = &self.gathered[name];
-                let n = g.runs.len() as u64;
-                let violations = g.runs.values().filter(|(v, _, _)| *v).count() as u64;
-                let worst = g
-                    .runs
-                    .iter()
-                    .min_by(|a, b| a.1.1.total_cmp(&b.1.1).then(a.0.cmp(b.0)))
-                    .map(|(run, (_, margin, channel))| (*run, *margin, channel.clone()));
+                let (n, violations) = (g.runs, g.violations);
+                let worst = g.worst.map(|w| {
+                    let channel = g.channels.get(&w.channel).map_or(String::new(), |c| c.0.clone());
+                    (w.run, w.margin, channel)
+                });
                 ControllerStats {
                     name: name.clone(),
                     law: g.law.clone(),
                     runs: n,
                     violations,
-                    faults: g.faulted.len() as u64,
+                    faults: g.faults,
                     violation_rate: if n > 0 { violations as f64 / n as f64 } else { 0.0 },
                     violation_interval: wilson(violations, n),
                     worst_margin: worst.as_ref().map(|w| w.1),
@@ -146,13 +191,15 @@ impl StatsBuilder {
                         .values()
                         .map(|(channel, settling, tv)| {
                             let finite = |v: f64| v.is_finite().then_some(v);
+                            let settling: Vec<f64> = settling.iter().map(|&v| f64::from(v)).collect();
+                            let tv: Vec<f64> = tv.iter().map(|&v| f64::from(v)).collect();
                             ChannelStats {
                                 channel: channel.clone(),
-                                settling_median: finite(quantile(settling, 0.5)),
-                                settling_p95: finite(quantile(settling, 0.95)),
+                                settling_median: finite(quantile(&settling, 0.5)),
+                                settling_p95: finite(quantile(&settling, 0.95)),
                                 never_settled: settling.iter().filter(|s| s.is_infinite()).count() as u64,
-                                tv_median: quantile(tv, 0.5),
-                                tv_p95: quantile(tv, 0.95),
+                                tv_median: quantile(&tv, 0.5),
+                                tv_p95: quantile(&tv, 0.95),
                             }
                         })
                         .collect(),
@@ -165,7 +212,7 @@ impl StatsBuilder {
         }
         CampaignSummary {
             campaign: campaign.to_owned(),
-            runs: self.runs.len() as u64,
+            runs: self.runs,
             rejected: self.rejected.len() as u64,
             rejections,
             controllers,
