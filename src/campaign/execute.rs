@@ -12,6 +12,7 @@ use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
+use super::picture::Picture;
 use super::results::{self, ResultsWriter, Row};
 use super::spec::Campaign;
 use super::stats::{CampaignSummary, StatsBuilder};
@@ -47,6 +48,8 @@ pub struct CampaignOptions {
     pub stop: Arc<AtomicBool>,
     /// Report progress on stderr.
     pub progress: bool,
+    /// Also record the campaign as a picture to this .rrd file.
+    pub save: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone)]
@@ -75,6 +78,10 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
         .with_context(|| format!("cannot write the results to {}", options.out.display()))?;
     let mut stats = StatsBuilder::default();
     let mut worst = WorstRuns::new(options.keep_worst);
+    let mut picture = options
+        .save
+        .as_ref()
+        .map(|_| Picture::new(&campaign.base, campaign.columns()));
     let progress = Progress::new(options.progress, &campaign.name, runs.end - runs.start);
     let mut done = 0;
     let mut start = runs.start;
@@ -98,6 +105,9 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
                 stats.observe(row);
             }
             worst.observe(&rows);
+            if let Some(picture) = &mut picture {
+                picture.observe(&rows);
+            }
             batch.extend(rows);
             done += 1;
         }
@@ -112,6 +122,11 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
         .with_context(|| format!("finishing the results file {}", options.out.display()))?;
     let interrupted = done < runs.end - runs.start;
     let worst = worst.write(campaign, &options.out)?;
+    if let (Some(picture), Some(path)) = (&picture, &options.save) {
+        picture
+            .save(&campaign.name, path)
+            .with_context(|| format!("cannot write the recording to {}", path.display()))?;
+    }
     Ok(CampaignReport {
         summary: stats.finish(&campaign.name, interrupted),
         runs_done: done,

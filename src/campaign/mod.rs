@@ -8,6 +8,7 @@
 
 mod execute;
 mod fields;
+mod picture;
 mod results;
 mod runs;
 mod spec;

@@ -60,6 +60,11 @@ pub struct CampaignArgs {
     #[arg(long, value_name = "FILE.json")]
     pub summary: Option<PathBuf>,
 
+    /// Also record the campaign to Rerun as a picture: per controller, the histogram of the margin
+    /// and the margin against each varied field.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+
     /// Write the N runs with the least margin of each controller as scenario files
     /// (worst-CONTROLLER-K.toml, next to the results).
     #[arg(long, value_name = "N", default_value_t = 0)]

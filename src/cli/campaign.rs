@@ -20,6 +20,8 @@ pub struct CampaignPlan {
     pub out: Option<PathBuf>,
     pub summary: Option<PathBuf>,
     pub keep_worst: usize,
+    /// Record the campaign's picture to this .rrd file.
+    pub save: Option<PathBuf>,
     pub shard: Shard,
     pub threads: Option<usize>,
     pub quiet: bool,
@@ -57,6 +59,7 @@ impl CampaignArgs {
             out: self.out,
             summary: self.summary,
             keep_worst: self.keep_worst,
+            save: self.save,
             shard: shard(self.shard, self.shards, env)?,
             threads: self.threads.map(|t| t as usize),
             quiet: self.quiet,
@@ -130,6 +133,7 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         keep_worst: plan.keep_worst,
         stop,
         progress: !plan.quiet,
+        save: plan.save.clone(),
     };
     let report = campaign::execute(&campaign, &options).map_err(Failure::Run)?;
     if !plan.quiet {

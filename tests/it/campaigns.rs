@@ -24,6 +24,7 @@ fn options(out: &Path) -> CampaignOptions {
         keep_worst: 0,
         stop: Arc::new(AtomicBool::new(false)),
         progress: false,
+        save: None,
     }
 }
 
@@ -274,4 +275,37 @@ fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert_eq!(json["interrupted"], true);
     assert_eq!(json["runs"].as_u64().unwrap() * 8, rows.len() as u64);
+}
+
+#[test]
+fn a_campaign_recorded_to_rerun_shows_each_controllers_margin_histogram_and_scatters() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_campaign(dir.path());
+    let rrd = dir.path().join("campaign.rrd");
+    let status = quadviz()
+        .args(["campaign", "-q"])
+        .arg(&file)
+        .arg("--save")
+        .arg(&rrd)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    crate::common::assert_rrd_verifies(&rrd);
+    let entities = crate::common::Recording::open(&rrd).entities();
+    for controller in ["SMC", "SMC-BLF"] {
+        assert!(
+            entities.contains(&format!("/campaign/{controller}/margin")),
+            "{entities:?}"
+        );
+        for column in [
+            "vehicle.mass",
+            "channels.yaw.disturbance.phase",
+            "controllers.SMC-BLF.gains.roll.kappa",
+        ] {
+            assert!(
+                entities.contains(&format!("/campaign/{controller}/against/{column}")),
+                "{column}: {entities:?}"
+            );
+        }
+    }
 }

@@ -1,0 +1,112 @@
+//! The campaign as a picture, in a Rerun recording: per controller, the distribution of the
+//! margin (a histogram) and the margin against each varied parameter (scatters), with a layout.
+
+use std::path::Path;
+
+use rerun::blueprint::{BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, Vertical};
+use rerun::{BarChart, Color, Points2D};
+
+use super::results::Row;
+use crate::scenario::Scenario;
+
+/// Bins of the margin histogram.
+const BINS: usize = 40;
+
+/// Each run's varied values and each controller's least margin over its channels.
+pub struct Picture {
+    columns: Vec<String>,
+    controllers: Vec<(String, Color)>,
+    runs: Vec<(Vec<f64>, Vec<Option<f64>>)>,
+}
+
+impl Picture {
+    pub fn new(base: &Scenario, columns: Vec<String>) -> Self {
+        let controllers = base
+            .controllers
+            .iter()
+            .map(|c| (c.name.clone(), Color::from_rgb(c.color[0], c.color[1], c.color[2])))
+            .collect();
+        Self {
+            columns,
+            controllers,
+            runs: Vec::new(),
+        }
+    }
+
+    /// One run's rows.
+    pub fn observe(&mut self, rows: &[Row]) {
+        let Some(first) = rows.first() else { return };
+        let margins = self
+            .controllers
+            .iter()
+            .map(|(name, _)| {
+                rows.iter()
+                    .filter(|r| r.controller == *name)
+                    .filter_map(|r| r.metrics.as_ref().map(|m| m.margin))
+                    .reduce(f64::min)
+            })
+            .collect();
+        self.runs.push((first.values.clone(), margins));
+    }
+
+    /// Write the recording to `path`.
+    pub fn save(&self, name: &str, path: &Path) -> anyhow::Result<()> {
+        let rec = rerun::RecordingStreamBuilder::new("quadviz-campaign")
+            .with_blueprint(self.blueprint())
+            .save(path)?;
+        rec.send_recording_name(name.to_owned()).ok();
+        let all: Vec<f64> = self
+            .runs
+            .iter()
+            .flat_map(|(_, m)| m.iter().flatten().copied())
+            .collect();
+        let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &m| {
+            (lo.min(m), hi.max(m))
+        });
+        let width = if hi > lo { (hi - lo) / BINS as f64 } else { 1.0 };
+        for (k, (controller, color)) in self.controllers.iter().enumerate() {
+            let margins: Vec<f64> = self.runs.iter().filter_map(|(_, m)| m[k]).collect();
+            let mut counts = vec![0u64; BINS];
+            for m in &margins {
+                counts[(((m - lo) / width) as usize).min(BINS - 1)] += 1;
+            }
+            rec.log_static(
+                format!("campaign/{controller}/margin"),
+                &BarChart::new(counts).with_color(*color),
+            )?;
+            for (c, column) in self.columns.iter().enumerate() {
+                let points: Vec<[f32; 2]> = self
+                    .runs
+                    .iter()
+                    .filter_map(|(values, m)| m[k].map(|m| [values[c] as f32, m as f32]))
+                    .collect();
+                rec.log_static(
+                    format!("campaign/{controller}/against/{column}"),
+                    &Points2D::new(points).with_colors([*color]).with_radii([0.004]),
+                )?;
+            }
+        }
+        rec.flush_blocking()?;
+        Ok(())
+    }
+
+    fn blueprint(&self) -> Blueprint {
+        let columns = self.controllers.iter().map(|(controller, _)| {
+            let histogram = BarChartView::new(format!(
+                "{controller}: margin (histogram of the runs' least margin, {BINS} bins from the worst to the best)"
+            ))
+            .with_origin(format!("/campaign/{controller}/margin"));
+            let scatters = self.columns.iter().map(|column| {
+                ContainerLike::from(
+                    Spatial2DView::new(format!("{controller}: margin against {column}"))
+                        .with_origin(format!("/campaign/{controller}/against/{column}")),
+                )
+            });
+            ContainerLike::from(Vertical::new([
+                ContainerLike::from(histogram),
+                Tabs::new(scatters).into(),
+            ]))
+        });
+        Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
+    }
+}
