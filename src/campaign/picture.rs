@@ -49,26 +49,23 @@ impl Picture {
         self.runs.push((first.values.clone(), margins));
     }
 
-    /// Write the recording to `path`.
+    /// Write the recording to `path`. Both axes of a scatter are scaled to [0, 1] (a 2D view
+    /// keeps its aspect), with their ranges in the view's title; larger margins are up.
     pub fn save(&self, name: &str, path: &Path) -> anyhow::Result<()> {
+        let margins = self.runs.iter().flat_map(|(_, m)| m.iter().flatten().copied());
+        let (lo, hi) = range(margins);
+        let ranges: Vec<(f64, f64)> = (0..self.columns.len())
+            .map(|c| range(self.runs.iter().map(|(values, _)| values[c])))
+            .collect();
         let rec = rerun::RecordingStreamBuilder::new("quadviz-campaign")
-            .with_blueprint(self.blueprint())
+            .with_blueprint(self.blueprint((lo, hi), &ranges))
             .save(path)?;
         rec.send_recording_name(name.to_owned()).ok();
-        let all: Vec<f64> = self
-            .runs
-            .iter()
-            .flat_map(|(_, m)| m.iter().flatten().copied())
-            .collect();
-        let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &m| {
-            (lo.min(m), hi.max(m))
-        });
-        let width = if hi > lo { (hi - lo) / BINS as f64 } else { 1.0 };
+        let unit = |v: f64, (a, b): (f64, f64)| if b > a { ((v - a) / (b - a)) as f32 } else { 0.5 };
         for (k, (controller, color)) in self.controllers.iter().enumerate() {
-            let margins: Vec<f64> = self.runs.iter().filter_map(|(_, m)| m[k]).collect();
             let mut counts = vec![0u64; BINS];
-            for m in &margins {
-                counts[(((m - lo) / width) as usize).min(BINS - 1)] += 1;
+            for m in self.runs.iter().filter_map(|(_, m)| m[k]) {
+                counts[((unit(m, (lo, hi)) * BINS as f32) as usize).min(BINS - 1)] += 1;
             }
             rec.log_static(
                 format!("campaign/{controller}/margin"),
@@ -78,11 +75,11 @@ impl Picture {
                 let points: Vec<[f32; 2]> = self
                     .runs
                     .iter()
-                    .filter_map(|(values, m)| m[k].map(|m| [values[c] as f32, m as f32]))
+                    .filter_map(|(values, m)| m[k].map(|m| [unit(values[c], ranges[c]), 1.0 - unit(m, (lo, hi))]))
                     .collect();
                 rec.log_static(
                     format!("campaign/{controller}/against/{column}"),
-                    &Points2D::new(points).with_colors([*color]).with_radii([0.004]),
+                    &Points2D::new(points).with_colors([*color]).with_radii([0.006]),
                 )?;
             }
         }
@@ -90,16 +87,18 @@ impl Picture {
         Ok(())
     }
 
-    fn blueprint(&self) -> Blueprint {
+    fn blueprint(&self, (lo, hi): (f64, f64), ranges: &[(f64, f64)]) -> Blueprint {
         let columns = self.controllers.iter().map(|(controller, _)| {
             let histogram = BarChartView::new(format!(
-                "{controller}: margin (histogram of the runs' least margin, {BINS} bins from the worst to the best)"
+                "{controller}: runs by least margin, {BINS} bins from {lo:.4} to {hi:.4}"
             ))
             .with_origin(format!("/campaign/{controller}/margin"));
-            let scatters = self.columns.iter().map(|column| {
+            let scatters = self.columns.iter().zip(ranges).map(|(column, (a, b))| {
                 ContainerLike::from(
-                    Spatial2DView::new(format!("{controller}: margin against {column}"))
-                        .with_origin(format!("/campaign/{controller}/against/{column}")),
+                    Spatial2DView::new(format!(
+                        "{controller}: margin {lo:.4}…{hi:.4} (up) against {column} {a:.4}…{b:.4} (right)"
+                    ))
+                    .with_origin(format!("/campaign/{controller}/against/{column}")),
                 )
             });
             ContainerLike::from(Vertical::new([
@@ -109,4 +108,9 @@ impl Picture {
         });
         Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
     }
+}
+
+/// The least and greatest of `values`.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
 }
