@@ -205,6 +205,7 @@ fn campaign() {
             keep_worst: 0,
             stop: Default::default(),
             progress: false,
+            save: None,
         };
         let started = Instant::now();
         let report = campaign::execute(&campaign, &options).expect("runs");

@@ -204,17 +204,17 @@ impl SummaryBuilder {
                 let m = &mut summary.channels[channel];
                 let acc = &mut accumulators[channel];
                 let signals = &vehicle.command.channels[channel];
-                let law = controller.sliding_law(channel);
                 // The true errors: the controller's own may come from noisy or delayed sensors.
                 let (x, reference) = (&vehicle.state, &frame.references[channel]);
-                let e = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
+                let c1 = controller.gains[channel].c1;
+                let e = Errors::new(x.output(channel), x.rate(channel), reference, c1);
                 let corridor = &frame.corridors[channel];
                 if m.observe_output(x.output(channel), corridor) {
                     m.time_outside_constraint += self.dt;
                 }
                 if acc.samples == 0 {
                     acc.first_time = t;
-                    m.reaching_bound = law.reaching_bound(&e, &corridor.barrier);
+                    m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e, &corridor.barrier);
                 }
                 m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
                 if m.reaching_time.is_none() {
