@@ -38,7 +38,7 @@ pub enum Command {
         scenario: PathBuf,
     },
     /// Run a campaign: Monte Carlo runs and sweeps of a scenario, on every core, into Parquet.
-    Campaign(CampaignArgs),
+    Campaign(Box<CampaignArgs>),
 }
 
 #[derive(Debug, clap::Args)]

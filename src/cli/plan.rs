@@ -72,7 +72,7 @@ impl Cli {
     pub fn plan(self) -> Result<Plan, String> {
         match (self.command, self.run) {
             (Some(Command::Check { scenario }), _) => Ok(Plan::Check { scenario }),
-            (Some(Command::Campaign(args)), _) => args.plan(|name| std::env::var(name).ok()),
+            (Some(Command::Campaign(args)), _) => (*args).plan(|name| std::env::var(name).ok()),
             (None, run) => Ok(Plan::Run(run.plan())),
         }
     }
