@@ -11,7 +11,8 @@
 //!
 //! The layers, each importing only those before it: `channel` → `model`, `integrate`,
 //! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
-//! `sim` → `summary`, `record` → `session` → `cli`.
+//! `sim` → `summary`, `record` → `session` → `campaign` → `cli`. A [`campaign`] runs many
+//! scenarios made from one, headless, on every core, into Parquet rows and a summary of them.
 
 pub mod campaign;
 pub mod channel;
