@@ -29,9 +29,9 @@ impl Shard {
 
     /// The run indices of this shard of `total` runs.
     pub fn runs(&self, total: u64) -> std::ops::Range<u64> {
-        let start = self.index * total / self.count;
-        let end = (self.index + 1) * total / self.count;
-        start..end
+        // In 128 bits: index × total may not fit in 64.
+        let at = |i: u64| (u128::from(i) * u128::from(total) / u128::from(self.count)) as u64;
+        at(self.index)..at(self.index + 1)
     }
 }
 
@@ -77,7 +77,7 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     let mut writer = ResultsWriter::create(&options.out, &campaign.columns())
         .with_context(|| format!("cannot write the results to {}", options.out.display()))?;
     let mut stats = StatsBuilder::default();
-    let mut worst = WorstRuns::new(options.keep_worst);
+    let mut worst = WorstRuns::new(options.keep_worst, options.shard);
     let mut picture = options
         .save
         .as_ref()
@@ -160,12 +160,10 @@ pub fn merge(name: &str, shards: &[PathBuf], out: &Path) -> anyhow::Result<Campa
     for row in &rows {
         *seen.entry(row.run).or_insert(0) += 1;
     }
-    if let Some(first) = seen.keys().next() {
-        let per_run = seen[first];
-        anyhow::ensure!(
-            seen.values().all(|&n| n == per_run),
-            "a run appears in more than one shard: merge each shard once"
-        );
+    let controllers: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.controller.as_str()).collect();
+    let per_run = controllers.len() * 4;
+    if let Some((run, n)) = seen.iter().find(|(_, n)| **n != per_run) {
+        anyhow::bail!("run {run} has {n} rows, not {per_run}: is a shard (or an earlier merge) given twice?");
     }
     let mut writer = ResultsWriter::create(out, &columns.unwrap_or_default())
         .with_context(|| format!("cannot write the merged results to {}", out.display()))?;
@@ -257,15 +255,23 @@ impl Progress {
 /// The runs with the least margin, per controller.
 struct WorstRuns {
     keep: usize,
-    /// Per controller: (margin, run), the least first.
-    worst: BTreeMap<String, Vec<(f64, u64)>>,
+    /// Per controller: (faulted, margin, run), the worst first: a run that stopped on a fault,
+    /// then the least margin.
+    worst: BTreeMap<String, Vec<(bool, f64, u64)>>,
+    /// Names the files of a shard apart from those of the others.
+    suffix: String,
 }
 
 impl WorstRuns {
-    fn new(keep: usize) -> Self {
+    fn new(keep: usize, shard: Shard) -> Self {
         Self {
             keep,
             worst: BTreeMap::new(),
+            suffix: if shard == Shard::WHOLE {
+                String::new()
+            } else {
+                format!(".shard-{}-of-{}", shard.index, shard.count)
+            },
         }
     }
 
@@ -274,18 +280,17 @@ impl WorstRuns {
         if self.keep == 0 {
             return;
         }
-        let mut least: BTreeMap<&str, f64> = BTreeMap::new();
+        let mut least: BTreeMap<&str, (bool, f64)> = BTreeMap::new();
         for row in rows {
             if let Some(m) = &row.metrics {
-                let entry = least.entry(&row.controller).or_insert(f64::INFINITY);
-                *entry = entry.min(m.margin);
+                let entry = least.entry(&row.controller).or_insert((false, f64::INFINITY));
+                *entry = (entry.0 || m.fault.is_some(), entry.1.min(m.margin));
             }
         }
-        for (controller, margin) in least {
+        for (controller, (faulted, margin)) in least {
             let list = self.worst.entry(controller.to_owned()).or_default();
-            let run = rows[0].run;
-            list.push((margin, run));
-            list.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            list.push((faulted, margin, rows[0].run));
+            list.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
             list.truncate(self.keep);
         }
     }
@@ -295,11 +300,16 @@ impl WorstRuns {
         let dir = out.parent().unwrap_or(Path::new(""));
         let mut written = Vec::new();
         for (controller, list) in &self.worst {
-            for (k, (margin, run)) in list.iter().enumerate() {
+            for (k, (faulted, margin, run)) in list.iter().enumerate() {
                 let spec = campaign.run_spec(*run);
-                let path = dir.join(format!("worst-{controller}-{}.toml", k + 1));
+                let path = dir.join(format!("worst-{controller}-{}{}.toml", k + 1, self.suffix));
+                let what = if *faulted {
+                    "stopped on a fault; least margin"
+                } else {
+                    "least margin"
+                };
                 let text = format!(
-                    "# Run {run} of campaign {} ({}): {controller}'s least margin, {margin}.\n# Every sampled value is written in; run it with `quadviz {} --save worst.rrd`.\n{}",
+                    "# Run {run} of campaign {} ({}): {controller} {what} {margin}.\n# Every sampled value is written in; run it with `quadviz {} --save worst.rrd`.\n{}",
                     campaign.name,
                     campaign.path.display(),
                     path.display(),

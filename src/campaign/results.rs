@@ -181,7 +181,8 @@ fn batch(schema: &SchemaRef, columns: usize, rows: &[Row]) -> parquet::errors::R
 /// written under a temporary name and takes its own when closed, so that a file of that name is
 /// always complete.
 pub struct ResultsWriter {
-    writer: ArrowWriter<File>,
+    /// None once closed.
+    writer: Option<ArrowWriter<File>>,
     schema: SchemaRef,
     columns: usize,
     partial: PathBuf,
@@ -193,9 +194,12 @@ impl ResultsWriter {
         let partial = path.with_extension("parquet.partial");
         let schema = schema(columns);
         let properties = WriterProperties::builder().set_compression(Compression::SNAPPY).build();
-        let writer = ArrowWriter::try_new(File::create(&partial)?, schema.clone(), Some(properties))?;
+        let file = File::create(&partial)?;
+        let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties)).inspect_err(|_| {
+            let _ = std::fs::remove_file(&partial);
+        })?;
         Ok(Self {
-            writer,
+            writer: Some(writer),
             schema,
             columns: columns.len(),
             partial,
@@ -205,28 +209,47 @@ impl ResultsWriter {
 
     /// Write `rows` as one row group.
     pub fn write(&mut self, rows: &[Row]) -> parquet::errors::Result<()> {
-        self.writer.write(&batch(&self.schema, self.columns, rows)?)?;
-        self.writer.flush()
+        let batch = batch(&self.schema, self.columns, rows)?;
+        let writer = self
+            .writer
+            .as_mut()
+            .expect("a writer is open until close, which consumes it");
+        writer.write(&batch)?;
+        writer.flush()
     }
 
     /// Finish the file (its footer) and give it its name.
-    pub fn close(self) -> parquet::errors::Result<()> {
-        self.writer.close()?;
+    pub fn close(mut self) -> parquet::errors::Result<()> {
+        if let Some(writer) = self.writer.take() {
+            writer.close()?;
+        }
         std::fs::rename(&self.partial, &self.path)?;
         Ok(())
     }
 }
 
+impl Drop for ResultsWriter {
+    /// A writer dropped unclosed (an error on the way) leaves no partial file behind.
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.partial);
+        }
+    }
+}
+
 /// Every row of a results file, and the names of its varied columns.
 pub fn read(path: &Path) -> parquet::errors::Result<(Vec<String>, Vec<Row>)> {
-    let reader = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?.build()?;
-    let mut columns = None;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?;
+    let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
+    let not_ours = || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
+    let varied = names.len().checked_sub(2 + 4 + METRICS.len()).ok_or_else(not_ours)?;
+    if names[..2] != ["run", "seed"] || names[2 + varied] != "controller" {
+        return Err(not_ours());
+    }
+    let columns = names[2..2 + varied].to_vec();
     let mut rows = Vec::new();
-    for batch in reader {
+    for batch in builder.build()? {
         let batch = batch?;
-        let names: Vec<String> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();
-        let varied = names.len() - 2 - 4 - METRICS.len();
-        columns.get_or_insert_with(|| names[2..2 + varied].to_vec());
         let column = |i: usize| batch.column(i).clone();
         let u64s = |i| column(i).as_any().downcast_ref::<UInt64Array>().cloned();
         let f64s = |i| column(i).as_any().downcast_ref::<Float64Array>().cloned();
@@ -282,5 +305,5 @@ pub fn read(path: &Path) -> parquet::errors::Result<(Vec<String>, Vec<Row>)> {
             });
         }
     }
-    Ok((columns.unwrap_or_default(), rows))
+    Ok((columns, rows))
 }

@@ -67,20 +67,14 @@ pub struct Campaign {
 }
 
 impl Campaign {
-    /// Every run: `runs` per cell of the grids' cartesian product.
+    /// Every run: `runs` per cell of the grids' cartesian product (validated to fit).
     pub fn total_runs(&self) -> u64 {
         self.runs * self.cells()
     }
 
-    /// Cells of the grids' cartesian product (1 without grids).
+    /// Cells of the grids' cartesian product (1 without grids; validated to fit).
     pub fn cells(&self) -> u64 {
-        self.variations
-            .iter()
-            .filter_map(|v| match &v.distribution {
-                Distribution::Grid(values) => Some((values.len() as u64).pow(v.targets.len() as u32)),
-                _ => None,
-            })
-            .product()
+        count_cells(&self.variations).unwrap_or(u64::MAX)
     }
 
     /// The names of the varied columns, one per target, in file order.
@@ -255,6 +249,16 @@ impl Campaign {
     }
 }
 
+/// Cells of the grids' cartesian product; none if it does not fit in 64 bits.
+fn count_cells(variations: &[Variation]) -> Option<u64> {
+    variations.iter().try_fold(1u64, |cells, v| match &v.distribution {
+        Distribution::Grid(values) => (values.len() as u64)
+            .checked_pow(u32::try_from(v.targets.len()).ok()?)
+            .and_then(|n| cells.checked_mul(n)),
+        _ => Some(cells),
+    })
+}
+
 /// The one distribution of a `[[vary]]` entry, checked; or the key at fault and why.
 fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> {
     let given: Vec<&str> = [
@@ -321,6 +325,12 @@ fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> 
     } else {
         let values = match vary.grid.as_ref() {
             Some(RawGrid::Values(values)) => values.clone(),
+            Some(RawGrid::Linspace { count, .. }) if *count as u64 > MAX_RUNS => {
+                return Err((
+                    "grid",
+                    format!("a grid of {count} values is more than the {MAX_RUNS} runs a campaign may have"),
+                ));
+            }
             Some(RawGrid::Linspace { from, to, count }) => match count {
                 0 => return Err(("grid", "a grid needs count ≥ 1".into())),
                 1 => vec![*from],

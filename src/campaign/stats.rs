@@ -19,7 +19,8 @@ pub struct CampaignSummary {
     pub campaign: String,
     /// Runs in the results (all shards, when merged).
     pub runs: u64,
-    /// Runs whose sampled scenario was not valid, and why (reason → count).
+    /// Runs whose sampled scenario was not valid, and where (the field at fault → runs; each
+    /// row has the whole reason).
     pub rejected: u64,
     pub rejections: BTreeMap<String, u64>,
     pub controllers: Vec<ControllerStats>,
@@ -73,7 +74,7 @@ struct RunSoFar {
 }
 
 /// What the summary keeps of one controller's rows: counters, the worst run, and the settling
-/// times and TVs for their quantiles (8 bytes per run and channel), so that a campaign's memory
+/// times and TVs for their quantiles (16 bytes per run and channel), so that a campaign's memory
 /// hardly grows with its runs. A run's rows come together (one process writes them so, and a
 /// merge sorts by run).
 #[derive(Default)]
@@ -84,8 +85,8 @@ struct Gathered {
     faults: u64,
     current: Option<RunSoFar>,
     worst: Option<RunSoFar>,
-    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs, as f32.
-    channels: BTreeMap<usize, (String, Vec<f32>, Vec<f32>)>,
+    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs.
+    channels: BTreeMap<usize, (String, Vec<f64>, Vec<f64>)>,
 }
 
 impl Gathered {
@@ -110,7 +111,8 @@ impl Gathered {
 pub struct StatsBuilder {
     order: Vec<String>,
     gathered: BTreeMap<String, Gathered>,
-    rejected: BTreeMap<u64, String>,
+    rejections: BTreeMap<String, u64>,
+    rejected: u64,
     runs: u64,
     last_run: Option<u64>,
 }
@@ -118,7 +120,8 @@ pub struct StatsBuilder {
 impl StatsBuilder {
     /// Take one row; the rows of a run must come together.
     pub fn observe(&mut self, row: &Row) {
-        if self.last_run != Some(row.run) {
+        let first_row_of_run = self.last_run != Some(row.run);
+        if first_row_of_run {
             self.runs += 1;
             self.last_run = Some(row.run);
         }
@@ -128,8 +131,13 @@ impl StatsBuilder {
         let g = self.gathered.entry(row.controller.clone()).or_default();
         g.law.clone_from(&row.law);
         let Some(m) = &row.metrics else {
-            if let Some(reason) = &row.rejected {
-                self.rejected.insert(row.run, reason.clone());
+            if let Some(reason) = &row.rejected
+                && first_row_of_run
+            {
+                // "`field`: message with the sampled numbers": grouped by the field.
+                let field = reason.split(": ").next().unwrap_or(reason);
+                *self.rejections.entry(field.to_owned()).or_insert(0) += 1;
+                self.rejected += 1;
             }
             return;
         };
@@ -156,8 +164,10 @@ impl StatsBuilder {
             .channels
             .entry(index)
             .or_insert((row.channel.clone(), Vec::new(), Vec::new()));
-        channel.1.push(m.settling_time.map_or(f32::INFINITY, |t| t as f32));
-        channel.2.push(m.chattering as f32);
+        // A run cut short by a fault did not settle, whatever it did before.
+        let settled = m.settling_time.filter(|_| m.fault.is_none());
+        channel.1.push(settled.unwrap_or(f64::INFINITY));
+        channel.2.push(m.chattering);
     }
 
     /// The summary of every row observed.
@@ -191,30 +201,24 @@ impl StatsBuilder {
                         .values()
                         .map(|(channel, settling, tv)| {
                             let finite = |v: f64| v.is_finite().then_some(v);
-                            let settling: Vec<f64> = settling.iter().map(|&v| f64::from(v)).collect();
-                            let tv: Vec<f64> = tv.iter().map(|&v| f64::from(v)).collect();
                             ChannelStats {
                                 channel: channel.clone(),
-                                settling_median: finite(quantile(&settling, 0.5)),
-                                settling_p95: finite(quantile(&settling, 0.95)),
+                                settling_median: finite(quantile(settling, 0.5)),
+                                settling_p95: finite(quantile(settling, 0.95)),
                                 never_settled: settling.iter().filter(|s| s.is_infinite()).count() as u64,
-                                tv_median: quantile(&tv, 0.5),
-                                tv_p95: quantile(&tv, 0.95),
+                                tv_median: quantile(tv, 0.5),
+                                tv_p95: quantile(tv, 0.95),
                             }
                         })
                         .collect(),
                 }
             })
             .collect();
-        let mut rejections = BTreeMap::new();
-        for reason in self.rejected.values() {
-            *rejections.entry(reason.clone()).or_insert(0) += 1;
-        }
         CampaignSummary {
             campaign: campaign.to_owned(),
             runs: self.runs,
-            rejected: self.rejected.len() as u64,
-            rejections,
+            rejected: self.rejected,
+            rejections: self.rejections,
             controllers,
             interrupted,
         }
@@ -263,7 +267,7 @@ impl CampaignSummary {
             "violations: runs that left a bound or stopped on a fault (barrier reached, flip, divergence)"
         );
         for (reason, count) in &self.rejections {
-            let _ = writeln!(out, "  rejected {count}×: {reason}");
+            let _ = writeln!(out, "  rejected {count}× at {reason} (each row says why)");
         }
         let _ = writeln!(
             out,

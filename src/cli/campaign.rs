@@ -152,6 +152,7 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
 }
 
 pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
+    let out = plan.out.canonicalize().ok();
     let mut files = Vec::new();
     for path in &plan.shards {
         if path.is_dir() {
@@ -159,7 +160,7 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
                 .with_context(|| format!("reading {}", path.display()))
                 .map_err(Failure::Run)?
                 .filter_map(|entry| entry.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "parquet") && *p != plan.out)
+                .filter(|p| p.extension().is_some_and(|e| e == "parquet") && p.canonicalize().ok() != out)
                 .collect();
             found.sort();
             files.extend(found);

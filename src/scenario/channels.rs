@@ -137,6 +137,10 @@ fn check_sensor(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Check
     checks.ensure(sensor.delay >= 0.0, at("delay"), || {
         format!("delay must be ≥ 0 s, got {}", sensor.delay)
     })?;
+    let duration = cx.steps as f64 * cx.dt;
+    checks.ensure_jointly(sensor.delay <= duration, at("delay"), || {
+        format!("delay = {} s is longer than the run ({duration} s)", sensor.delay)
+    })?;
     checks.ensure_jointly((samples - whole).abs() <= 1e-9 * whole.max(1.0), at("delay"), || {
         format!(
             "delay = {} s is not a whole number of control periods of {} s: use a multiple such as {} s",

@@ -248,7 +248,7 @@ fn check_motors(checks: &Checks, motors: &Motors, path: FieldPath) -> Checked<()
         format!("min_speed must be ≥ 0 rad/s, got {}", motors.min_speed)
     })?;
     if let Some(max) = motors.max_speed {
-        checks.ensure(max > motors.min_speed, at("max_speed"), || {
+        checks.ensure_jointly(max > motors.min_speed, at("max_speed"), || {
             format!(
                 "max_speed = {max} rad/s must exceed min_speed = {} rad/s",
                 motors.min_speed

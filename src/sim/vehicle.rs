@@ -2,15 +2,11 @@
 //! commands. The paper's case (ideal rotors, perfect sensors, the controller's model the plant's)
 //! takes exactly the path it always took, so that its numbers stay bit-identical.
 
-use std::ops::{Add, Mul};
-
-use nalgebra::Vector4;
-
 use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
 use crate::channel::PerChannel;
 use crate::control::{Barrier, Command, Controller};
 use crate::disturbance::StepDisturbance;
-use crate::integrate::{Stage, rk4_step};
+use crate::integrate::{Stage, StagePoint, rk4_step};
 use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::motors::Motors;
 use crate::reference::ReferenceSample;
@@ -23,33 +19,6 @@ pub(super) struct Plant {
     pub coefficients: Coefficients,
     /// The scenario's rotors (a controller may fly ideal ones instead).
     pub motors: Motors,
-}
-
-/// The rigid body and the rotor speeds (rad/s) as one state, for rotors with lag.
-#[derive(Debug, Clone, Copy)]
-struct WithRotors {
-    body: State,
-    rotors: Vector4<f64>,
-}
-
-impl Add for WithRotors {
-    type Output = Self;
-    fn add(self, other: Self) -> Self {
-        Self {
-            body: self.body + other.body,
-            rotors: self.rotors + other.rotors,
-        }
-    }
-}
-
-impl Mul<f64> for WithRotors {
-    type Output = Self;
-    fn mul(self, k: f64) -> Self {
-        Self {
-            body: self.body * k,
-            rotors: self.rotors * k,
-        }
-    }
 }
 
 /// What a control sample gives every controller: the references and barriers now and, with
@@ -113,56 +82,57 @@ impl VehicleRun {
     }
 
     /// Integrate the plant over the step from `t` by `dt`; `noise` is the rotor-speed noise held
-    /// over it.
+    /// over it (felt only by a vehicle whose rotors are noisy).
     pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
         let attitude = self.attitude;
         let c = &plant.coefficients;
-        let tau = self.motors.time_constant;
-        if tau > 0.0 {
-            let commanded = Vector4::from(self.commanded);
-            let start = WithRotors {
-                body: *x,
-                rotors: Vector4::from(self.actual),
-            };
-            let next = rk4_step(t, &start, dt, |stage, _, s| {
+        if self.exact {
+            let (u, omega_r) = (self.applied, self.omega_r);
+            *x = rk4_step(t, x, dt, |stage, _, x| {
                 let attitude = if stage == Stage::First {
                     attitude
                 } else {
-                    Attitude::of(&s.body)
+                    Attitude::of(x)
                 };
-                let felt: [f64; 4] = std::array::from_fn(|k| s.rotors[k] + noise[k]);
-                let rotors = RotorSpeeds {
-                    speeds: felt,
-                    clamped: 0,
-                };
-                let u = plant.vehicle.inputs_from_rotor_speeds(&felt);
-                WithRotors {
-                    body: c.derivative_with(&s.body, &attitude, &u, rotors.residual(), d.at(stage.point())),
-                    rotors: (commanded - s.rotors) / tau,
-                }
+                c.derivative_with(x, &attitude, &u, omega_r, d.at(stage.point()))
             });
-            *x = next.body;
-            self.actual = next.rotors.into();
             return;
         }
-        let (u, omega_r) = if self.exact {
-            (self.applied, self.omega_r)
-        } else {
-            self.actual = std::array::from_fn(|k| self.commanded[k] + noise[k]);
-            let rotors = RotorSpeeds {
-                speeds: self.actual,
-                clamped: 0,
-            };
-            (plant.vehicle.inputs_from_rotor_speeds(&self.actual), rotors.residual())
+        // Under a held command the lag Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors
+        // need no integration (and no step limit): their speed at each stage point is known.
+        let (commanded, start, tau) = (self.commanded, self.actual, self.motors.time_constant);
+        let at = |elapsed: f64| -> [f64; 4] {
+            let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
+            std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
         };
+        let speeds = [at(0.0), at(0.5 * dt), at(dt)];
+        let noisy = self.motors.noise > 0.0;
+        // What the plant feels: the speed, with its noise, within the rotors' limits.
+        let felt = speeds.map(|w| -> RotorSpeeds {
+            let speeds = std::array::from_fn(|k| {
+                if noisy {
+                    self.motors.clip(w[k] + noise[k]).0
+                } else {
+                    w[k]
+                }
+            });
+            RotorSpeeds { speeds, clamped: 0 }
+        });
+        let inputs = felt.map(|r| plant.vehicle.inputs_from_rotor_speeds(&r.speeds));
         *x = rk4_step(t, x, dt, |stage, _, x| {
             let attitude = if stage == Stage::First {
                 attitude
             } else {
                 Attitude::of(x)
             };
-            c.derivative_with(x, &attitude, &u, omega_r, d.at(stage.point()))
+            let k = match stage.point() {
+                StagePoint::Start => 0,
+                StagePoint::Middle => 1,
+                StagePoint::End => 2,
+            };
+            c.derivative_with(x, &attitude, &inputs[k], felt[k].residual(), d.at(stage.point()))
         });
+        self.actual = speeds[2];
     }
 
     /// Check the state at the frame's time; then, at a control sample, compute the command from

@@ -182,8 +182,10 @@ impl SummaryBuilder {
                 m.observe_output(state.output(channel), &frame.corridors[channel]);
             }
             if let sim::Fault::Barrier(b) = fault {
+                // The true error: the controller's own may come from noisy or delayed sensors.
+                let eta1 = state.output(b.channel) - frame.references[b.channel].value;
                 let m = &mut summary.channels[b.channel];
-                m.max_abs_error = m.max_abs_error.max(b.outside.eta1.abs());
+                m.max_abs_error = m.max_abs_error.max(eta1.abs());
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);

@@ -163,9 +163,8 @@ fn explicit_ideal_defaults_change_nothing() {
 fn rotors_with_lag_follow_their_command_as_a_first_order_system() {
     let tau = 0.05;
     let scenario = parse(&paper_with(&format!("[motors]\ntime_constant = {tau}"), ""));
-    let h = scenario.dt / tau;
-    // RK4 on Ω̇ = (Ω_cmd − Ω)/τ with Ω_cmd held: the 4th-order Taylor polynomial of e^(−h).
-    let ratio = 1.0 - h + h * h / 2.0 - h.powi(3) / 6.0 + h.powi(4) / 24.0;
+    // Ω̇ = (Ω_cmd − Ω)/τ with Ω_cmd held over the step, solved exactly.
+    let ratio = (-scenario.dt / tau).exp();
     let mut previous: Option<Vec<([f64; 4], [f64; 4])>> = None;
     let mut lagging = 0;
     frames(&scenario, |_, frame| {
