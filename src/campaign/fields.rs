@@ -1,5 +1,5 @@
 //! Scenario fields by their dotted path, as a campaign names them: resolved against the base
-//! scenario (`*` over the four channels, a controller by its name), written into its text, and
+//! scenario (`*` over the four channels, a controller by its name), written into a copy of it, and
 //! checked by the scenario's own validation.
 
 use std::path::Path;
@@ -29,13 +29,13 @@ pub struct Target {
 
 /// The base scenario, for resolving and checking fields.
 pub struct FieldSet<'a> {
-    text: &'a str,
+    document: &'a DocumentMut,
     base: &'a Scenario,
 }
 
 impl<'a> FieldSet<'a> {
-    pub fn new(text: &'a str, base: &'a Scenario) -> Self {
-        Self { text, base }
+    pub fn new(document: &'a DocumentMut, base: &'a Scenario) -> Self {
+        Self { document, base }
     }
 
     /// The targets `field` names, or why it names none (with a "did you mean").
@@ -119,7 +119,7 @@ impl<'a> FieldSet<'a> {
 
     /// The base with `target` set to `value`, validated: the kind of error at the target itself.
     fn outcome(&self, target: &Target, value: f64) -> Result<(), (Problem, String)> {
-        let mut document: DocumentMut = self.text.parse().map_err(|e| (Problem::Format, format!("{e}")))?;
+        let mut document = self.document.clone();
         set(&mut document, target, value).map_err(|e| (Problem::Format, e))?;
         match Scenario::parse(&document.to_string(), Path::new("campaign run")) {
             Ok(_) => Ok(()),

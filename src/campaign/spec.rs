@@ -53,10 +53,9 @@ pub struct Campaign {
     pub name: String,
     /// The campaign file.
     pub path: PathBuf,
-    /// The base scenario's file and text (every run is this text with its values written in).
+    /// The base scenario's file, and its text as an editable document (parsed once; every run
+    /// is a copy with its values written in).
     pub base_path: PathBuf,
-    pub base_text: String,
-    /// The same, as an editable document (parsed once; each run edits a copy).
     pub base_document: toml_edit::DocumentMut,
     /// The base scenario, validated.
     pub base: Scenario,
@@ -186,7 +185,7 @@ impl Campaign {
                 format!("the base scenario {}: {e}", base_path.display()),
             )
         })?;
-        let fields = FieldSet::new(&base_text, &base);
+        let fields = FieldSet::new(&base_document, &base);
         let mut variations = Vec::with_capacity(raw.vary.len());
         for (i, vary) in raw.vary.iter().enumerate() {
             let at = |key: &str| root.clone().key("vary").index(i).key(key);
@@ -228,7 +227,6 @@ impl Campaign {
                 .map_or("campaign".into(), |s| s.to_string_lossy().into_owned()),
             path: path.to_owned(),
             base_path,
-            base_text,
             base_document,
             base,
             runs: raw.runs,

@@ -181,13 +181,10 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
 }
 
 fn write_summary(path: Option<&Path>, summary: &CampaignSummary) -> Result<(), Failure> {
-    let Some(path) = path else { return Ok(()) };
-    let json = serde_json::to_string_pretty(summary)
-        .context("encoding the summary")
-        .map_err(Failure::Run)?;
-    std::fs::write(path, json + "\n")
-        .with_context(|| format!("writing the summary to {}", path.display()))
-        .map_err(Failure::Run)
+    match path {
+        Some(path) => super::execute::write_summary(path, summary).map_err(Failure::Run),
+        None => Ok(()),
+    }
 }
 
 #[cfg(test)]

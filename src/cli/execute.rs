@@ -211,7 +211,8 @@ fn print_summary(report: &RunReport, pacing: Pacing, sink: &Sink) {
     }
 }
 
-fn write_summary(path: &Path, report: &RunReport) -> anyhow::Result<()> {
-    let json = serde_json::to_string_pretty(report).context("encoding the summary")?;
+/// Write a summary (a run's or a campaign's) as JSON to `path`.
+pub(super) fn write_summary(path: &Path, summary: &impl serde::Serialize) -> anyhow::Result<()> {
+    let json = serde_json::to_string_pretty(summary).context("encoding the summary")?;
     std::fs::write(path, json + "\n").with_context(|| format!("writing the summary to {}", path.display()))
 }

@@ -84,31 +84,43 @@ impl VehicleRun {
     /// Integrate the plant over the step from `t` by `dt`; `noise` is the rotor-speed noise held
     /// over it (felt only by a vehicle whose rotors are noisy).
     pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
-        let attitude = self.attitude;
-        let c = &plant.coefficients;
-        if self.exact {
-            let (u, omega_r) = (self.applied, self.omega_r);
-            *x = rk4_step(t, x, dt, |stage, _, x| {
-                let attitude = if stage == Stage::First {
-                    attitude
-                } else {
-                    Attitude::of(x)
-                };
-                c.derivative_with(x, &attitude, &u, omega_r, d.at(stage.point()))
-            });
-            return;
-        }
-        // Under a held command the lag Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors
-        // need no integration (and no step limit): their speed at each stage point is known.
+        // The input and its Ωr at the step's start, middle and end.
+        let held = if self.exact {
+            [(self.applied, self.omega_r); 3]
+        } else {
+            self.felt(plant, dt, noise)
+        };
+        let (attitude, c) = (self.attitude, &plant.coefficients);
+        *x = rk4_step(t, x, dt, |stage, _, x| {
+            let attitude = if stage == Stage::First {
+                attitude
+            } else {
+                Attitude::of(x)
+            };
+            let (u, omega_r) = &held[match stage.point() {
+                StagePoint::Start => 0,
+                StagePoint::Middle => 1,
+                StagePoint::End => 2,
+            }];
+            c.derivative_with(x, &attitude, u, *omega_r, d.at(stage.point()))
+        });
+    }
+
+    /// What the plant feels of rotors that are not ideal over the step, at its start, middle and
+    /// end, and the speeds they reach at its end. Under a held command the lag
+    /// Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors need no integration (and no
+    /// step limit).
+    fn felt(&mut self, plant: &Plant, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
         let (commanded, start, tau) = (self.commanded, self.actual, self.motors.time_constant);
         let at = |elapsed: f64| -> [f64; 4] {
             let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
             std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
         };
         let speeds = [at(0.0), at(0.5 * dt), at(dt)];
+        self.actual = speeds[2];
         let noisy = self.motors.noise > 0.0;
-        // What the plant feels: the speed, with its noise, within the rotors' limits.
-        let felt = speeds.map(|w| -> RotorSpeeds {
+        // The speed, with its noise, within the rotors' limits.
+        speeds.map(|w| {
             let speeds = std::array::from_fn(|k| {
                 if noisy {
                     self.motors.clip(w[k] + noise[k]).0
@@ -116,23 +128,12 @@ impl VehicleRun {
                     w[k]
                 }
             });
-            RotorSpeeds { speeds, clamped: 0 }
-        });
-        let inputs = felt.map(|r| plant.vehicle.inputs_from_rotor_speeds(&r.speeds));
-        *x = rk4_step(t, x, dt, |stage, _, x| {
-            let attitude = if stage == Stage::First {
-                attitude
-            } else {
-                Attitude::of(x)
-            };
-            let k = match stage.point() {
-                StagePoint::Start => 0,
-                StagePoint::Middle => 1,
-                StagePoint::End => 2,
-            };
-            c.derivative_with(x, &attitude, &inputs[k], felt[k].residual(), d.at(stage.point()))
-        });
-        self.actual = speeds[2];
+            let rotors = RotorSpeeds { speeds, clamped: 0 };
+            (
+                plant.vehicle.inputs_from_rotor_speeds(&rotors.speeds),
+                rotors.residual(),
+            )
+        })
     }
 
     /// Check the state at the frame's time; then, at a control sample, compute the command from
