@@ -1,4 +1,4 @@
-//! `cargo bench` (or `cargo bench -- sim options record live long campaign` for a subset): the four figures of
+//! `cargo bench` (or `cargo bench -- sim options record live long campaign paused` for a subset): the figures of
 //! quadviz's speed, each a median over several runs where a run is short.
 //!
 //! 1. sim:    simulation and summary, unrecorded: closed-loop controller-steps per second on
@@ -12,9 +12,14 @@
 //!    wall time on every core and on one, the parallel efficiency, the per-core speed against a
 //!    plain loop of the same math (benches/plain.rs) as a ratio, and peak RSS at 1000 and 10000
 //!    runs (child processes).
+//! 6. paused: a live viewer (Rerun's gRPC server, `rerun` on PATH) paused with SIGSTOP for 5 s
+//!    from 2 s into a 12 s real-time run that also saves: the run's wall time, missed deadlines,
+//!    worst step-period error, and the frames the viewer was not sent; at the display rates and at
+//!    1 kHz of every stream.
 //! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
 //!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
 
+use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -24,7 +29,7 @@ mod plain;
 
 use quadviz::campaign::{self, Campaign, CampaignOptions, Shard};
 use quadviz::scenario::Scenario;
-use quadviz::session::{self, RunOptions};
+use quadviz::session::{self, Recordings, RunOptions};
 use quadviz::sim::Pacing;
 
 fn paper_text() -> String {
@@ -64,6 +69,9 @@ fn main() {
     }
     if wants("campaign") {
         campaign();
+    }
+    if wants("paused") {
+        paused_viewer();
     }
 }
 
@@ -133,8 +141,12 @@ fn record(scenario: &Scenario, path: &Path, pacing: Pacing) -> session::RunRepor
     let rec = rerun::RecordingStreamBuilder::new("quadviz")
         .save(path)
         .expect("open the .rrd");
-    let (report, rec) = session::run(scenario, Some(rec), &RunOptions::new(pacing)).expect("run");
-    drop(rec); // writes the footer: part of the cost
+    let recordings = Recordings {
+        complete: Some(rec),
+        live: None,
+    };
+    let (report, recordings) = session::run(scenario, recordings, &RunOptions::new(pacing)).expect("run");
+    drop(recordings); // writes the footer: part of the cost
     report
 }
 
@@ -307,4 +319,70 @@ fn long_runs() {
         w2 * 3600.0 / s2,
         s2 / 60.0
     );
+}
+
+fn paused_viewer() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("paused.toml");
+    std::fs::write(&scenario, paper_text().replace("duration = 10.0", "duration = 12.0")).unwrap();
+    for (label, rates) in [
+        ("display rates", &[][..]),
+        (
+            "every stream at 1 kHz",
+            &["--live-scalar-rate", "1000", "--live-pose-rate", "1000"][..],
+        ),
+    ] {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let mut server = Command::new("rerun")
+            .args(["--serve-grpc", "--port", &port.to_string()])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect("`rerun` on PATH: pip install rerun-sdk==0.36.3");
+        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        // SAFETY: kill(2) on the process group we started.
+        let signal = |sig| unsafe { libc::kill(-(server.id() as libc::pid_t), sig) };
+        let summary = dir.path().join("paused.json");
+        let started = Instant::now();
+        let mut run = Command::new(env!("CARGO_BIN_EXE_quadviz"))
+            .arg(&scenario)
+            .args([
+                "--connect",
+                &format!("rerun+http://127.0.0.1:{port}/proxy"),
+                "-q",
+                "--summary",
+            ])
+            .arg(&summary)
+            .arg("--save")
+            .arg(dir.path().join("paused.rrd"))
+            .args(rates)
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_secs(2));
+        signal(libc::SIGSTOP);
+        std::thread::sleep(std::time::Duration::from_secs(5));
+        signal(libc::SIGCONT);
+        assert!(run.wait().unwrap().success(), "quadviz failed");
+        let wall = started.elapsed().as_secs_f64();
+        signal(libc::SIGKILL);
+        let _ = server.wait();
+        let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+        let (pacing, live) = (&json["pacing"], &json["live"]);
+        println!(
+            "6. live viewer paused 5 s of a 12 s run, {label}: {wall:.1} s wall; {} missed deadlines in {} steps, worst step-period error {:.0} µs; viewer not sent {} of 12001 frames, took the rest: {} (target: real time kept)",
+            pacing["missed_deadlines"],
+            pacing["steps"],
+            pacing["max_period_error"].as_f64().unwrap() * 1e6,
+            live["frames_thinned"],
+            live["delivered"]
+        );
+    }
 }

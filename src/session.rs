@@ -9,22 +9,34 @@ use std::time::{Duration, Instant};
 use rerun::RecordingStream;
 use serde::Serialize;
 
-use crate::record::Recorder;
+use crate::record::{Density, LiveFeed, LiveReport, Recorder};
 use crate::scenario::Scenario;
 use crate::sim::{self, Pacing, PacingStats, Simulation};
 use crate::summary::{Summary, SummaryBuilder};
 
 /// How a run is driven.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct RunOptions {
     pub pacing: Pacing,
     /// Set from outside (a signal handler) to stop the run early, cleanly.
     pub stop: Arc<AtomicBool>,
-    /// Rows per series buffered before the recorder sends a block.
+    /// Rows per series buffered before the complete recording's recorder sends a block.
     pub flush_rows: usize,
-    /// Ask the sink every 250 ms whether it still writes (files: a full disk shows there). Off
-    /// for live viewers, whose flush waits on the network.
-    pub check_sink: bool,
+    /// How long a live viewer may take, once the run has ended, to take what it was sent.
+    pub viewer_timeout: Duration,
+    /// Told at once of what the person running it should know during the run (a viewer falling
+    /// behind); the report has the totals.
+    pub notify: Arc<dyn Fn(&str) + Send + Sync>,
+}
+
+impl std::fmt::Debug for RunOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("pacing", &self.pacing)
+            .field("flush_rows", &self.flush_rows)
+            .field("viewer_timeout", &self.viewer_timeout)
+            .finish_non_exhaustive()
+    }
 }
 
 impl RunOptions {
@@ -33,9 +45,19 @@ impl RunOptions {
             pacing,
             stop: Arc::new(AtomicBool::new(false)),
             flush_rows: crate::record::DEFAULT_FLUSH_ROWS,
-            check_sink: true,
+            viewer_timeout: Duration::from_secs(5),
+            notify: Arc::new(|_| {}),
         }
     }
+}
+
+/// Where a run is recorded: a complete recording (a file or a pipe: every frame, however long it
+/// takes) and a live viewer (display rates, thinned rather than ever stalling the run); either,
+/// both or neither.
+#[derive(Default)]
+pub struct Recordings {
+    pub complete: Option<RecordingStream>,
+    pub live: Option<RecordingStream>,
 }
 
 /// What a run produced.
@@ -48,14 +70,16 @@ pub struct RunReport {
     pub wall_time: f64,
     /// Frames simulated (one per step, covering every controller).
     pub frames: u64,
-    /// Numbers written to the recording (scalars, pose components, trail coordinates).
+    /// Numbers written to the complete recording (scalars, pose components, trail coordinates).
     pub values_logged: u64,
+    /// What reached the live viewer, if there was one.
+    pub live: Option<LiveReport>,
 }
 
 /// Why a run failed.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("could not start the simulation thread: {0}")]
+    #[error("could not start a thread: {0}")]
     Thread(#[from] std::io::Error),
     #[error("the simulation thread panicked")]
     Panicked,
@@ -65,51 +89,69 @@ pub enum RunError {
     Write(String),
 }
 
-/// How often a run checks that its recording is still being written.
+/// How often a run checks that its complete recording is still being written.
 const SINK_CHECK_PERIOD: Duration = Duration::from_millis(250);
 
-/// Simulate `scenario`, recording into `rec` if given, and return the report. The stream is
-/// handed back so the caller decides when it is dropped (which finalises an `.rrd`).
+/// Simulate `scenario` into `recordings`, and return the report. The streams are handed back so
+/// the caller decides when they are dropped (which finalises an `.rrd`, or stops a served
+/// viewer); a live stream whose viewer never took its data is not.
 pub fn run(
     scenario: &Scenario,
-    rec: Option<RecordingStream>,
+    recordings: Recordings,
     options: &RunOptions,
-) -> Result<(RunReport, Option<RecordingStream>), RunError> {
+) -> Result<(RunReport, Recordings), RunError> {
     let started = Instant::now();
-    let live = matches!(options.pacing, Pacing::RealTime { .. });
-    // Live viewers want small blocks (low latency); files want large ones (low overhead).
-    let block_len = if live { 10 } else { 500 };
+    // Real time wants small blocks (low latency); as fast as possible, large ones (low overhead).
+    let block_len = if matches!(options.pacing, Pacing::RealTime { .. }) {
+        10
+    } else {
+        500
+    };
     let (stream, handle) = sim::spawn(scenario.clone(), options.pacing, options.stop.clone(), block_len, 64)?;
-    let mut recorder = rec
-        .map(|rec| Recorder::new(rec, scenario, options.flush_rows))
+    let mut complete = recordings
+        .complete
+        .map(|rec| Recorder::new(rec, scenario, Density::Complete, options.flush_rows))
         .transpose()?;
+    let mut live = match recordings.live {
+        Some(rec) => {
+            let recorder = Recorder::new(rec, scenario, Density::Live, options.flush_rows)?;
+            Some(LiveFeed::spawn(recorder, options.viewer_timeout)?)
+        }
+        None => None,
+    };
     let mut summary = SummaryBuilder::new(scenario);
     let mut frames = 0u64;
-    let (mut last_send, mut last_check) = (Instant::now(), Instant::now());
+    let mut last_check = Instant::now();
     let mut failure = None;
     while let Some(block) = stream.next() {
         frames += block.len() as u64;
         for frame in &block {
             summary.observe(frame);
         }
-        let Some(recorder) = recorder.as_mut() else {
-            stream.recycle(block);
-            continue;
-        };
-        let mut result = recorder.record(&block).map_err(RunError::from);
-        if result.is_ok() && live && last_send.elapsed() > Duration::from_millis(50) {
-            last_send = Instant::now();
-            result = recorder.send().map_err(RunError::from);
+        if let Some(feed) = live.as_mut()
+            && feed.offer(&block)
+            && feed.report().gaps == 1
+        {
+            (options.notify)(&format!(
+                "the viewer is falling behind (at t = {:.3} s): thinning what it is sent, so that the \
+                 simulation keeps its pace; the summary and any --save file keep every step",
+                block.first().map_or(0.0, |f| f.time)
+            ));
         }
-        // A sink that fails (disk full) stops writing silently: ask it, so the run stops within
-        // a fraction of a second instead of simulating for nothing.
-        if result.is_ok() && options.check_sink && last_check.elapsed() > SINK_CHECK_PERIOD {
-            last_check = Instant::now();
-            result = recorder.check_sink().map_err(|e| RunError::Write(e.to_string()));
+        if let Some(recorder) = complete.as_mut() {
+            let mut result = recorder.record(&block).map_err(RunError::from);
+            // A sink that fails (disk full) stops writing silently: ask it, so the run stops
+            // within a fraction of a second instead of simulating for nothing.
+            if result.is_ok() && last_check.elapsed() > SINK_CHECK_PERIOD {
+                last_check = Instant::now();
+                result = recorder.check_sink().map_err(|e| RunError::Write(e.to_string()));
+            }
+            if let Err(e) = result {
+                failure = Some(e);
+            }
         }
         stream.recycle(block);
-        if let Err(e) = result {
-            failure = Some(e);
+        if failure.is_some() {
             break;
         }
     }
@@ -118,7 +160,11 @@ pub fn run(
     if let Some(e) = failure {
         return Err(e);
     }
-    let (rec, values_logged) = match recorder.map(Recorder::finish).transpose()? {
+    let (live, live_report) = match live.map(|feed| feed.finish(options.viewer_timeout)).transpose()? {
+        Some((rec, report)) => (rec, Some(report)),
+        None => (None, None),
+    };
+    let (complete, values_logged) = match complete.map(Recorder::finish).transpose()? {
         Some((rec, values)) => (Some(rec), values),
         None => (None, 0),
     };
@@ -128,8 +174,9 @@ pub fn run(
         wall_time: started.elapsed().as_secs_f64(),
         frames,
         values_logged,
+        live: live_report,
     };
-    Ok((report, rec))
+    Ok((report, Recordings { complete, live }))
 }
 
 /// Simulate `scenario` to its end on this thread, unpaced and unrecorded, and summarise it.

@@ -1,6 +1,7 @@
 //! The arguments, as clap parses them. Ranges are checked here by value parsers; what they mean
 //! together is resolved by [`super::plan`].
 
+use std::net::IpAddr;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -17,6 +18,8 @@ barrier Lyapunov function (SMC-BLF), at 1 kHz, and stream poses, constraint band
 variables and inputs to Rerun.\n\n\
 Examples:\n  quadviz scenarios/paper.toml --save paper.rrd   # headless: record to a file\n  \
 quadviz scenarios/paper.toml                     # live, in a spawned Rerun viewer\n  \
+quadviz scenarios/paper.toml --serve             # live, in a browser (on this or another machine)\n  \
+quadviz scenarios/paper.toml --spawn --save paper.rrd   # watch live, and keep every step\n  \
 quadviz check scenarios/paper.toml               # validate only\n\n\
 Exit codes: 0 success, 1 run failure, 2 invalid scenario or arguments, 130/143 stopped by SIGINT/SIGTERM \
 (the recording of what ran is kept and valid).",
@@ -141,19 +144,31 @@ pub struct RunArgs {
     /// Print only warnings and errors, not the summary table.
     #[arg(long, short)]
     pub quiet: bool,
+
+    /// Rate at which a live viewer is sent every plot series, Hz (default: the scenario's
+    /// [record] live_scalar_rate, 200 Hz). A file always gets its own rate.
+    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    pub live_scalar_rate: Option<f64>,
+
+    /// Rate at which a live viewer is sent the 3D poses, Hz (default: the scenario's
+    /// [record] live_pose_rate, 60 Hz).
+    #[arg(long, value_name = "HZ", value_parser = parse_rate)]
+    pub live_pose_rate: Option<f64>,
 }
 
 /// Where the recording goes. These are the flags of Rerun's own `RerunArgs`, with the same
-/// names and precedence (--stdout, then --save, then --connect, else a spawned viewer), held
-/// here so that quadviz knows which sink it is writing to: the pacing, the health checks and
-/// the error messages depend on it.
+/// names and defaults, held here so that quadviz knows which sinks it is writing to: the
+/// pacing, the health checks and the error messages depend on it. Unlike `RerunArgs`, a file
+/// (--save or --stdout) may be combined with one live viewer (--serve, else --connect, else
+/// --spawn): the viewer gets display rates, the file every step.
 #[derive(Debug, clap::Args)]
 pub struct SinkArgs {
     /// Start a new Rerun Viewer process and feed it data in real time (the default sink).
     #[arg(long)]
     pub spawn: bool,
 
-    /// Save the recording to an .rrd file, as fast as possible, without a viewer.
+    /// Save the recording to an .rrd file, with every step: as fast as possible alone, in real
+    /// time together with a live viewer.
     #[arg(long, value_name = "FILE.rrd")]
     pub save: Option<PathBuf>,
 
@@ -166,6 +181,29 @@ pub struct SinkArgs {
     #[arg(long, value_name = "URL", value_parser = parse_viewer_url)]
     #[allow(clippy::option_option)] // absent, given bare (the default URL), or given a URL
     pub connect: Option<Option<ProxyUri>>,
+
+    /// Serve the Rerun web viewer over HTTP and the recording over gRPC, for a browser on this
+    /// or another machine (the URL and an SSH tunnel are printed); after the run, keep serving
+    /// until Ctrl-C.
+    #[arg(long)]
+    pub serve: bool,
+
+    /// The address --serve listens on.
+    #[arg(long, value_name = "IP", default_value = "0.0.0.0", requires = "serve")]
+    pub bind: IpAddr,
+
+    /// The HTTP port of the web viewer, with --serve.
+    #[arg(long, value_name = "PORT", default_value_t = 9090, requires = "serve")]
+    pub web_port: u16,
+
+    /// The gRPC port of the recording, with --serve.
+    #[arg(long, value_name = "PORT", default_value_t = rerun::DEFAULT_SERVER_PORT, requires = "serve")]
+    pub grpc_port: u16,
+
+    /// How much of the recording --serve keeps for browsers that join late, e.g. 2GB or 25%
+    /// (of the memory); beyond it the oldest data is dropped.
+    #[arg(long, value_name = "LIMIT", default_value = "25%", value_parser = parse_memory_limit, requires = "serve")]
+    pub server_memory_limit: String,
 }
 
 /// The range of `--speed`, simulated seconds per wall second.
@@ -203,6 +241,20 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
         return Err(format!("shard {index}/{count}: the index must be in 0..{count}"));
     }
     Ok((index, count))
+}
+
+/// A logging rate, Hz: finite and > 0.
+fn parse_rate(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(rate) if rate.is_finite() && rate > 0.0 => Ok(rate),
+        _ => Err(format!("{text:?} is not a rate in Hz (a number > 0)")),
+    }
+}
+
+fn parse_memory_limit(text: &str) -> Result<String, String> {
+    rerun::MemoryLimit::parse(text)
+        .map(|_| text.to_owned())
+        .map_err(|e| format!("{e} (expected e.g. 2GB or 25%)"))
 }
 
 fn parse_viewer_url(text: &str) -> Result<ProxyUri, String> {

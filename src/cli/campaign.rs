@@ -122,6 +122,14 @@ fn default_out(campaign: &Path, shard: Shard) -> PathBuf {
 
 pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     let campaign = Campaign::load(&plan.campaign).map_err(|e| Failure::BadInput(e.to_string()))?;
+    // Once for the campaign, not once per run: the runs vary the base, whose warnings these are.
+    for warning in &campaign.base.warnings {
+        eprintln!(
+            "warning: {} (base scenario {}): {warning}",
+            campaign.name,
+            campaign.base_path.display()
+        );
+    }
     let out = plan
         .out
         .clone()

@@ -9,12 +9,12 @@ use std::time::Duration;
 use anyhow::Context as _;
 use rerun::RecordingStream;
 use rerun::external::re_uri::ProxyUri;
-use rerun::sink::SinkFlushError;
 
-use super::plan::{Plan, RunPlan, Sink};
+use super::plan::{Complete, Live, Plan, RunPlan, Sinks};
+use super::serve::{self, ServedViewer};
 use crate::record::blueprint;
 use crate::scenario::Scenario;
-use crate::session::{self, RunOptions, RunReport};
+use crate::session::{self, Recordings, RunOptions, RunReport};
 use crate::sim::Pacing;
 
 /// Why a plan could not be carried out. Each kind has its exit code.
@@ -59,22 +59,29 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         Plan::Campaign(plan) => super::campaign::run(plan, stop),
         Plan::Merge(plan) => super::campaign::merge(plan),
         Plan::Run(plan) => {
-            let scenario = load(&plan.scenario)?;
-            let (report, pacing) = match record(&scenario, &plan, stop) {
+            let mut scenario = load(&plan.scenario)?;
+            let (scalars, poses) = plan.live_rates;
+            let record_settings = &mut scenario.record;
+            record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
+            record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
+            let (report, pacing, served) = match record(&scenario, &plan, stop.clone()) {
                 Ok(done) => done,
                 Err(e) => {
-                    remove_incomplete(&plan.sink);
+                    remove_incomplete(plan.sinks.complete.as_ref());
                     return Err(Failure::Run(e));
                 }
             };
             if !plan.quiet {
-                print_summary(&report, pacing, &plan.sink);
+                print_summary(&report, pacing, &plan.sinks);
             }
             // The recording is complete: a failure here leaves it in place.
-            match &plan.summary {
-                Some(path) => write_summary(path, &report).map_err(Failure::Run),
-                None => Ok(()),
+            if let Some(path) = &plan.summary {
+                write_summary(path, &report).map_err(Failure::Run)?;
             }
+            if let Some(served) = served {
+                served.serve_until(&stop);
+            }
+            Ok(())
         }
     }
 }
@@ -88,69 +95,118 @@ fn load(path: &Path) -> Result<Scenario, Failure> {
     Ok(scenario)
 }
 
-/// Open the sink, run, and close the recording; returns the report and the pacing used.
-fn record(scenario: &Scenario, plan: &RunPlan, stop: Arc<AtomicBool>) -> anyhow::Result<(RunReport, Pacing)> {
-    let rec = open_sink(scenario, plan)?;
-    let pacing = plan.pacing(rec.is_some());
+/// Open the sinks, run, and close the recordings; returns the report, the pacing used, and the
+/// web viewer if one is served (it keeps serving until dropped).
+fn record(
+    scenario: &Scenario,
+    plan: &RunPlan,
+    stop: Arc<AtomicBool>,
+) -> anyhow::Result<(RunReport, Pacing, Option<ServedViewer>)> {
+    // A live viewer first: whether one opens decides the pacing, which the blueprint shows.
+    let watched_pacing = plan.pacing(true);
+    let (live, served) = match &plan.sinks.live {
+        Some(live) => open_live(scenario, live, watched_pacing)?,
+        None => (None, None),
+    };
+    let pacing = plan.pacing(live.is_some());
+    let complete = match &plan.sinks.complete {
+        Some(complete) => Some(open_complete(scenario, complete, pacing)?),
+        None => None,
+    };
     let mut options = RunOptions::new(pacing);
     options.stop = stop;
-    options.check_sink = !plan.sink.is_live();
-    let (report, rec) = session::run(scenario, rec, &options)?;
-    if let Some(rec) = rec {
-        match rec.flush_with_timeout(VIEWER_TIMEOUT) {
-            Err(SinkFlushError::Timeout) if plan.sink.is_live() => {
-                anyhow::bail!(
-                    "the viewer did not take the recording within {} s",
-                    VIEWER_TIMEOUT.as_secs()
-                )
-            }
-            result => result.map_err(|e| anyhow::anyhow!("writing the recording failed: {e}"))?,
-        }
+    options.viewer_timeout = VIEWER_TIMEOUT;
+    options.notify = Arc::new(|text| eprintln!("quadviz: {text}"));
+    let had_complete = complete.is_some();
+    let (report, recordings) = session::run(scenario, Recordings { complete, live }, &options)?;
+    if let Some(rec) = recordings.complete {
+        rec.flush_blocking()
+            .map_err(|e| anyhow::anyhow!("writing the recording failed: {e}"))?;
         drop(rec); // writes the .rrd footer
     }
-    Ok((report, pacing))
+    let mut served = served;
+    match (&report.live, recordings.live) {
+        // Dropping the stream would stop the served viewer's gRPC server.
+        (Some(live), Some(rec)) if live.delivered => match served.as_mut() {
+            Some(served) => served.keep(rec),
+            None => drop(rec),
+        },
+        (Some(_), undelivered) => {
+            // Dropping a stream waits, without end, for its viewer to take the rest.
+            std::mem::forget(undelivered);
+            let what = format!(
+                "the viewer did not take the recording within {} s of the run's end",
+                VIEWER_TIMEOUT.as_secs()
+            );
+            anyhow::ensure!(had_complete, "{what}");
+            eprintln!("quadviz: {what}; the file has every step");
+        }
+        (None, _) => {}
+    }
+    Ok((report, pacing, served))
 }
 
-/// The recording stream for the plan's sink; none when a viewer was to be spawned but cannot be.
-fn open_sink(scenario: &Scenario, plan: &RunPlan) -> anyhow::Result<Option<RecordingStream>> {
-    if let Sink::Connect(url) = &plan.sink {
-        check_viewer_listens(url)?;
-    }
-    if plan.sink == Sink::Spawn && !has_display() {
-        eprintln!(
-            "quadviz: no display, so no viewer can be spawned: running without a recording. \
-             Record headless with --save FILE.rrd, or stream to a viewer with --connect URL."
-        );
-        return Ok(None);
-    }
-    let paced = matches!(plan.pacing(true), Pacing::RealTime { .. });
-    let builder = rerun::RecordingStreamBuilder::new("quadviz").with_blueprint(blueprint(paced));
-    let opened = match &plan.sink {
-        Sink::File(path) => builder.save(path),
-        Sink::Stdout => builder.stdout(),
-        Sink::Connect(url) => builder.connect_grpc_opts(url.to_string()),
-        Sink::Spawn => builder.spawn(),
-    };
-    let rec = match opened {
-        Ok(rec) => rec,
-        Err(e) if plan.sink == Sink::Spawn => {
-            eprintln!(
-                "quadviz: could not start the Rerun viewer ({e}): running without a recording. \
-                 Install the viewer with `pip install rerun-sdk==0.36.3`, or record with --save FILE.rrd."
-            );
-            return Ok(None);
+/// The live viewer's stream; none when a viewer was to be spawned but cannot be.
+fn open_live(
+    scenario: &Scenario,
+    live: &Live,
+    pacing: Pacing,
+) -> anyhow::Result<(Option<RecordingStream>, Option<ServedViewer>)> {
+    let paced = matches!(pacing, Pacing::RealTime { .. });
+    let builder = rerun::RecordingStreamBuilder::new("quadviz")
+        .with_blueprint(blueprint(paced))
+        .batcher_config(crate::record::LIVE_BATCHER);
+    let (rec, served) = match live {
+        Live::Connect(url) => {
+            check_viewer_listens(url)?;
+            let rec = builder
+                .connect_grpc_opts(url.to_string())
+                .map_err(|e| anyhow::anyhow!("cannot stream to {url}: {}", anyhow::Error::from(e).root_cause()))?;
+            (rec, None)
         }
-        Err(e) => {
-            let e = anyhow::Error::from(e);
-            anyhow::bail!(
-                "cannot write the recording to {}: {}",
-                plan.sink.describe(),
-                e.root_cause()
+        Live::Spawn if !has_display() => {
+            eprintln!(
+                "quadviz: no display, so no viewer can be spawned: running without one. Record headless \
+                 with --save FILE.rrd, watch in a browser with --serve, or stream to a viewer with --connect URL."
             );
+            return Ok((None, None));
+        }
+        Live::Spawn => match builder.spawn() {
+            Ok(rec) => (rec, None),
+            Err(e) => {
+                eprintln!(
+                    "quadviz: could not start the Rerun viewer ({e}): running without one. Install the viewer \
+                     with `pip install rerun-sdk==0.36.3`, or record with --save FILE.rrd."
+                );
+                return Ok((None, None));
+            }
+        },
+        Live::Serve(serve) => {
+            let (rec, served) = serve::open(builder, serve)?;
+            (rec, Some(served))
         }
     };
     rec.send_recording_name(scenario.name.clone()).ok();
-    Ok(Some(rec))
+    Ok((Some(rec), served))
+}
+
+/// The stream of the recording that holds every step.
+fn open_complete(scenario: &Scenario, complete: &Complete, pacing: Pacing) -> anyhow::Result<RecordingStream> {
+    let builder = rerun::RecordingStreamBuilder::new("quadviz")
+        .with_blueprint(blueprint(matches!(pacing, Pacing::RealTime { .. })));
+    let opened = match complete {
+        Complete::File(path) => builder.save(path),
+        Complete::Stdout => builder.stdout(),
+    };
+    let rec = opened.map_err(|e| {
+        anyhow::anyhow!(
+            "cannot write the recording to {}: {}",
+            complete.describe(),
+            anyhow::Error::from(e).root_cause()
+        )
+    })?;
+    rec.send_recording_name(scenario.name.clone()).ok();
+    Ok(rec)
 }
 
 /// True where a viewer window can open.
@@ -176,8 +232,8 @@ fn check_viewer_listens(url: &ProxyUri) -> anyhow::Result<()> {
 }
 
 /// After a failed run, an .rrd without its footer is of no use: remove it.
-fn remove_incomplete(sink: &Sink) {
-    if let Sink::File(path) = sink
+fn remove_incomplete(complete: Option<&Complete>) {
+    if let Some(Complete::File(path)) = complete
         && path.is_file()
         && std::fs::remove_file(path).is_ok()
     {
@@ -185,7 +241,7 @@ fn remove_incomplete(sink: &Sink) {
     }
 }
 
-fn print_summary(report: &RunReport, pacing: Pacing, sink: &Sink) {
+fn print_summary(report: &RunReport, pacing: Pacing, sinks: &Sinks) {
     let mut text = format!(
         "{}{} frames in {:.3} s wall",
         report.summary.table(),
@@ -203,8 +259,21 @@ fn print_summary(report: &RunReport, pacing: Pacing, sink: &Sink) {
             p.max_period_error * 1e6
         );
     }
+    if let Some(live) = &report.live {
+        text += &format!("\nlive viewer: sent {} frames", live.frames_sent);
+        if let Some(first) = live.first_gap {
+            let share = live.frames_thinned as f64 / (live.frames_sent + live.frames_thinned).max(1) as f64;
+            text += &format!(
+                ", not sent {} ({:.1} %) in {} stretch(es) from t = {:.3} s, because it fell behind",
+                live.frames_thinned,
+                100.0 * share,
+                live.gaps,
+                first.from
+            );
+        }
+    }
     // With --stdout the recording itself is on standard output.
-    if *sink == Sink::Stdout {
+    if sinks.complete == Some(Complete::Stdout) {
         eprintln!("{text}");
     } else {
         println!("{text}");

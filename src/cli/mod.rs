@@ -6,10 +6,11 @@ mod args;
 mod campaign;
 mod execute;
 mod plan;
+mod serve;
 mod signals;
 
 pub use args::{CampaignArgs, CampaignCommand, Cli, Command, RunArgs, SinkArgs};
 pub use campaign::{CampaignPlan, MergePlan};
 pub use execute::{Failure, execute};
-pub use plan::{Plan, RunPlan, Sink};
+pub use plan::{Complete, Live, Plan, RunPlan, Serve, Sinks};
 pub use signals::Signals;

@@ -1,6 +1,7 @@
 //! What the arguments mean together: which sink, which pacing, which outputs. The one place the
 //! pacing policy lives.
 
+use std::net::IpAddr;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -27,41 +28,72 @@ pub enum Plan {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunPlan {
     pub scenario: PathBuf,
-    pub sink: Sink,
+    pub sinks: Sinks,
     /// Pacing asked for on the command line; otherwise [`RunPlan::pacing`] decides.
     pub explicit_pacing: Option<Pacing>,
     /// Where to write the summary as JSON.
     pub summary: Option<PathBuf>,
     /// Print no summary table.
     pub quiet: bool,
+    /// A live viewer's display rates from the command line, Hz: (scalars, poses). Otherwise the
+    /// scenario's.
+    pub live_rates: (Option<f64>, Option<f64>),
 }
 
-/// Where the recording goes.
+/// Where the recording goes: a complete recording, a live viewer, or both.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Sink {
+pub struct Sinks {
+    pub complete: Option<Complete>,
+    pub live: Option<Live>,
+}
+
+/// A recording that holds every step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Complete {
     /// An .rrd file.
     File(PathBuf),
     /// Standard output (the recording itself; the table then goes to stderr).
     Stdout,
-    /// A viewer already running at this URL.
-    Connect(ProxyUri),
-    /// A viewer that quadviz starts.
-    Spawn,
 }
 
-impl Sink {
-    /// Whether someone watches the run as it happens.
-    pub fn is_live(&self) -> bool {
-        matches!(self, Sink::Connect(_) | Sink::Spawn)
-    }
+/// A viewer that watches the run as it happens.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Live {
+    /// A viewer that quadviz starts.
+    Spawn,
+    /// A viewer already running at this URL.
+    Connect(ProxyUri),
+    /// The web viewer and the recording, served by quadviz.
+    Serve(Serve),
+}
 
-    /// The sink, for messages.
+/// Where `--serve` listens.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Serve {
+    pub bind: IpAddr,
+    pub web_port: u16,
+    pub grpc_port: u16,
+    /// As `--server-memory-limit` gave it (already checked).
+    pub memory_limit: String,
+}
+
+impl Complete {
+    /// The recording's destination, for messages.
     pub fn describe(&self) -> String {
         match self {
-            Sink::File(path) => path.display().to_string(),
-            Sink::Stdout => "standard output".to_owned(),
-            Sink::Connect(url) => url.to_string(),
-            Sink::Spawn => "a spawned viewer".to_owned(),
+            Complete::File(path) => path.display().to_string(),
+            Complete::Stdout => "standard output".to_owned(),
+        }
+    }
+}
+
+impl Live {
+    /// The viewer, for messages.
+    pub fn describe(&self) -> String {
+        match self {
+            Live::Spawn => "a spawned viewer".to_owned(),
+            Live::Connect(url) => url.to_string(),
+            Live::Serve(serve) => format!("the web viewer served on {}", serve.bind),
         }
     }
 }
@@ -89,25 +121,39 @@ impl RunArgs {
         RunPlan {
             // clap requires the scenario whenever there is no subcommand.
             scenario: self.scenario.unwrap_or_default(),
-            sink: self.sink.sink(),
+            sinks: self.sink.sinks(),
             explicit_pacing,
             summary: self.summary,
             quiet: self.quiet,
+            live_rates: (self.live_scalar_rate, self.live_pose_rate),
         }
     }
 }
 
 impl SinkArgs {
-    fn sink(self) -> Sink {
-        if self.stdout {
-            Sink::Stdout
-        } else if let Some(path) = self.save {
-            Sink::File(path)
-        } else if let Some(url) = self.connect {
-            Sink::Connect(url.unwrap_or_else(default_viewer_url))
+    /// Rerun's precedence within each kind: --stdout over --save; --serve over --connect over
+    /// --spawn. With neither kind asked for, a spawned viewer.
+    fn sinks(self) -> Sinks {
+        let complete = if self.stdout {
+            Some(Complete::Stdout)
         } else {
-            Sink::Spawn
-        }
+            self.save.map(Complete::File)
+        };
+        let live = if self.serve {
+            Some(Live::Serve(Serve {
+                bind: self.bind,
+                web_port: self.web_port,
+                grpc_port: self.grpc_port,
+                memory_limit: self.server_memory_limit,
+            }))
+        } else if let Some(url) = self.connect {
+            Some(Live::Connect(url.unwrap_or_else(default_viewer_url)))
+        } else if self.spawn || complete.is_none() {
+            Some(Live::Spawn)
+        } else {
+            None
+        };
+        Sinks { complete, live }
     }
 }
 
@@ -118,13 +164,13 @@ fn default_viewer_url() -> ProxyUri {
 }
 
 impl RunPlan {
-    /// How fast the run goes: as asked; otherwise in real time when a viewer watches live, and as
-    /// fast as possible when saving or when there is no recording at all (nobody would be
-    /// watching).
-    pub fn pacing(&self, recording: bool) -> Pacing {
+    /// How fast the run goes: as asked; otherwise in real time when a live viewer watches
+    /// (`watched`: one was asked for and could be opened), and as fast as possible when only
+    /// saving or when there is no recording at all (nobody would be watching).
+    pub fn pacing(&self, watched: bool) -> Pacing {
         match self.explicit_pacing {
             Some(pacing) => pacing,
-            None if recording && self.sink.is_live() => Pacing::RealTime { speed: 1.0 },
+            None if watched => Pacing::RealTime { speed: 1.0 },
             None => Pacing::AsFastAsPossible,
         }
     }
@@ -153,55 +199,107 @@ mod tests {
     const REAL_TIME: Pacing = Pacing::RealTime { speed: 1.0 };
     const FAST: Pacing = Pacing::AsFastAsPossible;
 
+    fn file(path: &str) -> Option<Complete> {
+        Some(Complete::File(path.into()))
+    }
+
     #[test]
-    fn the_sink_follows_rerun_precedence() {
-        assert_eq!(run(&["s.toml"]).sink, Sink::Spawn);
-        assert_eq!(run(&["s.toml", "--spawn"]).sink, Sink::Spawn);
-        assert_eq!(run(&["s.toml", "--save", "a.rrd"]).sink, Sink::File("a.rrd".into()));
-        assert_eq!(run(&["s.toml", "--stdout", "--save", "a.rrd"]).sink, Sink::Stdout);
+    fn the_sinks_follow_rerun_precedence_and_a_file_combines_with_a_live_viewer() {
+        let sinks = |args: &[&str]| run(args).sinks;
+        let only = |live| Sinks { complete: None, live };
+        assert_eq!(sinks(&["s.toml"]), only(Some(Live::Spawn)));
+        assert_eq!(sinks(&["s.toml", "--spawn"]), only(Some(Live::Spawn)));
         assert_eq!(
-            run(&["s.toml", "--save", "a.rrd", "--connect"]).sink,
-            Sink::File("a.rrd".into())
+            sinks(&["s.toml", "--save", "a.rrd"]),
+            Sinks {
+                complete: file("a.rrd"),
+                live: None
+            }
         );
-        let Sink::Connect(url) = run(&["s.toml", "--connect"]).sink else {
-            panic!("--connect alone connects")
+        assert_eq!(
+            sinks(&["s.toml", "--stdout", "--save", "a.rrd"]).complete,
+            Some(Complete::Stdout)
+        );
+        assert_eq!(
+            sinks(&["s.toml", "--save", "a.rrd", "--spawn"]),
+            Sinks {
+                complete: file("a.rrd"),
+                live: Some(Live::Spawn)
+            }
+        );
+        let with_connect = sinks(&["s.toml", "--save", "a.rrd", "--connect"]);
+        assert_eq!(with_connect.complete, file("a.rrd"));
+        let Some(Live::Connect(url)) = with_connect.live else {
+            panic!("--connect with --save connects too")
         };
         assert_eq!(
             (url.origin.host.to_string(), url.origin.port),
             ("127.0.0.1".into(), 9876)
         );
-        let Sink::Connect(url) = run(&["s.toml", "--connect", "rerun+http://lab:9000/proxy"]).sink else {
+        let Some(Live::Connect(url)) = sinks(&["s.toml", "--connect", "rerun+http://lab:9000/proxy"]).live else {
             panic!("--connect URL connects")
         };
         assert_eq!((url.origin.host.to_string(), url.origin.port), ("lab".into(), 9000));
+        let served = sinks(&[
+            "s.toml",
+            "--serve",
+            "--connect",
+            "--bind",
+            "127.0.0.1",
+            "--web-port",
+            "8000",
+        ]);
+        assert_eq!(
+            served.live,
+            Some(Live::Serve(Serve {
+                bind: [127, 0, 0, 1].into(),
+                web_port: 8000,
+                grpc_port: 9876,
+                memory_limit: "25%".into()
+            }))
+        );
     }
 
     #[test]
     fn live_viewers_go_in_real_time_and_files_as_fast_as_possible() {
-        assert_eq!(run(&["s.toml"]).pacing(true), REAL_TIME);
-        assert_eq!(run(&["s.toml", "--connect"]).pacing(true), REAL_TIME);
-        assert_eq!(run(&["s.toml", "--save", "a.rrd"]).pacing(true), FAST);
-        assert_eq!(run(&["s.toml", "--stdout"]).pacing(true), FAST);
+        let pacing = |args: &[&str]| {
+            let plan = run(args);
+            plan.pacing(plan.sinks.live.is_some())
+        };
+        assert_eq!(pacing(&["s.toml"]), REAL_TIME);
+        assert_eq!(pacing(&["s.toml", "--connect"]), REAL_TIME);
+        assert_eq!(pacing(&["s.toml", "--serve"]), REAL_TIME);
+        assert_eq!(pacing(&["s.toml", "--save", "a.rrd", "--spawn"]), REAL_TIME);
+        assert_eq!(pacing(&["s.toml", "--save", "a.rrd"]), FAST);
+        assert_eq!(pacing(&["s.toml", "--stdout"]), FAST);
     }
 
     #[test]
     fn explicit_pacing_wins_either_way() {
         assert_eq!(run(&["s.toml", "--fast"]).pacing(true), FAST);
         assert_eq!(
-            run(&["s.toml", "--save", "a.rrd", "--realtime"]).pacing(true),
+            run(&["s.toml", "--save", "a.rrd", "--realtime"]).pacing(false),
             REAL_TIME
         );
         assert_eq!(
-            run(&["s.toml", "--save", "a.rrd", "--speed", "0.25"]).pacing(true),
+            run(&["s.toml", "--save", "a.rrd", "--speed", "0.25"]).pacing(false),
             Pacing::RealTime { speed: 0.25 }
         );
-        // Asked for, real time holds even with nobody watching.
-        assert_eq!(run(&["s.toml", "--realtime"]).pacing(false), REAL_TIME);
     }
 
     #[test]
-    fn a_run_without_a_recording_does_not_wait_for_nobody() {
+    fn a_run_without_a_viewer_does_not_wait_for_nobody() {
+        // A viewer was asked for but could not be opened (no display).
         assert_eq!(run(&["s.toml"]).pacing(false), FAST);
+    }
+
+    #[test]
+    fn display_rates_from_the_command_line() {
+        assert_eq!(run(&["s.toml"]).live_rates, (None, None));
+        assert_eq!(
+            run(&["s.toml", "--live-scalar-rate", "50", "--live-pose-rate", "10"]).live_rates,
+            (Some(50.0), Some(10.0))
+        );
     }
 
     #[test]
@@ -223,6 +321,11 @@ mod tests {
             &["s.toml", "--speed", "2", "--fast"],
             &["s.toml", "--speed", "0"],
             &["s.toml", "--connect", "not a url"],
+            &["s.toml", "--bind", "127.0.0.1"],
+            &["s.toml", "--serve", "--bind", "localhost"],
+            &["s.toml", "--serve", "--server-memory-limit", "lots"],
+            &["s.toml", "--live-scalar-rate", "0"],
+            &["s.toml", "--live-pose-rate", "inf"],
             &[],
         ] {
             let e = Cli::try_parse_from(std::iter::once("quadviz").chain(args.iter().copied())).unwrap_err();

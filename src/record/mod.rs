@@ -6,9 +6,12 @@ mod blueprint;
 mod columns;
 mod extras;
 pub mod layout;
+mod live;
+mod notices;
 mod style;
 
 pub use blueprint::blueprint;
+pub use live::{LIVE_BATCHER, LiveFeed, LiveReport, Thinned};
 
 use std::collections::VecDeque;
 
@@ -21,6 +24,7 @@ use crate::sim::{Frame, Release, VehicleFrame};
 use columns::{PoseColumn, ScalarColumn, nanos};
 use extras::Extras;
 use layout::Quantity;
+use notices::Notices;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
 pub const TIMELINE: &str = "sim_time";
@@ -44,6 +48,15 @@ struct Vehicle3d {
     was_saturated: [bool; 4],
 }
 
+/// How densely a recording samples the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Density {
+    /// A file or pipe: the scenario's `[record] scalar_rate` and `pose_rate` (default every step).
+    Complete,
+    /// A live viewer: the scenario's display rates, `live_scalar_rate` and `live_pose_rate`.
+    Live,
+}
+
 /// How often each stream is logged, in steps.
 struct Cadence {
     scalar_every: u64,
@@ -60,12 +73,13 @@ pub struct Recorder {
     plots: PerChannel<[ScalarColumn; 5]>,
     rotors: ScalarColumn,
     horizontal: ScalarColumn,
-    /// Lateness and period error of each release, µs (real-time runs only).
+    /// Lateness and period error of the releases, µs (real-time runs only): per scalar sample,
+    /// the worst since the last one, so that a late step shows at any rate.
     pacing: ScalarColumn,
+    pacing_peak: Option<[f64; 2]>,
     pacing_styled: bool,
-    /// Deadline misses not yet reported in the events log, and when the last report was.
-    unreported_misses: u64,
-    last_miss_report: f64,
+    /// Missed deadlines and frames not sent, gathered for the events log.
+    notices: Notices,
     /// Numbers logged so far (scalars, pose components, trail coordinates).
     values_logged: u64,
     /// Streams of the options the scenario turns on.
@@ -85,7 +99,7 @@ pub struct Recorder {
 
 impl Recorder {
     /// Log the static parts (axes, airframes, styling) and get ready for frames.
-    pub fn new(rec: RecordingStream, scenario: &Scenario, flush_rows: usize) -> RecordResult<Self> {
+    pub fn new(rec: RecordingStream, scenario: &Scenario, density: Density, flush_rows: usize) -> RecordResult<Self> {
         style::log_static(&rec, scenario)?;
         let count = scenario.controllers.len();
         let vehicles = scenario
@@ -116,6 +130,11 @@ impl Recorder {
             })
         });
         let dt = scenario.dt;
+        let record = &scenario.record;
+        let (scalar_rate, pose_rate) = match density {
+            Density::Complete => (record.scalar_rate, record.pose_rate),
+            Density::Live => (Some(record.live_scalar_rate), Some(record.live_pose_rate)),
+        };
         let trail_every = RecordSettings::every(Some(TRAIL_RATE), dt);
         rec.set_duration_secs(TIMELINE, 0.0);
         for spec in &scenario.controllers {
@@ -136,9 +155,9 @@ impl Recorder {
             rotors: ScalarColumn::new(layout::ROTORS.to_owned(), 4 * count),
             horizontal: ScalarColumn::new(layout::HORIZONTAL.to_owned(), 2 * count),
             pacing: ScalarColumn::new(layout::PACING.to_owned(), 2),
+            pacing_peak: None,
             pacing_styled: false,
-            unreported_misses: 0,
-            last_miss_report: f64::NEG_INFINITY,
+            notices: Notices::new(),
             values_logged: 0,
             extras: Extras::new(scenario),
             row: Vec::with_capacity(5 + 4 * count),
@@ -150,8 +169,8 @@ impl Recorder {
                 _ => None,
             },
             cadence: Cadence {
-                scalar_every: RecordSettings::every(scenario.record.scalar_rate, dt),
-                pose_every: RecordSettings::every(scenario.record.pose_rate, dt),
+                scalar_every: RecordSettings::every(scalar_rate, dt),
+                pose_every: RecordSettings::every(pose_rate, dt),
                 trail_every,
                 trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
             },
@@ -203,8 +222,21 @@ impl Recorder {
     /// Send the rest, and hand back the stream (dropping it writes the file's footer) with the
     /// count of numbers logged.
     pub fn finish(mut self) -> RecordResult<(RecordingStream, u64)> {
+        self.report_thinning(None)?;
         self.send()?;
         Ok((self.rec, self.values_logged))
+    }
+
+    /// Note frames this recording was not sent (a live viewer fell behind), for the events log.
+    pub fn note_thinned(&mut self, thinned: Thinned) -> RecordResult<()> {
+        self.report_thinning(Some(thinned))
+    }
+
+    fn report_thinning(&mut self, thinned: Option<Thinned>) -> RecordResult<()> {
+        match self.notices.thinned(thinned) {
+            Some((time, text)) => self.event(time, "WARN", &text),
+            None => Ok(()),
+        }
     }
 
     /// Log a free-form event on the events log at simulated time `time`, s.
@@ -220,11 +252,14 @@ impl Recorder {
             self.event(frame.time, "ERROR", &text)?;
         }
         if let Some(release) = frame.release {
-            self.record_release(frame.time, time, release)?;
+            self.record_release(frame.time, release)?;
         }
         if frame.step.is_multiple_of(self.cadence.scalar_every) {
             self.buffered_rows += 1;
             self.record_scalars(frame, time);
+            if let Some(peak) = self.pacing_peak.take() {
+                self.pacing.push(time, &peak);
+            }
         }
         let pose_due = frame.step.is_multiple_of(self.cadence.pose_every);
         let trail_due = frame.step.is_multiple_of(self.cadence.trail_every);
@@ -344,23 +379,19 @@ impl Recorder {
         self.extras.push(frame, time, row);
     }
 
-    fn record_release(&mut self, sim_time: f64, time: i64, release: Release) -> RecordResult<()> {
+    fn record_release(&mut self, sim_time: f64, release: Release) -> RecordResult<()> {
         if !self.pacing_styled {
             self.pacing_styled = true;
             style::log_pacing_style(&self.rec)?;
         }
-        self.pacing
-            .push(time, &[release.lateness * 1e6, release.period_error * 1e6]);
-        self.unreported_misses += u64::from(release.missed);
-        if self.unreported_misses > 0 && sim_time - self.last_miss_report >= 1.0 {
-            let text = format!(
-                "{} real-time deadline(s) missed (the last {:.0} µs late): the run fell behind the wall clock",
-                self.unreported_misses,
-                release.lateness * 1e6
-            );
-            self.event(sim_time, "WARN", &text)?;
-            (self.unreported_misses, self.last_miss_report) = (0, sim_time);
+        let sample = [release.lateness * 1e6, release.period_error * 1e6];
+        self.pacing_peak = Some(match self.pacing_peak {
+            Some([lateness, error]) => [lateness.max(sample[0]), error.max(sample[1])],
+            None => sample,
+        });
+        match self.notices.release(sim_time, release) {
+            Some(text) => self.event(sim_time, "WARN", &text),
+            None => Ok(()),
         }
-        Ok(())
     }
 }

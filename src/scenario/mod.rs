@@ -123,10 +123,17 @@ pub struct Start {
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RecordSettings {
-    /// Rate of every scalar series, Hz. Default: every step (1/dt). Rounded to whole steps.
+    /// Rate of every scalar series in a file (`--save`, `--stdout`), Hz. Default: every step
+    /// (1/dt). Rounded to whole steps.
     pub scalar_rate: Option<f64>,
-    /// Rate of the 3D poses, Hz. Default: every step (1/dt). Rounded to whole steps.
+    /// Rate of the 3D poses in a file, Hz. Default: every step (1/dt). Rounded to whole steps.
     pub pose_rate: Option<f64>,
+    /// Rate of every scalar series sent to a live viewer (`--spawn`, `--connect`, `--serve`), Hz:
+    /// no screen shows more, and a viewer fed 1 kHz of every series falls behind. Default 200;
+    /// at most every step.
+    pub live_scalar_rate: f64,
+    /// Rate of the 3D poses sent to a live viewer, Hz. Default 60; at most every step.
+    pub live_pose_rate: f64,
     /// Length of the path trail drawn behind each vehicle, s. Default 3.
     pub trail: f64,
     /// Sideways distance between controllers in the 3D view (display only), m. Default 1.
@@ -152,6 +159,8 @@ impl Default for RecordSettings {
         Self {
             scalar_rate: None,
             pose_rate: None,
+            live_scalar_rate: 200.0,
+            live_pose_rate: 60.0,
             trail: 3.0,
             spacing: 1.0,
             horizontal: HorizontalDisplay::Pinned,

@@ -149,7 +149,12 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         }
     };
     let record = raw.record;
-    for (field, rate) in [("scalar_rate", record.scalar_rate), ("pose_rate", record.pose_rate)] {
+    for (field, rate) in [
+        ("scalar_rate", record.scalar_rate),
+        ("pose_rate", record.pose_rate),
+        ("live_scalar_rate", Some(record.live_scalar_rate)),
+        ("live_pose_rate", Some(record.live_pose_rate)),
+    ] {
         if let Some(rate) = rate {
             checks.positive(at("record").key(field), rate, &format!("record.{field} (Hz)"))?;
         }

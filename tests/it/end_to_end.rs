@@ -180,10 +180,64 @@ fn help_explains_every_flag() {
         "--speed",
         "--fast",
         "--summary",
+        "--serve",
+        "--bind",
+        "--web-port",
+        "--grpc-port",
+        "--server-memory-limit",
+        "--live-scalar-rate",
+        "--live-pose-rate",
         "check",
     ] {
         assert!(help.contains(flag), "--help mentions {flag}:\n{help}");
     }
+}
+
+/// Issue 10 §6: a run with warnings was reported to print each one twice.
+#[test]
+fn each_warning_is_printed_once_by_a_run_a_check_and_a_campaign() {
+    let dir = tempfile::tempdir().unwrap();
+    let gust = scenario("ceiling_gust.toml");
+    let warnings = |output: std::process::Output| -> Vec<String> {
+        String::from_utf8_lossy(&output.stderr)
+            .lines()
+            .filter(|l| l.starts_with("warning:"))
+            .map(str::to_owned)
+            .collect()
+    };
+    let run = warnings(run_ok(
+        quadviz()
+            .arg(&gust)
+            .arg("--save")
+            .arg(dir.path().join("g.rrd"))
+            .arg("-q"),
+    ));
+    let check = warnings(run_ok(quadviz().arg("check").arg(&gust)));
+    // One per controller: the altitude gust exceeds each one's L_δ.
+    assert_eq!(run.len(), 3, "{run:#?}");
+    assert_eq!(
+        run.iter().collect::<std::collections::BTreeSet<_>>().len(),
+        3,
+        "{run:#?}"
+    );
+    assert_eq!(check, run);
+    std::fs::copy(&gust, dir.path().join("ceiling_gust.toml")).unwrap();
+    let campaign = dir.path().join("gusts.toml");
+    std::fs::write(
+        &campaign,
+        "base = \"ceiling_gust.toml\"\nruns = 4\n[[vary]]\nfield = \"channels.*.disturbance.phase\"\nuniform = [0.0, 1.0]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("gusts.parquet");
+    let campaign = warnings(run_ok(
+        quadviz()
+            .arg("campaign")
+            .arg(&campaign)
+            .arg("--out")
+            .arg(&out)
+            .arg("-q"),
+    ));
+    assert_eq!(campaign.len(), 3, "once for the campaign, not per run: {campaign:#?}");
 }
 
 #[test]

@@ -1,0 +1,269 @@
+//! A live viewer that stops reading never stalls the simulation: the run thins what the viewer
+//! is sent, says so, keeps real-time pacing, and the `--save` file keeps every step.
+//!
+//! The viewer here is Rerun's own gRPC server (`rerun --serve-grpc`), paused with SIGSTOP; and,
+//! in-process, a sink that blocks until the test lets it go.
+
+use std::net::{TcpListener, TcpStream};
+use std::os::unix::process::CommandExt as _;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use quadviz::record::LIVE_BATCHER;
+use quadviz::scenario::Scenario;
+use quadviz::session::{self, Recordings, RunOptions};
+use quadviz::sim::Pacing;
+use rerun::log::LogMsg;
+use rerun::sink::{FileSink, LogSink, SinkFlushError};
+
+use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
+
+/// What "pacing intact" means here: no step released more than 100 ms off its period (a stall
+/// behind the viewer lasts as long as the pause, seconds), and under 1 % of deadlines missed.
+const MAX_PERIOD_ERROR: f64 = 0.1;
+const MAX_MISSED_SHARE: f64 = 0.01;
+
+/// A free TCP port on the loopback interface.
+pub fn free_port() -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("a free port");
+    listener.local_addr().expect("its address").port()
+}
+
+/// Wait until something listens on `port`; panics after `limit`.
+pub fn wait_for_listener(port: u16, limit: Duration) {
+    let started = Instant::now();
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            started.elapsed() < limit,
+            "nothing listens on port {port} after {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// Rerun's gRPC server in its own process group, so that a signal reaches both the `rerun`
+/// wrapper on PATH and the viewer binary it starts.
+struct GrpcServer {
+    child: Child,
+    port: u16,
+}
+
+impl GrpcServer {
+    fn start() -> Self {
+        let port = free_port();
+        let child = Command::new("rerun")
+            .args(["--serve-grpc", "--port", &port.to_string()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect(
+                "the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (the test command does)",
+            );
+        wait_for_listener(port, Duration::from_secs(20));
+        Self { child, port }
+    }
+
+    fn url(&self) -> String {
+        format!("rerun+http://127.0.0.1:{}/proxy", self.port)
+    }
+
+    fn signal(&self, signal: libc::c_int) {
+        // SAFETY: kill(2) on the process group we started; no memory is involved.
+        let status = unsafe { libc::kill(-(self.child.id() as libc::pid_t), signal) };
+        assert_eq!(status, 0, "signal {signal} to the gRPC server");
+    }
+}
+
+impl Drop for GrpcServer {
+    fn drop(&mut self) {
+        self.signal(libc::SIGCONT);
+        self.signal(libc::SIGKILL);
+        let _ = self.child.wait();
+    }
+}
+
+/// The paper's scenario, `seconds` long, written into `dir`.
+fn paper_of(dir: &Path, seconds: f64) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
+    let path = dir.join("paper.toml");
+    std::fs::write(&path, text.replace("duration = 10.0", &format!("duration = {seconds}"))).unwrap();
+    path
+}
+
+fn assert_pacing_intact(summary: &serde_json::Value) {
+    let pacing = &summary["pacing"];
+    let steps = pacing["steps"].as_f64().unwrap();
+    let missed = pacing["missed_deadlines"].as_f64().unwrap();
+    let worst = pacing["max_period_error"].as_f64().unwrap();
+    assert!(
+        worst < MAX_PERIOD_ERROR && missed <= MAX_MISSED_SHARE * steps,
+        "the viewer stalled the simulation: {pacing}"
+    );
+}
+
+/// Run quadviz against a viewer paused from about 1 s into the run, resumed `resume_after` later
+/// (or never); returns the summary and stderr.
+fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>) -> (serde_json::Value, String) {
+    let server = GrpcServer::start();
+    let summary = dir.join("summary.json");
+    let mut command = quadviz();
+    command
+        .arg(paper_of(dir, 8.0))
+        .args(["--connect", &server.url(), "--summary"])
+        .arg(&summary)
+        // Every stream at 1 kHz, as in the run that stalled for two minutes before there was thinning.
+        .args(["--live-scalar-rate", "1000", "--live-pose-rate", "1000", "-q"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    if save {
+        command.arg("--save").arg(dir.join("run.rrd"));
+    }
+    let child = command.spawn().unwrap();
+    std::thread::sleep(Duration::from_secs(1));
+    server.signal(libc::SIGSTOP);
+    if let Some(pause) = resume_after {
+        std::thread::sleep(pause);
+        server.signal(libc::SIGCONT);
+    }
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(
+        output.status.success(),
+        "quadviz failed ({:?}):\n{stderr}",
+        output.status
+    );
+    let json = serde_json::from_str(&std::fs::read_to_string(&summary).expect("summary written")).unwrap();
+    (json, stderr)
+}
+
+#[test]
+fn a_viewer_paused_with_sigstop_is_thinned_not_waited_for_and_the_file_keeps_every_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let (summary, stderr) = run_with_paused_viewer(dir.path(), true, None);
+    assert_pacing_intact(&summary);
+    let live = &summary["live"];
+    assert!(live["frames_thinned"].as_u64().unwrap() > 0, "{live}");
+    assert_eq!(live["delivered"], false, "the viewer never resumed: {live}");
+    assert!(stderr.contains("the viewer is falling behind"), "{stderr}");
+    assert!(stderr.contains("the file has every step"), "{stderr}");
+    // The file: complete, with every step.
+    let rrd = dir.path().join("run.rrd");
+    assert_rrd_verifies(&rrd);
+    let rows = Recording::open(&rrd).scalars("/plots/roll/output");
+    assert_eq!(rows.len(), 8001, "every step of the 8 s run");
+    assert!(rows.iter().enumerate().all(|(k, (t, _))| *t == k as i64 * 1_000_000));
+}
+
+#[test]
+fn a_viewer_that_resumes_gets_the_rest_and_the_run_kept_real_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let (summary, stderr) = run_with_paused_viewer(dir.path(), false, Some(Duration::from_secs(3)));
+    assert_pacing_intact(&summary);
+    let live = &summary["live"];
+    let (sent, thinned) = (
+        live["frames_sent"].as_u64().unwrap(),
+        live["frames_thinned"].as_u64().unwrap(),
+    );
+    assert!(thinned > 0 && sent + thinned == 8001, "{live}");
+    assert!(sent > 5000, "after the pause the viewer was fed again: {live}");
+    assert_eq!(live["delivered"], true, "{live}");
+    assert!(stderr.contains("the viewer is falling behind"), "{stderr}");
+}
+
+/// A sink that blocks while its gate is closed, then writes to a file: a viewer that stops
+/// reading, in-process.
+struct GatedSink {
+    gate: Arc<(Mutex<bool>, Condvar)>,
+    file: FileSink,
+}
+
+impl GatedSink {
+    fn wait_open(&self) {
+        let (open, changed) = &*self.gate;
+        let mut guard = open.lock().unwrap();
+        while !*guard {
+            guard = changed.wait(guard).unwrap();
+        }
+    }
+}
+
+impl LogSink for GatedSink {
+    fn send(&self, msg: LogMsg) {
+        self.wait_open();
+        self.file.send(msg);
+    }
+
+    fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        self.wait_open();
+        LogSink::flush_blocking(&self.file, timeout)
+    }
+}
+
+fn set_gate(gate: &(Mutex<bool>, Condvar), open: bool) {
+    *gate.0.lock().unwrap() = open;
+    gate.1.notify_all();
+}
+
+#[test]
+fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenario = Scenario::load(&paper_of(dir.path(), 4.0)).unwrap();
+    scenario.record.live_scalar_rate = 1000.0;
+    scenario.record.live_pose_rate = 1000.0;
+    let (live_path, file_path) = (dir.path().join("live.rrd"), dir.path().join("file.rrd"));
+    let gate = Arc::new((Mutex::new(true), Condvar::new()));
+    let live = rerun::RecordingStreamBuilder::new("quadviz")
+        .batcher_config(LIVE_BATCHER)
+        .buffered()
+        .unwrap();
+    live.set_sink(Box::new(GatedSink {
+        gate: gate.clone(),
+        file: FileSink::new(&live_path).unwrap(),
+    }));
+    let file = rerun::RecordingStreamBuilder::new("quadviz").save(&file_path).unwrap();
+    // The viewer stops reading at once, and reads again 2 s into the 4 s run.
+    set_gate(&gate, false);
+    let opener = {
+        let gate = gate.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_secs(2));
+            set_gate(&gate, true);
+        })
+    };
+    let notices = Arc::new(Mutex::new(Vec::<String>::new()));
+    let mut options = RunOptions::new(Pacing::RealTime { speed: 1.0 });
+    options.notify = {
+        let notices = notices.clone();
+        Arc::new(move |text| notices.lock().unwrap().push(text.to_owned()))
+    };
+    let recordings = Recordings {
+        complete: Some(file),
+        live: Some(live),
+    };
+    let (report, recordings) = session::run(&scenario, recordings, &options).unwrap();
+    opener.join().unwrap();
+    drop(recordings);
+    let live_report = report.live.expect("a live report");
+    assert!(
+        live_report.frames_thinned > 0 && live_report.delivered,
+        "{live_report:?}"
+    );
+    assert!(report.pacing.max_period_error < MAX_PERIOD_ERROR, "{:?}", report.pacing);
+    assert_eq!(notices.lock().unwrap().len(), 1, "one notice at the first gap");
+    let events: Vec<String> = Recording::open(&live_path)
+        .texts("/events")
+        .into_iter()
+        .flat_map(|(_, texts)| texts)
+        .collect();
+    let told = events.iter().filter(|t| t.contains("the viewer fell behind")).count();
+    assert!(told >= 1, "the live recording's events: {events:?}");
+    let live_rows = Recording::open(&live_path).scalars("/plots/roll/output").len() as u64;
+    assert_eq!(
+        live_rows, live_report.frames_sent,
+        "the viewer logged every frame it was sent"
+    );
+    assert_eq!(Recording::open(&file_path).scalars("/plots/roll/output").len(), 4001);
+}

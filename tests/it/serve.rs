@@ -1,0 +1,162 @@
+//! `--serve`: the run watched in a real browser (Debian's Chromium, headless, WebGL in software),
+//! and served until Ctrl-C or SIGTERM, which end it cleanly.
+
+use std::io::{BufRead as _, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+use crate::common::{quadviz, scenario};
+use crate::live::free_port;
+
+/// The controllers' colours in `paper.toml` (SMC, SMC-BLF).
+const CONTROLLER_COLOURS: &str = "230,75,53;55,126,220";
+
+/// quadviz serving `scenario` on free ports; its stderr, line by line.
+fn serve(scenario: &Path) -> (Child, Receiver<String>) {
+    let (web, grpc) = (free_port(), free_port());
+    let mut child = quadviz()
+        .arg(scenario)
+        .args(["--serve", "--bind", "127.0.0.1", "-q"])
+        .args(["--web-port", &web.to_string(), "--grpc-port", &grpc.to_string()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = BufReader::new(child.stderr.take().unwrap());
+    let (lines, received) = channel();
+    std::thread::spawn(move || {
+        for line in stderr.lines().map_while(Result::ok) {
+            eprintln!("quadviz: {line}");
+            if lines.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    (child, received)
+}
+
+/// The first line containing `text`, within `limit`; and every line seen until then.
+fn wait_for_line(lines: &Receiver<String>, text: &str, limit: Duration) -> (String, Vec<String>) {
+    let deadline = Instant::now() + limit;
+    let mut seen = Vec::new();
+    loop {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(line) if line.contains(text) => return (line, seen),
+            Ok(line) => seen.push(line),
+            Err(_) => panic!("no line with {text:?} within {limit:?}; stderr so far: {seen:#?}"),
+        }
+    }
+}
+
+/// Send `signal` and wait, at most 5 s, for the exit code.
+fn stop(mut child: Child, signal: libc::c_int) -> i32 {
+    // SAFETY: kill(2) on our own child; no memory is involved.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status.code().expect("exited, not killed");
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(5),
+            "still serving 5 s after signal {signal}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
+    let setup = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/setup.sh"))
+        .status()
+        .expect("tests/browser/setup.sh runs");
+    assert!(
+        setup.success(),
+        "tests/browser/setup.sh: Chromium and playwright-core are needed"
+    );
+    let (child, lines) = serve(&scenario("paper.toml"));
+    let (open, _) = wait_for_line(&lines, "serving the web viewer: open ", Duration::from_secs(20));
+    let url = open.rsplit(' ').next().unwrap().to_owned();
+    assert!(
+        url.starts_with("http://localhost:") && url.contains("?url=rerun%2Bhttp://localhost:"),
+        "{url}"
+    );
+    let (ssh, _) = wait_for_line(&lines, "through SSH: ssh -N -L ", Duration::from_secs(1));
+    assert!(ssh.contains("then open http://localhost:"), "{ssh}");
+    // Real time: the 10 s run takes 10 s. Then the server holds all of it, so the page is taken
+    // once the run has ended (a software-rendered page still receiving data may never finish a
+    // screenshot).
+    wait_for_line(
+        &lines,
+        "the run has ended; still serving it at",
+        Duration::from_secs(40),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("serve.png");
+    let browser = Command::new("node")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/viewer-screenshot.mjs"))
+        .args([url.as_str(), shot.to_str().unwrap(), "--colors", CONTROLLER_COLOURS])
+        .args(["--min-pixels", "1000", "--timeout", "300"])
+        .stderr(Stdio::inherit())
+        .output()
+        .expect("node runs");
+    let result: serde_json::Value = serde_json::from_slice(&browser.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&browser.stdout)));
+    // Refresh the README's picture with QUADVIZ_SERVE_SCREENSHOT=assets/serve.png.
+    if let Some(keep) = std::env::var_os("QUADVIZ_SERVE_SCREENSHOT") {
+        std::fs::copy(&shot, keep).unwrap();
+    }
+    assert!(
+        browser.status.success() && result["ok"] == true,
+        "the viewer never showed the run: {result}"
+    );
+    for colour in CONTROLLER_COLOURS.split(';') {
+        let pixels = result["pixels"][colour].as_u64().unwrap();
+        assert!(
+            pixels >= 1000,
+            "{pixels} pixels of controller colour {colour}: {result}"
+        );
+    }
+    assert_eq!(stop(child, libc::SIGINT), 130, "Ctrl-C ends serving");
+}
+
+#[test]
+fn sigterm_ends_serving_cleanly_during_and_after_the_run() {
+    let (child, lines) = serve(&scenario("paper.toml"));
+    wait_for_line(&lines, "serving the web viewer: open ", Duration::from_secs(20));
+    std::thread::sleep(Duration::from_secs(1));
+    assert_eq!(stop(child, libc::SIGTERM), 143, "SIGTERM mid-run");
+    let dir = tempfile::tempdir().unwrap();
+    let short = dir.path().join("short.toml");
+    let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
+    std::fs::write(&short, text.replace("duration = 10.0", "duration = 1.0")).unwrap();
+    let (child, lines) = serve(&short);
+    wait_for_line(
+        &lines,
+        "the run has ended; still serving it at",
+        Duration::from_secs(20),
+    );
+    assert_eq!(stop(child, libc::SIGTERM), 143, "SIGTERM while serving");
+}
+
+#[test]
+fn a_taken_port_is_a_clear_error() {
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    let output = quadviz()
+        .arg(scenario("hover.toml"))
+        .args(["--serve", "--bind", "127.0.0.1", "--grpc-port", &port])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "cannot serve the recording on 127.0.0.1:{port}: choose another port with --grpc-port"
+        )),
+        "{stderr}"
+    );
+}
