@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use quadviz::campaign::{self, Campaign, CampaignOptions, Row, Shard};
 
-use crate::common::quadviz;
+use crate::common::{quadviz, write_paper_lasting};
 use crate::scenario_errors::position;
 
 fn campaigns_dir() -> PathBuf {
@@ -31,12 +31,7 @@ fn options(out: &Path) -> CampaignOptions {
 /// A small campaign in `dir`: the paper shortened to 2 s, a grid of two masses, random phases
 /// and initial errors, 15 runs per cell.
 fn small_campaign(dir: &Path) -> PathBuf {
-    let paper = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).unwrap();
-    std::fs::write(
-        dir.join("short.toml"),
-        paper.replace("duration = 10.0", "duration = 2.0"),
-    )
-    .unwrap();
+    write_paper_lasting(dir, "short.toml", 2.0);
     let path = dir.join("small.toml");
     std::fs::write(
         &path,

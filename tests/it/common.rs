@@ -16,6 +16,19 @@ pub fn scenario(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)
 }
 
+/// The paper's scenario shortened (or stretched) to `seconds`, as its text.
+pub fn paper_lasting(seconds: f64) -> String {
+    let text = std::fs::read_to_string(scenario("paper.toml")).expect("paper.toml");
+    text.replace("duration = 10.0", &format!("duration = {seconds}"))
+}
+
+/// [`paper_lasting`] written to `dir/name`; its path.
+pub fn write_paper_lasting(dir: &Path, name: &str, seconds: f64) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, paper_lasting(seconds)).expect("the scenario is written");
+    path
+}
+
 pub fn run_ok(command: &mut Command) -> Output {
     let output = command.output().expect("quadviz runs");
     assert!(

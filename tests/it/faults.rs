@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
+use crate::common::{Recording, assert_rrd_verifies, paper_lasting, quadviz, scenario};
 
 /// Run quadviz to completion, returning (exit code, stderr, wall time).
 fn run(command: &mut Command) -> (Option<i32>, String, Duration) {
@@ -20,11 +20,7 @@ fn run(command: &mut Command) -> (Option<i32>, String, Duration) {
 }
 
 fn paper_with(extra: &str, duration: f64) -> String {
-    let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
-    format!(
-        "{}\n{extra}",
-        text.replace("duration = 10.0", &format!("duration = {duration}"))
-    )
+    format!("{}\n{extra}", paper_lasting(duration))
 }
 
 /// A generous bound, only to prove nothing hangs; the real figures are in the closing notes.

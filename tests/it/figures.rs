@@ -9,7 +9,7 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::common::{quadviz, run_ok, scenario};
+use crate::common::{quadviz, run_ok, scenario, write_paper_lasting};
 
 /// SMC's and SMC-BLF's colours (scenarios/paper.toml leaves them at their defaults).
 const CONTROLLER_COLORS: [[u8; 3]; 2] = [[230, 75, 53], [55, 126, 220]];
@@ -28,12 +28,7 @@ fn root() -> &'static Path {
 /// value partly beyond the barrier (0.1 ± 0.25), so that some runs are rejected and SMC leaves
 /// its constraint in some.
 fn tiny_campaign(dir: &Path) -> PathBuf {
-    let paper = std::fs::read_to_string(scenario("paper.toml")).unwrap();
-    std::fs::write(
-        dir.join("short.toml"),
-        paper.replace("duration = 10.0", "duration = 2.0"),
-    )
-    .unwrap();
+    write_paper_lasting(dir, "short.toml", 2.0);
     let path = dir.join("tiny.toml");
     std::fs::write(
         &path,

@@ -18,7 +18,7 @@ use quadviz::sim::Pacing;
 use rerun::log::LogMsg;
 use rerun::sink::{FileSink, LogSink, SinkFlushError};
 
-use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
+use crate::common::{Recording, assert_rrd_verifies, quadviz, write_paper_lasting};
 
 /// What "pacing intact" means here: no step released more than 100 ms off its period (a stall
 /// behind the viewer lasts as long as the pause, seconds), and under 1 % of deadlines missed.
@@ -85,14 +85,6 @@ impl Drop for GrpcServer {
     }
 }
 
-/// The paper's scenario, `seconds` long, written into `dir`.
-fn paper_of(dir: &Path, seconds: f64) -> std::path::PathBuf {
-    let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
-    let path = dir.join("paper.toml");
-    std::fs::write(&path, text.replace("duration = 10.0", &format!("duration = {seconds}"))).unwrap();
-    path
-}
-
 fn assert_pacing_intact(summary: &serde_json::Value) {
     let pacing = &summary["pacing"];
     let steps = pacing["steps"].as_f64().unwrap();
@@ -111,7 +103,7 @@ fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>
     let summary = dir.join("summary.json");
     let mut command = quadviz();
     command
-        .arg(paper_of(dir, 8.0))
+        .arg(write_paper_lasting(dir, "paper.toml", 8.0))
         .args(["--connect", &server.url(), "--summary"])
         .arg(&summary)
         // Every stream at 1 kHz, as in the run that stalled for two minutes before there was thinning.
@@ -210,7 +202,7 @@ fn set_gate(gate: &(Mutex<bool>, Condvar), open: bool) {
 #[test]
 fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
     let dir = tempfile::tempdir().unwrap();
-    let mut scenario = Scenario::load(&paper_of(dir.path(), 4.0)).unwrap();
+    let mut scenario = Scenario::load(&write_paper_lasting(dir.path(), "paper.toml", 4.0)).unwrap();
     scenario.record.live_scalar_rate = 1000.0;
     scenario.record.live_pose_rate = 1000.0;
     let (live_path, file_path) = (dir.path().join("live.rrd"), dir.path().join("file.rrd"));

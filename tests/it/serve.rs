@@ -7,7 +7,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
-use crate::common::{quadviz, scenario};
+use crate::common::{quadviz, scenario, write_paper_lasting};
 use crate::live::free_port;
 
 /// The controllers' colours in `paper.toml` (SMC, SMC-BLF).
@@ -130,9 +130,7 @@ fn sigterm_ends_serving_cleanly_during_and_after_the_run() {
     std::thread::sleep(Duration::from_secs(1));
     assert_eq!(stop(child, libc::SIGTERM), 143, "SIGTERM mid-run");
     let dir = tempfile::tempdir().unwrap();
-    let short = dir.path().join("short.toml");
-    let text = std::fs::read_to_string(scenario("paper.toml")).unwrap();
-    std::fs::write(&short, text.replace("duration = 10.0", "duration = 1.0")).unwrap();
+    let short = write_paper_lasting(dir.path(), "short.toml", 1.0);
     let (child, lines) = serve(&short);
     wait_for_line(
         &lines,

@@ -8,7 +8,7 @@ use std::process::Command;
 
 use quadviz::campaign;
 
-use crate::common::quadviz;
+use crate::common::{quadviz, write_paper_lasting};
 
 fn deploy(file: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/slurm").join(file)
@@ -22,12 +22,7 @@ fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
         .expect("bash runs");
     assert!(started.success(), "the local Slurm cluster did not start");
     let dir = tempfile::tempdir().unwrap();
-    let paper = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).unwrap();
-    std::fs::write(
-        dir.path().join("short.toml"),
-        paper.replace("duration = 10.0", "duration = 1.0"),
-    )
-    .unwrap();
+    write_paper_lasting(dir.path(), "short.toml", 1.0);
     let campaign_file = dir.path().join("slurm.toml");
     std::fs::write(
         &campaign_file,
