@@ -87,17 +87,6 @@ impl Complete {
     }
 }
 
-impl Live {
-    /// The viewer, for messages.
-    pub fn describe(&self) -> String {
-        match self {
-            Live::Spawn => "a spawned viewer".to_owned(),
-            Live::Connect(url) => url.to_string(),
-            Live::Serve(serve) => format!("the web viewer served on {}", serve.bind),
-        }
-    }
-}
-
 impl Cli {
     /// Resolve the arguments, and for a campaign's shard the environment, into what to do; or
     /// say why they make no sense together.
