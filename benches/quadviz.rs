@@ -8,6 +8,8 @@
 //! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
+//! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
+//!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
 //! 5. campaign: 1000 runs of paper.toml (2 controllers × 10 s at 1 kHz, 2×10⁷ controller-steps):
 //!    wall time on every core and on one, the parallel efficiency, the per-core speed against a
 //!    plain loop of the same math (benches/plain.rs) as a ratio, and peak RSS at 1000 and 10000
@@ -16,8 +18,6 @@
 //!    from 2 s into a 12 s real-time run that also saves: the run's wall time, missed deadlines,
 //!    worst step-period error, and the frames the viewer was not sent; at the display rates and at
 //!    1 kHz of every stream.
-//! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
-//!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
 
 use std::os::unix::process::CommandExt as _;
 use std::path::{Path, PathBuf};
@@ -145,8 +145,8 @@ fn record(scenario: &Scenario, path: &Path, pacing: Pacing) -> session::RunRepor
         complete: Some(rec),
         live: None,
     };
-    let (report, recordings) = session::run(scenario, recordings, &RunOptions::new(pacing)).expect("run");
-    drop(recordings); // writes the footer: part of the cost
+    // The run finishes the file (footer included): part of the cost.
+    let (report, _no_live_viewer) = session::run(scenario, recordings, &RunOptions::new(pacing)).expect("run");
     report
 }
 

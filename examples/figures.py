@@ -145,9 +145,12 @@ def margin_figure(results, colors, constraint_color):
         .group_by(["controller", "run"], use_threads=False)
         .aggregate([("margin", "min"), ("fault", "count")])
     )
+    if runs.num_rows == 0:
+        raise SystemExit(f"{results}: every run was rejected, so there is no margin to draw")
     per = {c: runs.filter(pc.equal(runs["controller"], c)) for c in controllers}
-    lo, hi = min(pc.min(runs["margin_min"]).as_py(), 0.0), pc.max(runs["margin_min"]).as_py()
-    width = (hi - lo) / 40  # about 40 bins, with an edge at 0: the bars left of it left a constraint
+    lo, hi = min(pc.min(runs["margin_min"]).as_py(), 0.0), max(pc.max(runs["margin_min"]).as_py(), 0.0)
+    # About 40 bins, with an edge at 0: the bars left of it left a constraint. (All margins at 0: one unit.)
+    width = (hi - lo) / 40 or 1.0
     bins = width * np.arange(np.floor(lo / width), np.ceil(hi / width) + 1)
     fig, axes = plt.subplots(
         len(controllers), 1, sharex=True, squeeze=False, figsize=(6.4, 1.2 + 1.3 * len(controllers)),

@@ -20,7 +20,7 @@ pub struct RunOptions {
     pub pacing: Pacing,
     /// Set from outside (a signal handler) to stop the run early, cleanly.
     pub stop: Arc<AtomicBool>,
-    /// Rows per series buffered before the complete recording's recorder sends a block.
+    /// Rows per series buffered before a recorder sends a block.
     pub flush_rows: usize,
     /// How long a live viewer may take, once the run has ended, to take what it was sent.
     pub viewer_timeout: Duration,
@@ -92,14 +92,15 @@ pub enum RunError {
 /// How often a run checks that its complete recording is still being written.
 const SINK_CHECK_PERIOD: Duration = Duration::from_millis(250);
 
-/// Simulate `scenario` into `recordings`, and return the report. The streams are handed back so
-/// the caller decides when they are dropped (which finalises an `.rrd`, or stops a served
-/// viewer); a live stream whose viewer never took its data is not.
+/// Simulate `scenario` into `recordings`, and return the report. The complete recording is
+/// finished (an `.rrd` gets its footer) before the run returns. The live stream is handed back,
+/// if its viewer took everything, so that the caller decides when it is dropped (which stops a
+/// served viewer); the report says what the viewer missed, and why.
 pub fn run(
     scenario: &Scenario,
     recordings: Recordings,
     options: &RunOptions,
-) -> Result<(RunReport, Recordings), RunError> {
+) -> Result<(RunReport, Option<RecordingStream>), RunError> {
     let started = Instant::now();
     // Real time wants small blocks (low latency); as fast as possible, large ones (low overhead).
     let block_len = if matches!(options.pacing, Pacing::RealTime { .. }) {
@@ -115,7 +116,7 @@ pub fn run(
     let mut live = match recordings.live {
         Some(rec) => {
             let recorder = Recorder::new(rec, scenario, Density::Live, options.flush_rows)?;
-            Some(LiveFeed::spawn(recorder, options.viewer_timeout)?)
+            Some(LiveFeed::spawn(recorder)?)
         }
         None => None,
     };
@@ -134,7 +135,7 @@ pub fn run(
         {
             (options.notify)(&format!(
                 "the viewer is falling behind (at t = {:.3} s): thinning what it is sent, so that the \
-                 simulation keeps its pace; the summary and any --save file keep every step",
+                 simulation keeps its pace; the summary and any --save file are not thinned",
                 block.first().map_or(0.0, |f| f.time)
             ));
         }
@@ -160,13 +161,23 @@ pub fn run(
     if let Some(e) = failure {
         return Err(e);
     }
-    let (live, live_report) = match live.map(|feed| feed.finish(options.viewer_timeout)).transpose()? {
-        Some((rec, report)) => (rec, Some(report)),
-        None => (None, None),
+    // The complete recording first: its file is whole (footer written) before any wait for a
+    // live viewer, so that a second Ctrl-C during that wait cannot cost it.
+    let values_logged = match complete {
+        Some(recorder) => {
+            let (rec, values) = recorder.finish()?;
+            rec.flush_blocking().map_err(|e| RunError::Write(e.to_string()))?;
+            drop(rec);
+            values
+        }
+        None => 0,
     };
-    let (complete, values_logged) = match complete.map(Recorder::finish).transpose()? {
-        Some((rec, values)) => (Some(rec), values),
-        None => (None, 0),
+    let (live, live_report) = match live {
+        Some(feed) => {
+            let (rec, report) = feed.finish(options.viewer_timeout);
+            (rec, Some(report))
+        }
+        None => (None, None),
     };
     let report = RunReport {
         summary: summary.finish(outcome.interrupted),
@@ -176,7 +187,7 @@ pub fn run(
         values_logged,
         live: live_report,
     };
-    Ok((report, Recordings { complete, live }))
+    Ok((report, live))
 }
 
 /// Simulate `scenario` to its end on this thread, unpaced and unrecorded, and summarise it.

@@ -1,7 +1,7 @@
 //! The arguments, as clap parses them. Ranges are checked here by value parsers; what they mean
 //! together is resolved by [`super::plan`].
 
-use std::net::IpAddr;
+use std::net::Ipv4Addr;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -188,9 +188,10 @@ pub struct SinkArgs {
     #[arg(long)]
     pub serve: bool,
 
-    /// The address --serve listens on.
-    #[arg(long, value_name = "IP", default_value = "0.0.0.0", requires = "serve")]
-    pub bind: IpAddr,
+    /// The IPv4 address --serve listens on: this machine only by default (reach it through an
+    /// SSH tunnel); 0.0.0.0 for every network it is on.
+    #[arg(long, value_name = "IP", default_value = "127.0.0.1", requires = "serve")]
+    pub bind: Ipv4Addr,
 
     /// The HTTP port of the web viewer, with --serve.
     #[arg(long, value_name = "PORT", default_value_t = 9090, requires = "serve")]

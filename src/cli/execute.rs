@@ -78,6 +78,13 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
             if let Some(path) = &plan.summary {
                 write_summary(path, &report).map_err(Failure::Run)?;
             }
+            // A viewer that missed the end: with a complete recording the run still did its job.
+            if let Some(failure) = report.live.as_ref().and_then(|live| live.failure.as_ref()) {
+                match &plan.sinks.complete {
+                    Some(complete) => eprintln!("quadviz: {failure}; {} has every step", complete.describe()),
+                    None => return Err(Failure::Run(anyhow::anyhow!("{failure}"))),
+                }
+            }
             if let Some(served) = served {
                 served.serve_until(&stop);
             }
@@ -117,31 +124,14 @@ fn record(
     options.stop = stop;
     options.viewer_timeout = VIEWER_TIMEOUT;
     options.notify = Arc::new(|text| eprintln!("quadviz: {text}"));
-    let had_complete = complete.is_some();
-    let (report, recordings) = session::run(scenario, Recordings { complete, live }, &options)?;
-    if let Some(rec) = recordings.complete {
-        rec.flush_blocking()
-            .map_err(|e| anyhow::anyhow!("writing the recording failed: {e}"))?;
-        drop(rec); // writes the .rrd footer
-    }
+    let (report, live) = session::run(scenario, Recordings { complete, live }, &options)?;
     let mut served = served;
-    match (&report.live, recordings.live) {
+    if let Some(rec) = live {
         // Dropping the stream would stop the served viewer's gRPC server.
-        (Some(live), Some(rec)) if live.delivered => match served.as_mut() {
+        match served.as_mut() {
             Some(served) => served.keep(rec),
             None => drop(rec),
-        },
-        (Some(_), undelivered) => {
-            // Dropping a stream waits, without end, for its viewer to take the rest.
-            std::mem::forget(undelivered);
-            let what = format!(
-                "the viewer did not take the recording within {} s of the run's end",
-                VIEWER_TIMEOUT.as_secs()
-            );
-            anyhow::ensure!(had_complete, "{what}");
-            eprintln!("quadviz: {what}; the file has every step");
         }
-        (None, _) => {}
     }
     Ok((report, pacing, served))
 }

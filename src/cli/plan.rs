@@ -1,7 +1,7 @@
 //! What the arguments mean together: which sink, which pacing, which outputs. The one place the
 //! pacing policy lives.
 
-use std::net::IpAddr;
+use std::net::Ipv4Addr;
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -70,7 +70,7 @@ pub enum Live {
 /// Where `--serve` listens.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Serve {
-    pub bind: IpAddr,
+    pub bind: Ipv4Addr,
     pub web_port: u16,
     pub grpc_port: u16,
     /// As `--server-memory-limit` gave it (already checked).

@@ -1,7 +1,7 @@
 //! `--serve`: Rerun's web viewer over HTTP and the recording over gRPC, from this process, for a
 //! browser on this machine or, through an SSH tunnel, on a laptop.
 
-use std::net::IpAddr;
+use std::net::Ipv4Addr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -25,12 +25,14 @@ pub fn open(builder: RecordingStreamBuilder, serve: &Serve) -> anyhow::Result<(R
     let memory_limit = rerun::MemoryLimit::parse(&serve.memory_limit)
         .map_err(|e| anyhow::anyhow!("--server-memory-limit {}: {e}", serve.memory_limit))?;
     let host = hostname();
-    // The browser's page comes from the web port; the gRPC server must accept it as an origin
-    // when it is reached by this machine's name or address (localhost is always accepted).
-    let cors_allowed_origins = [host.clone(), serve.bind.to_string()]
-        .into_iter()
-        .map(|h| format!("http://{h}:{}", serve.web_port))
-        .collect();
+    // The page comes from the web port; the gRPC server must accept it as an origin. Loopback
+    // (localhost, 127.0.0.1) always is; bound beyond it, the page may be reached by any of the
+    // machine's names and addresses.
+    let cors_allowed_origins = if serve.bind.is_loopback() {
+        Vec::new()
+    } else {
+        vec![format!("http://*:{}", serve.web_port)]
+    };
     let bind = serve.bind.to_string();
     // Rerun's gRPC server fails to bind silently, in its own thread: find out here.
     std::net::TcpListener::bind((serve.bind, serve.grpc_port)).with_context(|| {
@@ -94,6 +96,10 @@ impl ServedViewer {
 
     /// After the run: keep serving until a signal sets `stop` (Ctrl-C), as Rerun does.
     pub fn serve_until(self, stop: &Arc<AtomicBool>) {
+        if stop.load(Ordering::SeqCst) {
+            eprintln!("quadviz: stopped; no longer serving");
+            return;
+        }
         eprintln!(
             "quadviz: the run has ended; still serving it at {} for browsers that join late. Press Ctrl-C to stop.",
             self.url
@@ -113,7 +119,7 @@ fn page(host: &str, serve: &Serve) -> String {
 }
 
 /// How this machine reaches the servers.
-fn near_host(bind: IpAddr) -> String {
+fn near_host(bind: Ipv4Addr) -> String {
     if bind.is_unspecified() || bind.is_loopback() {
         "localhost".into()
     } else {

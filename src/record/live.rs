@@ -3,19 +3,22 @@
 //! sent (the view is thinned), counted, and reported in the viewer's events log once frames get
 //! through again. A file is never fed this way: it takes every frame, at whatever cost.
 
+use std::sync::{Arc, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError, bounded};
 use rerun::RecordingStream;
+use rerun::sink::SinkFlushError;
 use serde::Serialize;
 
 use super::{RecordResult, Recorder};
 use crate::sim::Frame;
 
 /// Blocks of frames that may wait for the viewer's thread: about a third of a second at the
-/// real-time block length (10 frames of 1 ms). Beyond that, the viewer has fallen behind.
-pub const LIVE_QUEUE_BLOCKS: usize = 32;
+/// real-time block length (10 frames of 1 ms; unpaced runs send 500-frame blocks). Beyond that,
+/// the viewer has fallen behind.
+const LIVE_QUEUE_BLOCKS: usize = 32;
 
 /// The batcher of a live viewer's stream: small batches, and only a little may wait inside
 /// Rerun (about a second of display-rate data, or a few hundred ms of every step): beyond
@@ -54,56 +57,69 @@ impl Thinned {
 /// What reached a live viewer.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct LiveReport {
-    /// Frames sent to the viewer (before its display rates pick the samples it logs).
+    /// Frames queued for the viewer (its display rates then pick the samples it logs).
     pub frames_sent: u64,
-    /// Frames not sent because the viewer had fallen behind.
+    /// Frames not queued because the viewer had fallen behind.
     pub frames_thinned: u64,
-    /// Separate stretches of frames not sent.
+    /// Separate stretches of frames not queued.
     pub gaps: u64,
-    /// The first stretch not sent.
+    /// The first stretch not queued.
     pub first_gap: Option<Thinned>,
-    /// Numbers logged to the viewer.
+    /// Numbers the viewer's recorder logged (0 if its thread never finished).
     pub values_logged: u64,
     /// Whether the viewer took everything it was sent by the end of the run (within the timeout).
     pub delivered: bool,
+    /// Why not, when it did not.
+    pub failure: Option<String>,
 }
 
 /// Frames for the viewer's thread, after any it was not sent.
 struct Delivery {
     thinned: Option<Thinned>,
+    /// Frames of the stretch not sent that carry a controller's fault: an event the viewer must
+    /// not miss.
+    faults: Vec<Frame>,
     frames: Vec<Frame>,
 }
 
 /// What the viewer's thread hands back: the stream (still open, so that a served recording
-/// stays up), the numbers logged, and whether the final flush went through in time.
-type Finished = RecordResult<(RecordingStream, u64, bool)>;
+/// stays up), the numbers logged, and how the final flush went.
+type Finished = RecordResult<(RecordingStream, u64, Result<(), SinkFlushError>)>;
 
 /// The feed of one live viewer.
 pub struct LiveFeed {
     /// None once the viewer's thread has ended (a recording error, collected by `finish`).
     sender: Option<Sender<Delivery>>,
     done: Receiver<Finished>,
+    /// When the final flush must be done by; set by `finish`, read by the viewer's thread.
+    deadline: Arc<OnceLock<Instant>>,
     _thread: JoinHandle<()>,
-    /// Frames not sent since the last delivery.
+    /// Frames not sent since the last delivery, and those of them with a fault.
     pending: Option<Thinned>,
+    pending_faults: Vec<Frame>,
     report: LiveReport,
 }
 
 impl LiveFeed {
-    /// Start the viewer's thread around `recorder`. `timeout` bounds how long the final flush
-    /// may wait for the viewer.
-    pub fn spawn(recorder: Recorder, timeout: Duration) -> std::io::Result<Self> {
+    /// Start the viewer's thread around `recorder`.
+    pub fn spawn(recorder: Recorder) -> std::io::Result<Self> {
         let (sender, deliveries) = bounded::<Delivery>(LIVE_QUEUE_BLOCKS);
         let (finished, done) = bounded::<Finished>(1);
-        let thread = std::thread::Builder::new().name("live viewer".into()).spawn(move || {
-            // The run may have stopped waiting for us: nobody to tell then.
-            let _ = finished.send(feed(recorder, &deliveries, timeout));
-        })?;
+        let deadline = Arc::new(OnceLock::new());
+        let thread = {
+            let deadline = deadline.clone();
+            std::thread::Builder::new().name("live viewer".into()).spawn(move || {
+                // The run may have stopped waiting for us: nobody to tell then.
+                let _ = finished.send(feed(recorder, &deliveries, &deadline));
+            })?
+        };
         Ok(Self {
             sender: Some(sender),
             done,
+            deadline,
             _thread: thread,
             pending: None,
+            pending_faults: Vec::new(),
             report: LiveReport::default(),
         })
     }
@@ -122,10 +138,13 @@ impl LiveFeed {
         };
         // One producer: a queue with room now still has room for the send below.
         if sender.is_full() {
+            self.pending_faults
+                .extend(block.iter().filter(|f| !f.faults.is_empty()).cloned());
             return self.thin(thinned);
         }
         let delivery = Delivery {
             thinned: self.pending.take(),
+            faults: std::mem::take(&mut self.pending_faults),
             frames: block.to_vec(),
         };
         match sender.try_send(delivery) {
@@ -134,7 +153,9 @@ impl LiveFeed {
                 false
             }
             Err(TrySendError::Full(delivery)) => {
-                self.pending = delivery.thinned;
+                (self.pending, self.pending_faults) = (delivery.thinned, delivery.faults);
+                self.pending_faults
+                    .extend(block.iter().filter(|f| !f.faults.is_empty()).cloned());
                 self.thin(thinned)
             }
             Err(TrySendError::Disconnected(_)) => {
@@ -163,29 +184,56 @@ impl LiveFeed {
     }
 
     /// The run has ended: let the viewer's thread send the rest, waiting at most `timeout` for
-    /// the viewer to take it. The stream comes back unless the viewer's thread is still stuck
-    /// sending to a viewer that does not read.
-    pub fn finish(mut self, timeout: Duration) -> RecordResult<(Option<RecordingStream>, LiveReport)> {
+    /// the viewer to take it. The stream comes back only if the viewer took everything: dropping
+    /// one that still holds data waits without end (Rerun's gRPC client flushes on drop), so such
+    /// a stream is left to the process's exit.
+    pub fn finish(mut self, timeout: Duration) -> (Option<RecordingStream>, LiveReport) {
         let deadline = Instant::now() + timeout;
-        if let (Some(sender), Some(thinned)) = (&self.sender, self.pending.take()) {
-            // Frames at the very end that were not sent: say so in the viewer's log too, if
-            // there is room (a full queue means the viewer is not reading anyway).
-            let _ = sender.try_send(Delivery {
-                thinned: Some(thinned),
-                frames: Vec::new(),
-            });
+        let _ = self.deadline.set(deadline);
+        if let Some(sender) = &self.sender
+            && (self.pending.is_some() || !self.pending_faults.is_empty())
+        {
+            // The last stretch not sent, and its faults: for the viewer's log too, waiting for
+            // room no longer than the viewer has anyway.
+            let _ = sender.send_deadline(
+                Delivery {
+                    thinned: self.pending.take(),
+                    faults: std::mem::take(&mut self.pending_faults),
+                    frames: Vec::new(),
+                },
+                deadline,
+            );
         }
         drop(self.sender.take());
         let mut report = self.report;
-        match self.done.recv_deadline(deadline + FLUSH_GRACE) {
-            Ok(finished) => {
-                let (rec, values, delivered) = finished?;
+        let failure = match self.done.recv_deadline(deadline + FLUSH_GRACE) {
+            Ok(Ok((rec, values, flushed))) => {
                 report.values_logged = values;
-                report.delivered = delivered;
-                Ok((Some(rec), report))
+                match flushed {
+                    Ok(()) => {
+                        report.delivered = true;
+                        return (Some(rec), report);
+                    }
+                    Err(e) => {
+                        std::mem::forget(rec);
+                        match e {
+                            SinkFlushError::Timeout => format!(
+                                "the viewer did not take the recording within {:.0} s of the run's end",
+                                timeout.as_secs_f64()
+                            ),
+                            e => format!("the viewer is gone: {e}"),
+                        }
+                    }
+                }
             }
-            Err(_) => Ok((None, report)),
-        }
+            Ok(Err(e)) => format!("recording to the viewer failed: {e}"),
+            Err(_) => format!(
+                "the viewer did not take the recording within {:.0} s of the run's end",
+                timeout.as_secs_f64()
+            ),
+        };
+        report.failure = Some(failure);
+        (None, report)
     }
 }
 
@@ -193,12 +241,17 @@ impl LiveFeed {
 const FLUSH_GRACE: Duration = Duration::from_millis(500);
 
 /// The viewer's thread: record what arrives, send it at least every [`SEND_PERIOD`], and at the
-/// end flush it to the viewer, waiting at most `timeout`.
-fn feed(mut recorder: Recorder, deliveries: &Receiver<Delivery>, timeout: Duration) -> Finished {
+/// end flush it to the viewer, by the deadline `finish` set.
+fn feed(mut recorder: Recorder, deliveries: &Receiver<Delivery>, deadline: &OnceLock<Instant>) -> Finished {
     let mut last_send = Instant::now();
     loop {
         match deliveries.recv_timeout(SEND_PERIOD) {
-            Ok(Delivery { thinned, frames }) => {
+            Ok(Delivery {
+                thinned,
+                faults,
+                frames,
+            }) => {
+                recorder.record(&faults)?;
                 if let Some(thinned) = thinned {
                     recorder.note_thinned(thinned)?;
                 }
@@ -216,6 +269,10 @@ fn feed(mut recorder: Recorder, deliveries: &Receiver<Delivery>, timeout: Durati
         }
     }
     let (rec, values) = recorder.finish()?;
-    let delivered = rec.flush_with_timeout(timeout).is_ok();
-    Ok((rec, values, delivered))
+    // `finish` sets the deadline before it lets the queue close, which is how we got here.
+    let left = deadline
+        .get()
+        .map_or(Duration::ZERO, |d| d.saturating_duration_since(Instant::now()));
+    let flushed = rec.flush_with_timeout(left);
+    Ok((rec, values, flushed))
 }

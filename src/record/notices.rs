@@ -54,7 +54,7 @@ impl Notices {
         }
         let text = format!(
             "the viewer fell behind: {} frame(s) between t = {:.3} s and {:.3} s were not sent to it \
-             (the simulation kept its pace; the summary and any --save file have every step)",
+             (the simulation kept its pace; the summary and any --save file are not thinned)",
             gathered.frames, gathered.from, gathered.to
         );
         (self.thinned, self.last_thinning_report) = (None, gathered.to);

@@ -8,6 +8,15 @@ use rerun::dataframe::external::arrow::array::{Array, AsArray};
 use rerun::dataframe::external::arrow::datatypes::{DurationNanosecondType, Float64Type};
 use rerun::dataframe::{ChunkStoreConfig, EntityPath, QueryEngine, QueryExpression, ViewContentsSelector};
 
+/// Held by the tests whose assertions depend on real-time pacing (and by the heaviest
+/// neighbour, the headless browser), so that they do not run at once on a 2-core machine.
+static TIMING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+pub fn timing_sensitive() -> std::sync::MutexGuard<'static, ()> {
+    // A test that failed while holding it leaves nothing to repair.
+    TIMING.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 pub fn quadviz() -> Command {
     Command::new(env!("CARGO_BIN_EXE_quadviz"))
 }

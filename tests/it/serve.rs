@@ -7,7 +7,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
-use crate::common::{quadviz, scenario, write_paper_lasting};
+use crate::common::{quadviz, scenario, timing_sensitive, write_paper_lasting};
 use crate::live::free_port;
 
 /// The controllers' colours in `paper.toml` (SMC, SMC-BLF).
@@ -70,6 +70,7 @@ fn stop(mut child: Child, signal: libc::c_int) -> i32 {
 
 #[test]
 fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
+    let _timing = timing_sensitive();
     let setup = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/setup.sh"))
         .status()
         .expect("tests/browser/setup.sh runs");
@@ -124,11 +125,13 @@ fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
 }
 
 #[test]
-fn sigterm_ends_serving_cleanly_during_and_after_the_run() {
-    let (child, lines) = serve(&scenario("paper.toml"));
-    wait_for_line(&lines, "serving the web viewer: open ", Duration::from_secs(20));
-    std::thread::sleep(Duration::from_secs(1));
-    assert_eq!(stop(child, libc::SIGTERM), 143, "SIGTERM mid-run");
+fn signals_end_serving_cleanly_during_and_after_the_run() {
+    for (signal, code) in [(libc::SIGINT, 130), (libc::SIGTERM, 143)] {
+        let (child, lines) = serve(&scenario("paper.toml"));
+        wait_for_line(&lines, "serving the web viewer: open ", Duration::from_secs(20));
+        std::thread::sleep(Duration::from_secs(1));
+        assert_eq!(stop(child, signal), code, "signal {signal} mid-run");
+    }
     let dir = tempfile::tempdir().unwrap();
     let short = write_paper_lasting(dir.path(), "short.toml", 1.0);
     let (child, lines) = serve(&short);
