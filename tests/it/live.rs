@@ -180,7 +180,7 @@ fn a_viewer_that_resumes_gets_the_rest_and_the_run_kept_real_time() {
 /// A sink that blocks while its gate is closed, then writes to a file: a viewer that stops
 /// reading, in-process.
 struct GatedSink {
-    gate: Arc<(Mutex<bool>, Condvar)>,
+    gate: Gate,
     file: FileSink,
 }
 
@@ -206,6 +206,31 @@ impl LogSink for GatedSink {
     }
 }
 
+type Gate = Arc<(Mutex<bool>, Condvar)>;
+
+/// A live stream as quadviz opens one (its batcher), into a [`GatedSink`] writing `path`; and
+/// the gate, open.
+fn gated_live_stream(path: &Path) -> (rerun::RecordingStream, Gate) {
+    let gate: Gate = Arc::new((Mutex::new(true), Condvar::new()));
+    let rec = rerun::RecordingStreamBuilder::new("quadviz")
+        .batcher_config(LIVE_BATCHER)
+        .buffered()
+        .unwrap();
+    rec.set_sink(Box::new(GatedSink {
+        gate: gate.clone(),
+        file: FileSink::new(path).unwrap(),
+    }));
+    (rec, gate)
+}
+
+/// The paper's scenario lasting `seconds`, in `dir`, with every live stream at 1 kHz.
+fn paper_live_at_1khz(dir: &Path, seconds: f64) -> Scenario {
+    let mut scenario = Scenario::load(&write_paper_lasting(dir, "paper.toml", seconds)).unwrap();
+    scenario.record.live_scalar_rate = 1000.0;
+    scenario.record.live_pose_rate = 1000.0;
+    scenario
+}
+
 fn set_gate(gate: &(Mutex<bool>, Condvar), open: bool) {
     *gate.0.lock().unwrap() = open;
     gate.1.notify_all();
@@ -215,19 +240,9 @@ fn set_gate(gate: &(Mutex<bool>, Condvar), open: bool) {
 fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
     let _timing = timing_sensitive();
     let dir = tempfile::tempdir().unwrap();
-    let mut scenario = Scenario::load(&write_paper_lasting(dir.path(), "paper.toml", 5.0)).unwrap();
-    scenario.record.live_scalar_rate = 1000.0;
-    scenario.record.live_pose_rate = 1000.0;
+    let scenario = paper_live_at_1khz(dir.path(), 5.0);
     let (live_path, file_path) = (dir.path().join("live.rrd"), dir.path().join("file.rrd"));
-    let gate = Arc::new((Mutex::new(true), Condvar::new()));
-    let live = rerun::RecordingStreamBuilder::new("quadviz")
-        .batcher_config(LIVE_BATCHER)
-        .buffered()
-        .unwrap();
-    live.set_sink(Box::new(GatedSink {
-        gate: gate.clone(),
-        file: FileSink::new(&live_path).unwrap(),
-    }));
+    let (live, gate) = gated_live_stream(&live_path);
     let file = rerun::RecordingStreamBuilder::new("quadviz").save(&file_path).unwrap();
     // The viewer stops reading at once, and reads again 3 s into the 5 s run.
     set_gate(&gate, false);
@@ -276,19 +291,9 @@ fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
 #[test]
 fn a_fault_in_a_stretch_the_viewer_was_not_sent_still_reaches_its_events() {
     let dir = tempfile::tempdir().unwrap();
-    let mut scenario = Scenario::load(&write_paper_lasting(dir.path(), "paper.toml", 8.0)).unwrap();
-    scenario.record.live_scalar_rate = 1000.0;
-    scenario.record.live_pose_rate = 1000.0;
+    let scenario = paper_live_at_1khz(dir.path(), 8.0);
     let path = dir.path().join("live.rrd");
-    let gate = Arc::new((Mutex::new(true), Condvar::new()));
-    let rec = rerun::RecordingStreamBuilder::new("quadviz")
-        .batcher_config(LIVE_BATCHER)
-        .buffered()
-        .unwrap();
-    rec.set_sink(Box::new(GatedSink {
-        gate: gate.clone(),
-        file: FileSink::new(&path).unwrap(),
-    }));
+    let (rec, gate) = gated_live_stream(&path);
     let recorder = Recorder::new(rec, &scenario, Density::Live, quadviz::record::DEFAULT_FLUSH_ROWS).unwrap();
     let mut feed = LiveFeed::spawn(recorder).unwrap();
     set_gate(&gate, false);
