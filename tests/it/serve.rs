@@ -13,8 +13,20 @@ use crate::live::free_port;
 /// The controllers' colours in `paper.toml` (SMC, SMC-BLF).
 const CONTROLLER_COLOURS: &str = "230,75,53;55,126,220";
 
+/// A serving quadviz, killed if a failed assertion leaves it running (it would serve forever).
+struct Server(Child);
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+}
+
 /// quadviz serving `scenario` on free ports; its stderr, line by line.
-fn serve(scenario: &Path) -> (Child, Receiver<String>) {
+fn serve(scenario: &Path) -> (Server, Receiver<String>) {
     let (web, grpc) = (free_port(), free_port());
     let mut child = quadviz()
         .arg(scenario)
@@ -34,7 +46,7 @@ fn serve(scenario: &Path) -> (Child, Receiver<String>) {
             }
         }
     });
-    (child, received)
+    (Server(child), received)
 }
 
 /// The first line containing `text`, within `limit`; and every line seen until then.
@@ -52,12 +64,12 @@ fn wait_for_line(lines: &Receiver<String>, text: &str, limit: Duration) -> (Stri
 }
 
 /// Send `signal` and wait, at most 5 s, for the exit code.
-fn stop(mut child: Child, signal: libc::c_int) -> i32 {
+fn stop(mut server: Server, signal: libc::c_int) -> i32 {
     // SAFETY: kill(2) on our own child; no memory is involved.
-    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    assert_eq!(unsafe { libc::kill(server.0.id() as libc::pid_t, signal) }, 0);
     let started = Instant::now();
     loop {
-        if let Some(status) = child.try_wait().unwrap() {
+        if let Some(status) = server.0.try_wait().unwrap() {
             return status.code().expect("exited, not killed");
         }
         assert!(
