@@ -54,7 +54,6 @@ impl RunOptions {
 /// Where a run is recorded: a complete recording (a file or a pipe: every frame, however long it
 /// takes) and a live viewer (display rates, thinned rather than ever stalling the run); either,
 /// both or neither.
-#[derive(Default)]
 pub struct Recordings {
     pub complete: Option<RecordingStream>,
     pub live: Option<RecordingStream>,

@@ -1,8 +1,10 @@
 //! Helpers shared by the end-to-end tests: running the binary and reading recordings back.
 
 use std::collections::BTreeMap;
+use std::net::{TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::{Duration, Instant};
 
 use rerun::dataframe::external::arrow::array::{Array, AsArray};
 use rerun::dataframe::external::arrow::datatypes::{DurationNanosecondType, Float64Type};
@@ -36,6 +38,24 @@ pub fn write_paper_lasting(dir: &Path, name: &str, seconds: f64) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(&path, paper_lasting(seconds)).expect("the scenario is written");
     path
+}
+
+/// A free TCP port on the loopback interface.
+pub fn free_port() -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("a free port");
+    listener.local_addr().expect("its address").port()
+}
+
+/// Wait until something listens on `port`; panics after `limit`.
+pub fn wait_for_listener(port: u16, limit: Duration) {
+    let started = Instant::now();
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(
+            started.elapsed() < limit,
+            "nothing listens on port {port} after {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
 
 pub fn run_ok(command: &mut Command) -> Output {

@@ -4,12 +4,11 @@
 //! The viewer here is Rerun's own gRPC server (`rerun --serve-grpc`), paused with SIGSTOP; and,
 //! in-process, a sink that blocks until the test lets it go.
 
-use std::net::{TcpListener, TcpStream};
 use std::os::unix::process::CommandExt as _;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Condvar, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use quadviz::record::{Density, LIVE_BATCHER, LiveFeed, Recorder};
 use quadviz::scenario::Scenario;
@@ -18,31 +17,15 @@ use quadviz::sim::{Fault, Frame, Pacing, Simulation};
 use rerun::log::LogMsg;
 use rerun::sink::{FileSink, LogSink, SinkFlushError};
 
-use crate::common::{Recording, assert_rrd_verifies, quadviz, timing_sensitive, write_paper_lasting};
+use crate::common::{
+    Recording, assert_rrd_verifies, free_port, quadviz, timing_sensitive, wait_for_listener, write_paper_lasting,
+};
 
 /// What "pacing intact" means here: no step released more than 250 ms off its period (a stall
 /// behind the viewer lasts as long as the pause, seconds), and at most 5 % of deadlines missed
 /// (without real-time scheduling a busy 2-core machine preempts the simulation now and then).
 const MAX_PERIOD_ERROR: f64 = 0.25;
 const MAX_MISSED_SHARE: f64 = 0.05;
-
-/// A free TCP port on the loopback interface.
-pub fn free_port() -> u16 {
-    let listener = TcpListener::bind("127.0.0.1:0").expect("a free port");
-    listener.local_addr().expect("its address").port()
-}
-
-/// Wait until something listens on `port`; panics after `limit`.
-pub fn wait_for_listener(port: u16, limit: Duration) {
-    let started = Instant::now();
-    while TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(
-            started.elapsed() < limit,
-            "nothing listens on port {port} after {limit:?}"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
 
 /// Rerun's gRPC server in its own process group, so that a signal reaches both the `rerun`
 /// wrapper on PATH and the viewer binary it starts.

@@ -7,8 +7,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
-use crate::common::{quadviz, scenario, timing_sensitive, write_paper_lasting};
-use crate::live::free_port;
+use crate::common::{free_port, quadviz, scenario, timing_sensitive, write_paper_lasting};
 
 /// The controllers' colours in `paper.toml` (SMC, SMC-BLF).
 const CONTROLLER_COLOURS: &str = "230,75,53;55,126,220";
