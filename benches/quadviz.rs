@@ -28,6 +28,7 @@ use std::time::Instant;
 mod plain;
 
 use quadviz::campaign::{self, Campaign, CampaignOptions, Shard};
+use quadviz::output::Output;
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, Recordings, RunOptions};
 use quadviz::sim::Pacing;
@@ -211,7 +212,7 @@ fn campaign() {
     let controller_steps = 2e7;
     let wall = |threads: usize| {
         let options = CampaignOptions {
-            out: dir.path().join("bench.parquet"),
+            out: Output::resolve(&dir.path().join("bench.parquet"), "the results").expect("a temporary folder"),
             shard: Shard::WHOLE,
             threads: Some(threads),
             keep_worst: 0,

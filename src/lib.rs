@@ -11,7 +11,8 @@
 //!
 //! The layers, each importing only those before it: `channel` → `model`, `integrate`,
 //! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
-//! `sim` → `summary`, `record` → `session` → `campaign` → `cli`. A [`campaign`] runs many
+//! `sim` → `summary`, `record` → `session` → `campaign` → `cli`; `output` (how every file is
+//! written without destroying what was there) imports none of them. A [`campaign`] runs many
 //! scenarios made from one, headless, on every core, into Parquet rows and a summary of them.
 
 pub mod campaign;
@@ -23,6 +24,7 @@ pub mod disturbance;
 pub mod integrate;
 pub mod model;
 pub mod motors;
+pub mod output;
 pub mod record;
 pub mod reference;
 pub mod scenario;

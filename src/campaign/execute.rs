@@ -1,9 +1,8 @@
 //! Running a campaign's share of runs on a thread pool, streaming rows to Parquet, with progress
-//! and a clean stop; and merging shards.
+//! and a clean stop.
 
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -13,9 +12,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use super::picture::Picture;
-use super::results::{self, ResultsWriter, Row};
+use super::provenance::Provenance;
+use super::results;
 use super::spec::Campaign;
 use super::stats::{CampaignSummary, StatsBuilder};
+use super::worst::{self, WorstRuns};
+use super::writer::ResultsWriter;
+use crate::output::Output;
 
 /// Which share of the runs this process takes: shard `index` of `count`, a contiguous block.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,18 +41,19 @@ impl Shard {
 #[derive(Debug, Clone)]
 pub struct CampaignOptions {
     /// The results file.
-    pub out: PathBuf,
+    pub out: Output,
     pub shard: Shard,
     /// Worker threads; none for every core.
     pub threads: Option<usize>,
-    /// Write the N runs with the least margin of each controller as scenario files.
+    /// Write the N runs with the least margin of each controller as scenario files, into
+    /// [`worst::folder_for`] the results (checked with [`worst::check_folder`]).
     pub keep_worst: usize,
     /// Set from outside (a signal) to stop at the next runs; what finished is kept.
     pub stop: Arc<AtomicBool>,
     /// Report progress on stderr.
     pub progress: bool,
     /// Also record the campaign as a picture to this .rrd file.
-    pub save: Option<PathBuf>,
+    pub save: Option<Output>,
 }
 
 #[derive(Debug, Clone)]
@@ -62,7 +66,7 @@ pub struct CampaignReport {
     pub worst: Vec<PathBuf>,
 }
 
-/// Runs per batch handed to the pool: each batch is one row group of the results.
+/// Runs per batch handed to the pool.
 const BATCH: u64 = 256;
 
 /// Run this shard of `campaign`, writing its rows to `options.out`.
@@ -74,8 +78,10 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     }
     let pool = pool.build().context("starting the worker threads")?;
     let runs = options.shard.runs(campaign.total_runs());
-    let mut writer = ResultsWriter::create(&options.out, &campaign.columns())
-        .with_context(|| format!("cannot write the results to {}", options.out.display()))?;
+    let out = options.out.path().display();
+    let provenance = Provenance::new(campaign, [options.shard.index, options.shard.count], runs.clone());
+    let mut writer = ResultsWriter::create(&options.out, &campaign.columns(), provenance)
+        .with_context(|| format!("cannot write the results to {out}"))?;
     let mut stats = StatsBuilder::default();
     let mut worst = WorstRuns::new(options.keep_worst, options.shard);
     let mut picture = options
@@ -99,6 +105,7 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
                 .collect()
         });
         let mut batch = Vec::with_capacity(results.len() * 8);
+        let mut finished = 0;
         for result in results.iter().flatten() {
             let rows = results::rows(campaign, result);
             for row in &rows {
@@ -109,75 +116,32 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
                 picture.observe(&rows);
             }
             batch.extend(rows);
-            done += 1;
+            finished += 1;
         }
         writer
-            .write(&batch)
-            .with_context(|| format!("writing the results to {}", options.out.display()))?;
+            .write(&batch, finished)
+            .with_context(|| format!("writing the results to {out}"))?;
+        done += finished;
         start = end;
     }
     progress.finish();
+    let expected = runs.end - runs.start;
+    let partial = (done < expected).then(|| format!("stopped after {done} of {expected} runs"));
     writer
-        .close()
-        .with_context(|| format!("finishing the results file {}", options.out.display()))?;
-    let interrupted = done < runs.end - runs.start;
-    let worst = worst.write(campaign, &options.out)?;
-    if let (Some(picture), Some(path)) = (&picture, &options.save) {
+        .close(partial.clone())
+        .with_context(|| format!("finishing the results file {out}"))?;
+    let worst = worst.write(campaign, &worst::folder_for(options.out.path()))?;
+    if let (Some(picture), Some(output)) = (&picture, &options.save) {
         picture
-            .save(&campaign.name, path)
-            .with_context(|| format!("cannot write the recording to {}", path.display()))?;
+            .save(&campaign.name, output)
+            .with_context(|| format!("cannot write the recording to {}", output.path().display()))?;
     }
     Ok(CampaignReport {
-        summary: stats.finish(&campaign.name, interrupted),
+        summary: stats.finish(&campaign.name, partial.is_some(), partial),
         runs_done: done,
         wall_time: started.elapsed().as_secs_f64(),
         worst,
     })
-}
-
-/// Merge shard results into `out`, rows sorted by run, controller and channel as one process
-/// writes them; returns the summary of all of them.
-pub fn merge(name: &str, shards: &[PathBuf], out: &Path) -> anyhow::Result<CampaignSummary> {
-    let mut columns = None;
-    let mut rows: Vec<Row> = Vec::new();
-    for shard in shards {
-        let (names, shard_rows) =
-            results::read(shard).with_context(|| format!("reading the results {}", shard.display()))?;
-        match &columns {
-            None => columns = Some(names),
-            Some(first) if *first != names => anyhow::bail!(
-                "{} varies {names:?}, the first shard {first:?}: shards of one campaign vary the same fields",
-                shard.display()
-            ),
-            Some(_) => {}
-        }
-        rows.extend(shard_rows);
-    }
-    // Each run's rows are contiguous and in order within a shard: sort the runs, keep each
-    // run's own order.
-    rows.sort_by_key(|row| row.run);
-    let mut seen = BTreeMap::new();
-    for row in &rows {
-        *seen.entry(row.run).or_insert(0) += 1;
-    }
-    let controllers: std::collections::BTreeSet<&str> = rows.iter().map(|r| r.controller.as_str()).collect();
-    let per_run = controllers.len() * 4;
-    if let Some((run, n)) = seen.iter().find(|(_, n)| **n != per_run) {
-        anyhow::bail!("run {run} has {n} rows, not {per_run}: is a shard (or an earlier merge) given twice?");
-    }
-    let mut writer = ResultsWriter::create(out, &columns.unwrap_or_default())
-        .with_context(|| format!("cannot write the merged results to {}", out.display()))?;
-    let mut stats = StatsBuilder::default();
-    for chunk in rows.chunks(BATCH as usize * 8) {
-        for row in chunk {
-            stats.observe(row);
-        }
-        writer
-            .write(chunk)
-            .with_context(|| format!("writing {}", out.display()))?;
-    }
-    writer.close().with_context(|| format!("finishing {}", out.display()))?;
-    Ok(stats.finish(name, false))
 }
 
 /// Progress on stderr: a bar on a terminal, otherwise a plain line every few seconds.
@@ -249,76 +213,5 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish();
         }
-    }
-}
-
-/// The runs with the least margin, per controller.
-struct WorstRuns {
-    keep: usize,
-    /// Per controller: (faulted, margin, run), the worst first: a run that stopped on a fault,
-    /// then the least margin.
-    worst: BTreeMap<String, Vec<(bool, f64, u64)>>,
-    /// Names the files of a shard apart from those of the others.
-    suffix: String,
-}
-
-impl WorstRuns {
-    fn new(keep: usize, shard: Shard) -> Self {
-        Self {
-            keep,
-            worst: BTreeMap::new(),
-            suffix: if shard == Shard::WHOLE {
-                String::new()
-            } else {
-                format!(".shard-{}-of-{}", shard.index, shard.count)
-            },
-        }
-    }
-
-    /// One run's rows.
-    fn observe(&mut self, rows: &[Row]) {
-        if self.keep == 0 {
-            return;
-        }
-        let mut least: BTreeMap<&str, (bool, f64)> = BTreeMap::new();
-        for row in rows {
-            if let Some(m) = &row.metrics {
-                let entry = least.entry(&row.controller).or_insert((false, f64::INFINITY));
-                *entry = (entry.0 || m.fault.is_some(), entry.1.min(m.margin));
-            }
-        }
-        for (controller, (faulted, margin)) in least {
-            let list = self.worst.entry(controller.to_owned()).or_default();
-            list.push((faulted, margin, rows[0].run));
-            list.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-            list.truncate(self.keep);
-        }
-    }
-
-    /// Write each as an ordinary scenario next to `out`: `worst-CONTROLLER-K.toml`.
-    fn write(&self, campaign: &Campaign, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
-        let dir = out.parent().unwrap_or(Path::new(""));
-        let mut written = Vec::new();
-        for (controller, list) in &self.worst {
-            for (k, (faulted, margin, run)) in list.iter().enumerate() {
-                let spec = campaign.run_spec(*run);
-                let path = dir.join(format!("worst-{controller}-{}{}.toml", k + 1, self.suffix));
-                let what = if *faulted {
-                    "stopped on a fault; least margin"
-                } else {
-                    "least margin"
-                };
-                let text = format!(
-                    "# Run {run} of campaign {} ({}): {controller} {what} {margin}.\n# Every sampled value is written in; run it with `quadviz {} --save worst.rrd`.\n{}",
-                    campaign.name,
-                    campaign.path.display(),
-                    path.display(),
-                    campaign.scenario_text(&spec)
-                );
-                std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
-                written.push(path);
-            }
-        }
-        Ok(written)
     }
 }

@@ -1,22 +1,23 @@
 //! The campaign as a picture, in a Rerun recording: per controller, the distribution of the
 //! margin (a histogram) and the margin against each varied parameter (scatters), with a layout.
 
-use std::path::Path;
-
 use rerun::blueprint::{BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, Vertical};
 use rerun::{BarChart, Color, Points2D};
 
 use super::results::Row;
+use super::sample::Sample;
+use crate::output::Output;
 use crate::scenario::Scenario;
 
 /// Bins of the margin histogram.
 const BINS: usize = 40;
 
-/// Each run's varied values and each controller's least margin over its channels.
+/// Each run's varied values and each controller's least margin over its channels: of every run
+/// up to [`super::sample::SAMPLE`], of a uniform sample of that many beyond (so that memory stays bounded).
 pub struct Picture {
     columns: Vec<String>,
     controllers: Vec<(String, Color)>,
-    runs: Vec<(Vec<f64>, Vec<Option<f64>>)>,
+    runs: Sample<(Vec<f64>, Vec<Option<f64>>)>,
 }
 
 impl Picture {
@@ -29,7 +30,7 @@ impl Picture {
         Self {
             columns,
             controllers,
-            runs: Vec::new(),
+            runs: Sample::default(),
         }
     }
 
@@ -46,25 +47,26 @@ impl Picture {
                     .reduce(f64::min)
             })
             .collect();
-        self.runs.push((first.values.clone(), margins));
+        self.runs.offer(first.run, (first.values.clone(), margins));
     }
 
     /// Write the recording to `path`. Both axes of a scatter are scaled to [0, 1] (a 2D view
     /// keeps its aspect), with their ranges in the view's title; larger margins are up.
-    pub fn save(&self, name: &str, path: &Path) -> anyhow::Result<()> {
-        let margins = self.runs.iter().flat_map(|(_, m)| m.iter().flatten().copied());
+    pub fn save(&self, name: &str, output: &Output) -> anyhow::Result<()> {
+        let pending = output.begin()?;
+        let margins = self.runs.values().flat_map(|(_, m)| m.iter().flatten().copied());
         let (lo, hi) = range(margins);
         let ranges: Vec<(f64, f64)> = (0..self.columns.len())
-            .map(|c| range(self.runs.iter().map(|(values, _)| values[c])))
+            .map(|c| range(self.runs.values().map(|(values, _)| values[c])))
             .collect();
         let rec = rerun::RecordingStreamBuilder::new("quadviz-campaign")
             .with_blueprint(self.blueprint((lo, hi), &ranges))
-            .save(path)?;
+            .save(pending.path())?;
         rec.send_recording_name(name.to_owned()).ok();
         let unit = |v: f64, (a, b): (f64, f64)| if b > a { ((v - a) / (b - a)) as f32 } else { 0.5 };
         for (k, (controller, color)) in self.controllers.iter().enumerate() {
             let mut counts = vec![0u64; BINS];
-            for m in self.runs.iter().filter_map(|(_, m)| m[k]) {
+            for m in self.runs.values().filter_map(|(_, m)| m[k]) {
                 counts[((unit(m, (lo, hi)) * BINS as f32) as usize).min(BINS - 1)] += 1;
             }
             rec.log_static(
@@ -74,7 +76,7 @@ impl Picture {
             for (c, column) in self.columns.iter().enumerate() {
                 let points: Vec<[f32; 2]> = self
                     .runs
-                    .iter()
+                    .values()
                     .filter_map(|(values, m)| m[k].map(|m| [unit(values[c], ranges[c]), 1.0 - unit(m, (lo, hi))]))
                     .collect();
                 rec.log_static(
@@ -84,6 +86,9 @@ impl Picture {
             }
         }
         rec.flush_blocking()?;
+        // Dropping the stream writes the file's footer.
+        drop(rec);
+        pending.commit()?;
         Ok(())
     }
 

@@ -1,5 +1,5 @@
-//! The results file: one row per run × controller × channel, written to Parquet in row groups as
-//! the runs finish (memory stays flat), and read back to merge shards.
+//! The results file's rows: one per run × controller × channel, as Arrow batches for Parquet
+//! (`writer` writes them), and read back, batch by batch, to merge shards.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -8,11 +8,9 @@ use std::sync::Arc;
 use arrow_array::builder::{BooleanBuilder, Float64Builder, StringBuilder, UInt64Builder};
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
-use parquet::arrow::ArrowWriter;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use parquet::basic::Compression;
-use parquet::file::properties::WriterProperties;
 
+use super::provenance::Provenance;
 use super::runs::RunResult;
 use super::spec::Campaign;
 use crate::channel::Channel;
@@ -122,7 +120,7 @@ pub fn schema(columns: &[String]) -> SchemaRef {
     Arc::new(Schema::new(fields))
 }
 
-fn batch(schema: &SchemaRef, columns: usize, rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
+pub(super) fn batch(schema: &SchemaRef, columns: usize, rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
     let mut run = UInt64Builder::new();
     let mut seed = UInt64Builder::new();
     let mut values: Vec<Float64Builder> = (0..columns).map(|_| Float64Builder::new()).collect();
@@ -177,133 +175,109 @@ fn batch(schema: &SchemaRef, columns: usize, rows: &[Row]) -> parquet::errors::R
     Ok(RecordBatch::try_new(schema.clone(), arrays)?)
 }
 
-/// Rows streamed to a Parquet file, one row group per [`ResultsWriter::write`]. The file is
-/// written under a temporary name and takes its own when closed, so that a file of that name is
-/// always complete.
-pub struct ResultsWriter {
-    /// None once closed.
-    writer: Option<ArrowWriter<File>>,
-    schema: SchemaRef,
-    columns: usize,
-    partial: PathBuf,
+/// A results file opened for reading: what it holds, and its rows batch by batch.
+pub struct ResultsReader {
+    pub provenance: Option<Provenance>,
+    /// The names of the varied columns.
+    pub columns: Vec<String>,
+    batches: parquet::arrow::arrow_reader::ParquetRecordBatchReader,
     path: PathBuf,
 }
 
-impl ResultsWriter {
-    pub fn create(path: &Path, columns: &[String]) -> parquet::errors::Result<Self> {
-        let partial = path.with_extension("parquet.partial");
-        let schema = schema(columns);
-        let properties = WriterProperties::builder().set_compression(Compression::SNAPPY).build();
-        let file = File::create(&partial)?;
-        let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties)).inspect_err(|_| {
-            let _ = std::fs::remove_file(&partial);
-        })?;
+impl ResultsReader {
+    pub fn open(path: &Path) -> parquet::errors::Result<Self> {
+        let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?;
+        let not_ours =
+            || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
+        let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
+        let varied = names.len().checked_sub(2 + 4 + METRICS.len()).ok_or_else(not_ours)?;
+        if names[..2] != ["run", "seed"] || names[2 + varied] != "controller" {
+            return Err(not_ours());
+        }
+        let provenance = Provenance::of(builder.metadata().file_metadata(), path)?;
         Ok(Self {
-            writer: Some(writer),
-            schema,
-            columns: columns.len(),
-            partial,
+            provenance,
+            columns: names[2..2 + varied].to_vec(),
+            batches: builder.build()?,
             path: path.to_owned(),
         })
     }
 
-    /// Write `rows` as one row group.
-    pub fn write(&mut self, rows: &[Row]) -> parquet::errors::Result<()> {
-        let batch = batch(&self.schema, self.columns, rows)?;
-        let writer = self
-            .writer
-            .as_mut()
-            .expect("a writer is open until close, which consumes it");
-        writer.write(&batch)?;
-        writer.flush()
-    }
-
-    /// Finish the file (its footer) and give it its name.
-    pub fn close(mut self) -> parquet::errors::Result<()> {
-        if let Some(writer) = self.writer.take() {
-            writer.close()?;
-        }
-        std::fs::rename(&self.partial, &self.path)?;
-        Ok(())
-    }
-}
-
-impl Drop for ResultsWriter {
-    /// A writer dropped unclosed (an error on the way) leaves no partial file behind.
-    fn drop(&mut self) {
-        if self.writer.take().is_some() {
-            let _ = std::fs::remove_file(&self.partial);
+    /// The next batch of rows; none at the end.
+    pub fn next_rows(&mut self) -> parquet::errors::Result<Option<Vec<Row>>> {
+        match self.batches.next() {
+            Some(batch) => rows_of(&batch?, self.columns.len(), &self.path).map(Some),
+            None => Ok(None),
         }
     }
 }
 
 /// Every row of a results file, and the names of its varied columns.
 pub fn read(path: &Path) -> parquet::errors::Result<(Vec<String>, Vec<Row>)> {
-    let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?;
-    let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
-    let not_ours = || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
-    let varied = names.len().checked_sub(2 + 4 + METRICS.len()).ok_or_else(not_ours)?;
-    if names[..2] != ["run", "seed"] || names[2 + varied] != "controller" {
-        return Err(not_ours());
-    }
-    let columns = names[2..2 + varied].to_vec();
+    let mut reader = ResultsReader::open(path)?;
     let mut rows = Vec::new();
-    for batch in builder.build()? {
-        let batch = batch?;
-        let column = |i: usize| batch.column(i).clone();
-        let u64s = |i| column(i).as_any().downcast_ref::<UInt64Array>().cloned();
-        let f64s = |i| column(i).as_any().downcast_ref::<Float64Array>().cloned();
-        let strs = |i| column(i).as_any().downcast_ref::<StringArray>().cloned();
-        let bad = || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
-        let (run, seed) = (u64s(0).ok_or_else(bad)?, u64s(1).ok_or_else(bad)?);
-        let values: Vec<Float64Array> = (2..2 + varied).map(f64s).collect::<Option<_>>().ok_or_else(bad)?;
-        let base = 2 + varied;
-        let [controller, law, channel, rejected] = [0, 1, 2, 3].map(|k| strs(base + k));
-        let (controller, law, channel, rejected) = (
-            controller.ok_or_else(bad)?,
-            law.ok_or_else(bad)?,
-            channel.ok_or_else(bad)?,
-            rejected.ok_or_else(bad)?,
-        );
-        let m = base + 4;
-        let f = |k: usize| f64s(m + k).ok_or_else(bad);
-        let (max_abs_output, margin, outside, max_abs_error) = (f(0)?, f(2)?, f(3)?, f(4)?);
-        let (reaching_time, reaching_bound, settling_time, rms) = (f(5)?, f(6)?, f(7)?, f(8)?);
-        let (chattering, steady, fault_time) = (f(9)?, f(10)?, f(12)?);
-        let held = column(m + 1)
-            .as_any()
-            .downcast_ref::<BooleanArray>()
-            .cloned()
-            .ok_or_else(bad)?;
-        let fault = strs(m + 11).ok_or_else(bad)?;
-        let opt = |a: &Float64Array, i: usize| (!a.is_null(i)).then(|| a.value(i));
-        let text = |a: &StringArray, i: usize| (!a.is_null(i)).then(|| a.value(i).to_owned());
-        for i in 0..batch.num_rows() {
-            rows.push(Row {
-                run: run.value(i),
-                seed: seed.value(i),
-                values: values.iter().map(|a| a.value(i)).collect(),
-                controller: controller.value(i).to_owned(),
-                law: law.value(i).to_owned(),
-                channel: channel.value(i).to_owned(),
-                rejected: text(&rejected, i),
-                metrics: (!held.is_null(i)).then(|| Metrics {
-                    max_abs_output: max_abs_output.value(i),
-                    constraint_held: held.value(i),
-                    margin: margin.value(i),
-                    time_outside_constraint: outside.value(i),
-                    max_abs_error: max_abs_error.value(i),
-                    reaching_time: opt(&reaching_time, i),
-                    reaching_bound: reaching_bound.value(i),
-                    settling_time: opt(&settling_time, i),
-                    rms_error: rms.value(i),
-                    chattering: chattering.value(i),
-                    steady_chattering: steady.value(i),
-                    fault: text(&fault, i),
-                    fault_time: opt(&fault_time, i),
-                }),
-            });
-        }
+    while let Some(batch) = reader.next_rows()? {
+        rows.extend(batch);
     }
-    Ok((columns, rows))
+    Ok((reader.columns, rows))
+}
+
+/// The rows of one record batch with `varied` varied columns.
+fn rows_of(batch: &RecordBatch, varied: usize, path: &Path) -> parquet::errors::Result<Vec<Row>> {
+    let mut rows = Vec::with_capacity(batch.num_rows());
+    let column = |i: usize| batch.column(i).clone();
+    let u64s = |i| column(i).as_any().downcast_ref::<UInt64Array>().cloned();
+    let f64s = |i| column(i).as_any().downcast_ref::<Float64Array>().cloned();
+    let strs = |i| column(i).as_any().downcast_ref::<StringArray>().cloned();
+    let bad = || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
+    let (run, seed) = (u64s(0).ok_or_else(bad)?, u64s(1).ok_or_else(bad)?);
+    let values: Vec<Float64Array> = (2..2 + varied).map(f64s).collect::<Option<_>>().ok_or_else(bad)?;
+    let base = 2 + varied;
+    let [controller, law, channel, rejected] = [0, 1, 2, 3].map(|k| strs(base + k));
+    let (controller, law, channel, rejected) = (
+        controller.ok_or_else(bad)?,
+        law.ok_or_else(bad)?,
+        channel.ok_or_else(bad)?,
+        rejected.ok_or_else(bad)?,
+    );
+    let m = base + 4;
+    let f = |k: usize| f64s(m + k).ok_or_else(bad);
+    let (max_abs_output, margin, outside, max_abs_error) = (f(0)?, f(2)?, f(3)?, f(4)?);
+    let (reaching_time, reaching_bound, settling_time, rms) = (f(5)?, f(6)?, f(7)?, f(8)?);
+    let (chattering, steady, fault_time) = (f(9)?, f(10)?, f(12)?);
+    let held = column(m + 1)
+        .as_any()
+        .downcast_ref::<BooleanArray>()
+        .cloned()
+        .ok_or_else(bad)?;
+    let fault = strs(m + 11).ok_or_else(bad)?;
+    let opt = |a: &Float64Array, i: usize| (!a.is_null(i)).then(|| a.value(i));
+    let text = |a: &StringArray, i: usize| (!a.is_null(i)).then(|| a.value(i).to_owned());
+    for i in 0..batch.num_rows() {
+        rows.push(Row {
+            run: run.value(i),
+            seed: seed.value(i),
+            values: values.iter().map(|a| a.value(i)).collect(),
+            controller: controller.value(i).to_owned(),
+            law: law.value(i).to_owned(),
+            channel: channel.value(i).to_owned(),
+            rejected: text(&rejected, i),
+            metrics: (!held.is_null(i)).then(|| Metrics {
+                max_abs_output: max_abs_output.value(i),
+                constraint_held: held.value(i),
+                margin: margin.value(i),
+                time_outside_constraint: outside.value(i),
+                max_abs_error: max_abs_error.value(i),
+                reaching_time: opt(&reaching_time, i),
+                reaching_bound: reaching_bound.value(i),
+                settling_time: opt(&settling_time, i),
+                rms_error: rms.value(i),
+                chattering: chattering.value(i),
+                steady_chattering: steady.value(i),
+                fault: text(&fault, i),
+                fault_time: opt(&fault_time, i),
+            }),
+        });
+    }
+    Ok(rows)
 }

@@ -7,7 +7,7 @@ use serde::Deserialize;
 use toml_edit::ImDocument;
 
 use super::fields::{FieldSet, Target};
-use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite};
+use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
 
 /// How one field varies. In a campaign file: one `[[vary]]` entry with `field` and exactly one
 /// of these keys.
@@ -138,12 +138,15 @@ const MAX_RUNS: u64 = 100_000_000;
 impl Campaign {
     /// Read and validate a campaign file, and its base scenario.
     pub fn load(path: &Path) -> Result<Campaign, CampaignError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
+        let read_error = |reason: String| {
             CampaignError::Invalid(ScenarioError::Read {
                 path: path.to_owned(),
-                reason: e.to_string(),
+                reason,
             })
-        })?;
+        };
+        let bytes = read_capped(path).map_err(read_error)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| read_error("not UTF-8 text: a campaign is a TOML text file".into()))?;
         Campaign::parse(&text, path)
     }
 
@@ -169,15 +172,17 @@ impl Campaign {
             ));
         }
         let base_path = path.parent().unwrap_or(Path::new("")).join(&raw.base);
-        let base_text = std::fs::read_to_string(&base_path).map_err(|e| {
-            fail(
-                root.clone().key("base"),
-                format!(
-                    "cannot read the base scenario {}: {e} (the path is relative to the campaign file)",
-                    base_path.display()
-                ),
-            )
-        })?;
+        let base_text = read_capped(&base_path)
+            .and_then(|bytes| String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_owned()))
+            .map_err(|e| {
+                fail(
+                    root.clone().key("base"),
+                    format!(
+                        "cannot read the base scenario {}: {e} (the path is relative to the campaign file)",
+                        base_path.display()
+                    ),
+                )
+            })?;
         let base = Scenario::parse(&base_text, &base_path).map_err(invalid)?;
         let base_document = base_text.parse().map_err(|e| {
             fail(

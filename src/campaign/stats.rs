@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use super::results::Row;
+use super::sample::{SAMPLE, Sample};
 use crate::channel::Channel;
 
 /// z of a two-sided 95 % interval.
@@ -26,6 +27,9 @@ pub struct CampaignSummary {
     pub controllers: Vec<ControllerStats>,
     /// Whether the campaign was stopped (signal) before its end: the figures cover what ran.
     pub interrupted: bool,
+    /// Why these figures do not cover the whole campaign (a stop, shards missing from a merge);
+    /// none when they do.
+    pub partial: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -60,6 +64,9 @@ pub struct ChannelStats {
     /// Total variation of the input per second, input units per s.
     pub tv_median: f64,
     pub tv_p95: f64,
+    /// Beyond this many runs the quantiles above are those of a uniform sample of this many
+    /// (the same for every thread and shard count); none when they cover every run.
+    pub sampled: Option<u64>,
 }
 
 /// One run of one controller, as its rows come in.
@@ -74,8 +81,8 @@ struct RunSoFar {
 }
 
 /// What the summary keeps of one controller's rows: counters, the worst run, and the settling
-/// times and TVs for their quantiles (16 bytes per run and channel), so that a campaign's memory
-/// hardly grows with its runs. A run's rows come together (one process writes them so, and a
+/// times and TVs for their quantiles (16 bytes per run and channel, up to [`SAMPLE`] runs), so
+/// that a campaign's memory is bounded whatever its runs. A run's rows come together (one process writes them so, and a
 /// merge sorts by run).
 #[derive(Default)]
 struct Gathered {
@@ -85,8 +92,8 @@ struct Gathered {
     faults: u64,
     current: Option<RunSoFar>,
     worst: Option<RunSoFar>,
-    /// Per channel, in [`Channel::ALL`] order: settling times (∞ for never) and TVs.
-    channels: BTreeMap<usize, (String, Vec<f64>, Vec<f64>)>,
+    /// Per channel, in [`Channel::ALL`] order.
+    channels: BTreeMap<usize, ChannelGathered>,
 }
 
 impl Gathered {
@@ -104,6 +111,14 @@ impl Gathered {
             }
         }
     }
+}
+
+/// One channel's rows: each run's settling time (∞ for never) and TV, sampled beyond
+/// [`SAMPLE`] runs, and the exact count of runs that never settled.
+struct ChannelGathered {
+    name: String,
+    runs: Sample<(f64, f64)>,
+    never_settled: u64,
 }
 
 /// A campaign summary being gathered, row by row.
@@ -160,18 +175,22 @@ impl StatsBuilder {
         if m.margin < current.margin {
             (current.margin, current.channel) = (m.margin, index);
         }
-        let channel = g
-            .channels
-            .entry(index)
-            .or_insert((row.channel.clone(), Vec::new(), Vec::new()));
+        let channel = g.channels.entry(index).or_insert_with(|| ChannelGathered {
+            name: row.channel.clone(),
+            runs: Sample::default(),
+            never_settled: 0,
+        });
         // A run cut short by a fault did not settle, whatever it did before.
         let settled = m.settling_time.filter(|_| m.fault.is_none());
-        channel.1.push(settled.unwrap_or(f64::INFINITY));
-        channel.2.push(m.chattering);
+        channel.never_settled += u64::from(settled.is_none());
+        channel
+            .runs
+            .offer(row.run, (settled.unwrap_or(f64::INFINITY), m.chattering));
     }
 
     /// The summary of every row observed.
-    pub fn finish(mut self, campaign: &str, interrupted: bool) -> CampaignSummary {
+    /// `partial` says why the rows are not the whole campaign, if they are not.
+    pub fn finish(mut self, campaign: &str, interrupted: bool, partial: Option<String>) -> CampaignSummary {
         for g in self.gathered.values_mut() {
             g.close_run();
         }
@@ -182,7 +201,7 @@ impl StatsBuilder {
                 let g = &self.gathered[name];
                 let (n, violations) = (g.runs, g.violations);
                 let worst = g.worst.map(|w| {
-                    let channel = g.channels.get(&w.channel).map_or(String::new(), |c| c.0.clone());
+                    let channel = g.channels.get(&w.channel).map_or(String::new(), |c| c.name.clone());
                     (w.run, w.margin, channel)
                 });
                 ControllerStats {
@@ -199,15 +218,18 @@ impl StatsBuilder {
                     channels: g
                         .channels
                         .values()
-                        .map(|(channel, settling, tv)| {
+                        .map(|channel| {
                             let finite = |v: f64| v.is_finite().then_some(v);
+                            let settling: Vec<f64> = channel.runs.values().map(|v| v.0).collect();
+                            let tv: Vec<f64> = channel.runs.values().map(|v| v.1).collect();
                             ChannelStats {
-                                channel: channel.clone(),
-                                settling_median: finite(quantile(settling, 0.5)),
-                                settling_p95: finite(quantile(settling, 0.95)),
-                                never_settled: settling.iter().filter(|s| s.is_infinite()).count() as u64,
-                                tv_median: quantile(tv, 0.5),
-                                tv_p95: quantile(tv, 0.95),
+                                channel: channel.name.clone(),
+                                settling_median: finite(quantile(&settling, 0.5)),
+                                settling_p95: finite(quantile(&settling, 0.95)),
+                                never_settled: channel.never_settled,
+                                tv_median: quantile(&tv, 0.5),
+                                tv_p95: quantile(&tv, 0.95),
+                                sampled: (channel.runs.seen() > SAMPLE as u64).then_some(SAMPLE as u64),
                             }
                         })
                         .collect(),
@@ -221,6 +243,7 @@ impl StatsBuilder {
             rejections: self.rejections,
             controllers,
             interrupted,
+            partial,
         }
     }
 }
@@ -257,6 +280,9 @@ impl CampaignSummary {
     pub fn table(&self) -> String {
         let mut out = String::new();
         let opt = |v: Option<f64>| v.map_or("never".to_owned(), |v| format!("{v:.3}"));
+        if let Some(partial) = &self.partial {
+            let _ = writeln!(out, "PARTIAL: {partial}: these figures are not the whole campaign's");
+        }
         let _ = writeln!(
             out,
             "campaign {}: {} runs, {} rejected",
@@ -311,6 +337,17 @@ impl CampaignSummary {
         }
         if self.interrupted {
             let _ = writeln!(out, "interrupted: the figures cover the runs that finished");
+        }
+        if let Some(n) = self
+            .controllers
+            .iter()
+            .flat_map(|c| &c.channels)
+            .find_map(|c| c.sampled)
+        {
+            let _ = writeln!(
+                out,
+                "settling and TV/s quantiles: of a uniform sample of {n} runs (the same on every machine and shard count)"
+            );
         }
         out
     }

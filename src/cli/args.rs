@@ -69,7 +69,8 @@ pub struct CampaignArgs {
     pub save: Option<PathBuf>,
 
     /// Write the N runs with the least margin of each controller as scenario files
-    /// (worst-CONTROLLER-K.toml, next to the results).
+    /// (worst-CONTROLLER-K.toml) into a folder of their own beside the results, RESULTS.worst/,
+    /// replacing the set an earlier run wrote there.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub keep_worst: usize,
 
@@ -110,6 +111,12 @@ pub enum CampaignCommand {
         #[arg(long, value_name = "FILE.json")]
         summary: Option<PathBuf>,
 
+        /// Merge an incomplete set of shards (some missing, or stopped early). Without it such a
+        /// set is refused; with it the results file, the summary and the table say "partial" and
+        /// which shards are missing.
+        #[arg(long)]
+        partial: bool,
+
         /// Print nothing but errors.
         #[arg(long, short)]
         quiet: bool,
@@ -144,6 +151,10 @@ pub struct RunArgs {
     /// Print only warnings and errors, not the summary table.
     #[arg(long, short)]
     pub quiet: bool,
+
+    /// Write a complete recording (--save, --stdout) even when it is estimated above 16 GiB.
+    #[arg(long)]
+    pub allow_large: bool,
 
     /// Rate at which a live viewer is sent every plot series, Hz (default: the scenario's
     /// [record] live_scalar_rate, 200 Hz). A file always gets its own rate.

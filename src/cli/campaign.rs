@@ -8,9 +8,10 @@ use std::sync::atomic::AtomicBool;
 use anyhow::Context as _;
 
 use super::args::{CampaignArgs, CampaignCommand};
-use super::execute::Failure;
+use super::execute::{Failure, read_input};
 use super::plan::Plan;
 use crate::campaign::{self, Campaign, CampaignOptions, CampaignSummary, Shard};
+use crate::output::{self, Output};
 
 /// A campaign run, resolved.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +34,8 @@ pub struct MergePlan {
     pub shards: Vec<PathBuf>,
     pub out: PathBuf,
     pub summary: Option<PathBuf>,
+    /// Merge an incomplete set, marked as partial.
+    pub partial: bool,
     pub quiet: bool,
 }
 
@@ -43,6 +46,7 @@ impl CampaignArgs {
             shards,
             out,
             summary,
+            partial,
             quiet,
         }) = self.merge
         {
@@ -50,6 +54,7 @@ impl CampaignArgs {
                 shards,
                 out,
                 summary,
+                partial,
                 quiet,
             }));
         }
@@ -86,18 +91,28 @@ pub fn shard(
     };
     let (index, count) = if let Some(pair) = explicit {
         pair
-    } else if let (Some(id), Some(count)) = (number("SLURM_ARRAY_TASK_ID")?, number("SLURM_ARRAY_TASK_COUNT")?) {
+    } else if let Some((id, count)) = both("SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", &number)? {
         let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        (
-            id.checked_sub(min)
-                .ok_or("SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN")?,
-            count,
-        )
+        let step = number("SLURM_ARRAY_TASK_STEP")?.unwrap_or(1).max(1);
+        let offset = id
+            .checked_sub(min)
+            .ok_or("SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN")?;
+        if offset % step != 0 {
+            return Err(format!(
+                "SLURM_ARRAY_TASK_ID={id} is not SLURM_ARRAY_TASK_MIN={min} plus a multiple of SLURM_ARRAY_TASK_STEP={step}"
+            ));
+        }
+        (offset / step, count)
     } else if let Some(index) = number("JOB_COMPLETION_INDEX")? {
         let count = shards.ok_or(
             "JOB_COMPLETION_INDEX is set but not the shard count: give --shards N (Kubernetes does not pass it)",
         )?;
         (index, count)
+    } else if let Some(count) = shards {
+        return Err(format!(
+            "--shards {count} is given but JOB_COMPLETION_INDEX is not set: --shards is for a Kubernetes \
+             Indexed Job; elsewhere give --shard I/{count}"
+        ));
     } else {
         return Ok(Shard::WHOLE);
     };
@@ -105,6 +120,27 @@ pub fn shard(
         return Err(format!("shard {index} of {count}: the index must be in 0..{count}"));
     }
     Ok(Shard { index, count })
+}
+
+/// Both of a pair of variables, or neither; one without the other is an error, never a silent
+/// run of the whole campaign in every task.
+fn both(
+    first: &str,
+    second: &str,
+    number: &impl Fn(&str) -> Result<Option<u64>, String>,
+) -> Result<Option<(u64, u64)>, String> {
+    match (number(first)?, number(second)?) {
+        (Some(a), Some(b)) => Ok(Some((a, b))),
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(format!(
+            "{first} is set but not {second}: this looks like a cluster job with part of its environment; \
+             set both, or give --shard I/N"
+        )),
+        (None, Some(_)) => Err(format!(
+            "{second} is set but not {first}: this looks like a cluster job with part of its environment; \
+             set both, or give --shard I/N"
+        )),
+    }
 }
 
 /// Where a shard's results go by default: NAME.parquet, or NAME.shard-I-of-N.parquet.
@@ -121,7 +157,15 @@ fn default_out(campaign: &Path, shard: Shard) -> PathBuf {
 }
 
 pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
-    let campaign = Campaign::load(&plan.campaign).map_err(|e| Failure::BadInput(e.to_string()))?;
+    let path = plan.campaign.clone();
+    let Some(loaded) = read_input(&stop, move || Campaign::load(&path)) else {
+        eprintln!(
+            "quadviz: stopped while reading {}; nothing was run",
+            plan.campaign.display()
+        );
+        return Ok(());
+    };
+    let campaign = loaded.map_err(|e| Failure::BadInput(e.to_string()))?;
     // Once for the campaign, not once per run: the runs vary the base, whose warnings these are.
     for warning in &campaign.base.warnings {
         eprintln!(
@@ -130,10 +174,43 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
             campaign.base_path.display()
         );
     }
-    let out = plan
+    // Every output resolved and checked before the first run.
+    let out_path = plan
         .out
         .clone()
         .unwrap_or_else(|| default_out(&plan.campaign, plan.shard));
+    let out = resolve(&out_path, "the results (--out)")?;
+    let summary = plan
+        .summary
+        .as_deref()
+        .map(|p| resolve(p, "the summary (--summary)"))
+        .transpose()?;
+    let save = plan
+        .save
+        .as_deref()
+        .map(|p| resolve(p, "the picture (--save)"))
+        .transpose()?;
+    let mut outputs = vec![("the results (--out)", &out)];
+    outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
+    outputs.extend(save.iter().map(|o| ("the picture (--save)", o)));
+    let inputs = [
+        ("the campaign", campaign.path.as_path()),
+        ("its base scenario", campaign.base_path.as_path()),
+    ];
+    output::check_distinct(&inputs, &outputs).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+    if plan.keep_worst > 0 {
+        let folder = campaign::worst_folder(out.path());
+        campaign::check_worst_folder(&folder).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+        for (what, input) in inputs {
+            if input.parent().and_then(|p| p.canonicalize().ok()) == folder.canonicalize().ok() {
+                return Err(Failure::BadInput(format!(
+                    "quadviz: {what} {} is inside {}, where --keep-worst replaces its files: move it",
+                    input.display(),
+                    folder.display()
+                )));
+            }
+        }
+    }
     let options = CampaignOptions {
         out: out.clone(),
         shard: plan.shard,
@@ -141,26 +218,38 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         keep_worst: plan.keep_worst,
         stop,
         progress: !plan.quiet,
-        save: plan.save.clone(),
+        save,
     };
     let report = campaign::execute(&campaign, &options).map_err(Failure::Run)?;
+    // A stop is said even with --quiet: what the user has now is not the whole campaign.
+    if let Some(partial) = &report.summary.partial {
+        eprintln!(
+            "quadviz: {partial}: {} holds those runs, marked partial",
+            out.path().display()
+        );
+    }
     if !plan.quiet {
         println!("{}", report.summary.table());
         println!(
             "{} runs in {:.2} s wall, results in {}",
             report.runs_done,
             report.wall_time,
-            out.display()
+            out.path().display()
         );
         for path in &report.worst {
             println!("worst run: {}", path.display());
         }
     }
-    write_summary(plan.summary.as_deref(), &report.summary)
+    write_summary(summary.as_ref(), &report.summary)
 }
 
 pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
-    let out = plan.out.canonicalize().ok();
+    let out = resolve(&plan.out, "the merged results (--out)")?;
+    let summary = plan
+        .summary
+        .as_deref()
+        .map(|p| resolve(p, "the summary (--summary)"))
+        .transpose()?;
     let mut files = Vec::new();
     for path in &plan.shards {
         if path.is_dir() {
@@ -168,7 +257,7 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
                 .with_context(|| format!("reading {}", path.display()))
                 .map_err(Failure::Run)?
                 .filter_map(|entry| entry.ok().map(|e| e.path()))
-                .filter(|p| p.extension().is_some_and(|e| e == "parquet") && p.canonicalize().ok() != out)
+                .filter(|p| p.extension().is_some_and(|e| e == "parquet") && !is_output(p, &out))
                 .collect();
             found.sort();
             files.extend(found);
@@ -176,21 +265,31 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
             files.push(path.clone());
         }
     }
-    let name = plan
-        .out
-        .file_stem()
-        .map_or("campaign".into(), |s| s.to_string_lossy().into_owned());
-    let summary = campaign::merge(&name, &files, &plan.out).map_err(Failure::Run)?;
+    let inputs: Vec<(&str, &Path)> = files.iter().map(|f| ("a shard's results", f.as_path())).collect();
+    let mut outputs = vec![("the merged results (--out)", &out)];
+    outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
+    output::check_distinct(&inputs, &outputs).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+    let merged = campaign::merge(&files, &out, plan.partial).map_err(Failure::Run)?;
     if !plan.quiet {
-        println!("{}", summary.table());
-        println!("{} shard file(s) merged into {}", files.len(), plan.out.display());
+        println!("{}", merged.table());
+        println!("{} shard file(s) merged into {}", files.len(), out.path().display());
     }
-    write_summary(plan.summary.as_deref(), &summary)
+    write_summary(summary.as_ref(), &merged)
 }
 
-fn write_summary(path: Option<&Path>, summary: &CampaignSummary) -> Result<(), Failure> {
-    match path {
-        Some(path) => super::execute::write_summary(path, summary).map_err(Failure::Run),
+/// An output path resolved, or a usage error (exit 2) before anything runs.
+fn resolve(path: &Path, what: &str) -> Result<Output, Failure> {
+    Output::resolve(path, what).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))
+}
+
+/// Whether a file found in a shard folder is the merge's own output (an earlier merge's).
+fn is_output(path: &Path, out: &Output) -> bool {
+    Output::resolve(path, "").is_ok_and(|found| output::check_distinct(&[], &[("", &found), ("", out)]).is_err())
+}
+
+fn write_summary(output: Option<&Output>, summary: &CampaignSummary) -> Result<(), Failure> {
+    match output {
+        Some(output) => super::execute::write_summary(output, summary).map_err(Failure::Run),
         None => Ok(()),
     }
 }
@@ -222,6 +321,34 @@ mod tests {
         assert!(shard(None, Some(2), env(&k8s)).unwrap_err().contains("0..2"));
         assert_eq!(shard(None, None, env(&[])), Ok(Shard::WHOLE));
         assert!(shard(None, None, env(&[("JOB_COMPLETION_INDEX", "x")])).is_err());
+    }
+
+    #[test]
+    fn part_of_a_cluster_environment_is_an_error_not_the_whole_campaign() {
+        let id_only = [("SLURM_ARRAY_TASK_ID", "1")];
+        assert!(
+            shard(None, None, env(&id_only))
+                .unwrap_err()
+                .contains("SLURM_ARRAY_TASK_COUNT")
+        );
+        let count_only = [("SLURM_ARRAY_TASK_COUNT", "4")];
+        assert!(
+            shard(None, None, env(&count_only))
+                .unwrap_err()
+                .contains("SLURM_ARRAY_TASK_ID")
+        );
+        assert!(
+            shard(None, Some(4), env(&[]))
+                .unwrap_err()
+                .contains("JOB_COMPLETION_INDEX")
+        );
+        let stepped = [
+            ("SLURM_ARRAY_TASK_ID", "6"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "2"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+        ];
+        assert_eq!(shard(None, None, env(&stepped)), Ok(Shard { index: 2, count: 3 }));
     }
 
     #[test]

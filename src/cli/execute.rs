@@ -3,7 +3,7 @@
 use std::net::{TcpStream, ToSocketAddrs};
 use std::path::Path;
 use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::Context as _;
@@ -12,6 +12,8 @@ use rerun::external::re_uri::ProxyUri;
 
 use super::plan::{Complete, Live, Plan, RunPlan, Sinks};
 use super::serve::{self, ServedViewer};
+use super::size;
+use crate::output::{self, Output, Pending};
 use crate::record::blueprint;
 use crate::scenario::Scenario;
 use crate::session::{self, Recordings, RunOptions, RunReport};
@@ -24,8 +26,25 @@ pub enum Failure {
     #[error("{0}")]
     BadInput(String),
     /// The run failed (exit 1): the message says why.
-    #[error("quadviz: {0:#}")]
+    #[error("quadviz: {}", causes(.0))]
     Run(anyhow::Error),
+}
+
+/// An error and its causes on one line, each said once: a library error often repeats its
+/// source's text in its own ("External: No such file … : No such file …").
+fn causes(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let said = cause.to_string();
+        if text.contains(said.as_str()) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&said);
+    }
+    text
 }
 
 impl Failure {
@@ -44,39 +63,43 @@ const VIEWER_TIMEOUT: Duration = Duration::from_secs(5);
 pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     match plan {
         Plan::Check { scenario: path } => {
-            let scenario = load(&path)?;
+            let Some(scenario) = load(&path, &stop)? else {
+                return Ok(());
+            };
             let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
             println!(
-                "{}: ok ({} steps of {} s, {} controller(s): {})",
+                "{}: ok ({} steps of {} s, {} controller(s): {}; a complete recording would take about {})",
                 path.display(),
                 scenario.steps,
                 scenario.dt,
                 names.len(),
-                names.join(", ")
+                names.join(", "),
+                size::Bytes(size::estimate(&scenario))
             );
             Ok(())
         }
         Plan::Campaign(plan) => super::campaign::run(plan, stop),
         Plan::Merge(plan) => super::campaign::merge(plan),
         Plan::Run(plan) => {
-            let mut scenario = load(&plan.scenario)?;
+            let Some(mut scenario) = load(&plan.scenario, &stop)? else {
+                return Ok(());
+            };
+            let outputs = RunOutputs::resolve(&plan)?;
+            if let Some(complete) = &plan.sinks.complete {
+                size::check(&scenario, complete, outputs.recording.as_ref(), plan.large)?;
+            }
             let (scalars, poses) = plan.live_rates;
             let record_settings = &mut scenario.record;
             record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
             record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
-            let (report, pacing, served) = match record(&scenario, &plan, stop.clone()) {
-                Ok(done) => done,
-                Err(e) => {
-                    remove_incomplete(plan.sinks.complete.as_ref());
-                    return Err(Failure::Run(e));
-                }
-            };
+            let (report, pacing, served) =
+                record(&scenario, &plan, outputs.recording.as_ref(), stop.clone()).map_err(Failure::Run)?;
             if !plan.quiet {
                 print_summary(&report, pacing, &plan.sinks);
             }
             // The recording is complete: a failure here leaves it in place.
-            if let Some(path) = &plan.summary {
-                write_summary(path, &report).map_err(Failure::Run)?;
+            if let Some(output) = &outputs.summary {
+                write_summary(output, &report).map_err(Failure::Run)?;
             }
             // A viewer that missed the end: with a complete recording the run still did its job.
             if let Some(failure) = report.live.as_ref().and_then(|live| live.failure.as_ref()) {
@@ -93,13 +116,73 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
     }
 }
 
-/// The scenario at `path`, its warnings printed.
-fn load(path: &Path) -> Result<Scenario, Failure> {
-    let scenario = Scenario::load(path).map_err(|e| Failure::BadInput(e.to_string()))?;
+/// A run's output files, resolved and checked against its input and each other before it runs.
+struct RunOutputs {
+    recording: Option<Output>,
+    summary: Option<Output>,
+}
+
+impl RunOutputs {
+    fn resolve(plan: &RunPlan) -> Result<Self, Failure> {
+        let resolve = |path: &Path, what: &str| {
+            Output::resolve(path, what).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))
+        };
+        let recording = match &plan.sinks.complete {
+            Some(Complete::File(path)) => Some(resolve(path, "the recording (--save)")?),
+            _ => None,
+        };
+        let summary = plan
+            .summary
+            .as_deref()
+            .map(|path| resolve(path, "the summary (--summary)"))
+            .transpose()?;
+        let stdout = match plan.sinks.complete {
+            Some(Complete::Stdout) => output::stdout(),
+            _ => None,
+        };
+        let mut outputs: Vec<(&str, &Output)> = Vec::new();
+        outputs.extend(recording.iter().map(|o| ("the recording (--save)", o)));
+        outputs.extend(stdout.iter().map(|o| ("the recording (--stdout)", o)));
+        outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
+        output::check_distinct(&[("the scenario", plan.scenario.as_path())], &outputs)
+            .map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+        Ok(Self { recording, summary })
+    }
+}
+
+/// The scenario at `path`, its warnings printed; none if a signal came while it was being read.
+fn load(path: &Path, stop: &Arc<AtomicBool>) -> Result<Option<Scenario>, Failure> {
+    let owned = path.to_owned();
+    let Some(loaded) = read_input(stop, move || Scenario::load(&owned)) else {
+        eprintln!("quadviz: stopped while reading {}; nothing was run", path.display());
+        return Ok(None);
+    };
+    let scenario = loaded.map_err(|e| Failure::BadInput(e.to_string()))?;
     for warning in &scenario.warnings {
         eprintln!("warning: {warning}");
     }
-    Ok(scenario)
+    Ok(Some(scenario))
+}
+
+/// `read` (an input being read: a file, a FIFO, standard input) on a thread of its own, so that
+/// a signal stops the wait at once even when the read blocks; none if it did.
+pub(super) fn read_input<T: Send + 'static>(stop: &AtomicBool, read: impl FnOnce() -> T + Send + 'static) -> Option<T> {
+    let (done, result) = crossbeam_channel::bounded(1);
+    // A reader blocked for good is left behind: the process exits without it.
+    let spawned = std::thread::Builder::new()
+        .name("input".into())
+        .spawn(move || done.send(read()).ok());
+    if spawned.is_err() {
+        return None;
+    }
+    loop {
+        match result.recv_timeout(Duration::from_millis(20)) {
+            Ok(value) => return Some(value),
+            Err(crossbeam_channel::RecvTimeoutError::Disconnected) => return None,
+            Err(crossbeam_channel::RecvTimeoutError::Timeout) if stop.load(Ordering::SeqCst) => return None,
+            Err(crossbeam_channel::RecvTimeoutError::Timeout) => {}
+        }
+    }
 }
 
 /// Open the sinks, run, and close the recordings; returns the report, the pacing used, and the
@@ -107,6 +190,7 @@ fn load(path: &Path) -> Result<Scenario, Failure> {
 fn record(
     scenario: &Scenario,
     plan: &RunPlan,
+    recording: Option<&Output>,
     stop: Arc<AtomicBool>,
 ) -> anyhow::Result<(RunReport, Pacing, Option<ServedViewer>)> {
     // A live viewer first: whether one opens decides the pacing, which the blueprint shows.
@@ -116,15 +200,37 @@ fn record(
         None => (None, None),
     };
     let pacing = plan.pacing(live.is_some());
+    // The file is written beside its path and renamed over it once whole (a dropped `pending`
+    // removes it): a failed or killed run leaves the previous recording as it was.
+    let pending = recording
+        .map(|output| {
+            output
+                .begin()
+                .with_context(|| format!("cannot write the recording to {}", output.path().display()))
+        })
+        .transpose()?;
     let complete = match &plan.sinks.complete {
-        Some(complete) => Some(open_complete(scenario, complete, pacing)?),
+        Some(complete) => Some(open_complete(scenario, complete, pending.as_ref(), pacing)?),
         None => None,
     };
     let mut options = RunOptions::new(pacing);
     options.stop = stop;
     options.viewer_timeout = VIEWER_TIMEOUT;
     options.notify = Arc::new(|text| eprintln!("quadviz: {text}"));
-    let (report, live) = session::run(scenario, Recordings { complete, live }, &options)?;
+    let (report, live) = session::run(scenario, Recordings { complete, live }, &options).map_err(|e| {
+        match (&e, &plan.sinks.complete) {
+            (session::RunError::Write(_), Some(Complete::Stdout)) if stdout_is_pipe() => {
+                anyhow::anyhow!("the reader closed the pipe: the recording on standard output stops there")
+            }
+            _ => anyhow::Error::from(e),
+        }
+    })?;
+    if let Some(pending) = pending {
+        let shown = recording.map(|o| o.path().display().to_string()).unwrap_or_default();
+        pending
+            .commit()
+            .with_context(|| format!("finishing the recording {shown}"))?;
+    }
     let mut served = served;
     if let Some(rec) = live {
         // Dropping the stream would stop the served viewer's gRPC server.
@@ -180,13 +286,19 @@ fn open_live(
     Ok((Some(rec), served))
 }
 
-/// The stream of the recording that holds every step.
-fn open_complete(scenario: &Scenario, complete: &Complete, pacing: Pacing) -> anyhow::Result<RecordingStream> {
+/// The stream of the recording that holds every step: to `pending` for a file.
+fn open_complete(
+    scenario: &Scenario,
+    complete: &Complete,
+    pending: Option<&Pending>,
+    pacing: Pacing,
+) -> anyhow::Result<RecordingStream> {
     let builder = rerun::RecordingStreamBuilder::new("quadviz")
         .with_blueprint(blueprint(matches!(pacing, Pacing::RealTime { .. })));
-    let opened = match complete {
-        Complete::File(path) => builder.save(path),
-        Complete::Stdout => builder.stdout(),
+    let opened = match (complete, pending) {
+        (Complete::File(_), Some(pending)) => builder.save(pending.path()),
+        (Complete::File(path), None) => builder.save(path),
+        (Complete::Stdout, _) => builder.stdout(),
     };
     let rec = opened.map_err(|e| {
         anyhow::anyhow!(
@@ -197,6 +309,12 @@ fn open_complete(scenario: &Scenario, complete: &Complete, pacing: Pacing) -> an
     })?;
     rec.send_recording_name(scenario.name.clone()).ok();
     Ok(rec)
+}
+
+/// Whether standard output is a pipe (whose reader may go away).
+fn stdout_is_pipe() -> bool {
+    use std::os::unix::fs::FileTypeExt as _;
+    std::fs::metadata("/dev/stdout").is_ok_and(|m| m.file_type().is_fifo())
 }
 
 /// True where a viewer window can open.
@@ -219,16 +337,6 @@ fn check_viewer_listens(url: &ProxyUri) -> anyhow::Result<()> {
         "no Rerun viewer is listening at {url}: start one (`rerun`), or record headless with --save FILE.rrd"
     );
     Ok(())
-}
-
-/// After a failed run, an .rrd without its footer is of no use: remove it.
-fn remove_incomplete(complete: Option<&Complete>) {
-    if let Some(Complete::File(path)) = complete
-        && path.is_file()
-        && std::fs::remove_file(path).is_ok()
-    {
-        eprintln!("quadviz: removed the incomplete {}", path.display());
-    }
 }
 
 fn print_summary(report: &RunReport, pacing: Pacing, sinks: &Sinks) {
@@ -270,8 +378,10 @@ fn print_summary(report: &RunReport, pacing: Pacing, sinks: &Sinks) {
     }
 }
 
-/// Write a summary (a run's or a campaign's) as JSON to `path`.
-pub(super) fn write_summary(path: &Path, summary: &impl serde::Serialize) -> anyhow::Result<()> {
+/// Write a summary (a run's or a campaign's) as JSON to `output`.
+pub(super) fn write_summary(output: &Output, summary: &impl serde::Serialize) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(summary).context("encoding the summary")?;
-    std::fs::write(path, json + "\n").with_context(|| format!("writing the summary to {}", path.display()))
+    output
+        .write((json + "\n").as_bytes())
+        .with_context(|| format!("writing the summary to {}", output.path().display()))
 }

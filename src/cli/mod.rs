@@ -8,6 +8,7 @@ mod execute;
 mod plan;
 mod serve;
 mod signals;
+mod size;
 
 pub use args::{CampaignArgs, CampaignCommand, Cli, Command, RunArgs, SinkArgs};
 pub use campaign::{CampaignPlan, MergePlan};

@@ -35,6 +35,8 @@ pub struct RunPlan {
     pub summary: Option<PathBuf>,
     /// Print no summary table.
     pub quiet: bool,
+    /// Write a complete recording however large its estimate.
+    pub large: bool,
     /// A live viewer's display rates from the command line, Hz: (scalars, poses). Otherwise the
     /// scenario's.
     pub live_rates: (Option<f64>, Option<f64>),
@@ -114,6 +116,7 @@ impl RunArgs {
             explicit_pacing,
             summary: self.summary,
             quiet: self.quiet,
+            large: self.allow_large,
             live_rates: (self.live_scalar_rate, self.live_pose_rate),
         }
     }

@@ -1,14 +1,21 @@
-//! What SIGINT and SIGTERM do: the first stops the run at the next step (so the stream is
-//! dropped properly and an .rrd gets its footer); a second ends the process at once.
+//! What SIGINT and SIGTERM do: the first stops the run at the next step, or the campaign at the
+//! next runs, so that every output is finished (an .rrd gets its footer) and what ran is kept; a
+//! second ends the process at once, once the outputs still being written are settled: a results
+//! file is finished with the runs already written, anything else is removed and the previous file
+//! left as it was ([`crate::output::settle`]), and stderr says which.
 
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 use signal_hook::consts::{SIGINT, SIGTERM};
 
+/// How long a second signal waits for a results file to be finished.
+const SETTLE_LIMIT: Duration = Duration::from_secs(5);
+
 pub struct Signals {
-    /// Set by either signal; the simulation thread polls it.
+    /// Set by the first signal; the simulation thread and the campaign poll it.
     pub stop: Arc<AtomicBool>,
     /// The number of the first signal received, 0 if none.
     received: Arc<AtomicUsize>,
@@ -20,12 +27,24 @@ impl Signals {
     pub fn install() -> std::io::Result<Self> {
         let stop = Arc::new(AtomicBool::new(false));
         let received = Arc::new(AtomicUsize::new(0));
-        for sig in [SIGINT, SIGTERM] {
-            // Order matters: the shutdown fires only once `stop` was set by an earlier signal.
-            signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, stop.clone())?;
-            signal_hook::flag::register(sig, stop.clone())?;
-            signal_hook::flag::register_usize(sig, received.clone(), sig as usize)?;
-        }
+        let mut incoming = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+        let (stop_, received_) = (stop.clone(), received.clone());
+        std::thread::Builder::new().name("signals".into()).spawn(move || {
+            for signal in incoming.forever() {
+                if received_
+                    .compare_exchange(0, signal as usize, Ordering::SeqCst, Ordering::SeqCst)
+                    .is_ok()
+                {
+                    stop_.store(true, Ordering::SeqCst);
+                    continue;
+                }
+                eprintln!("quadviz: a second signal: stopping at once");
+                for line in crate::output::settle(Instant::now() + SETTLE_LIMIT) {
+                    eprintln!("quadviz: {line}");
+                }
+                std::process::exit(128 + signal);
+            }
+        })?;
         Ok(Self { stop, received })
     }
 

@@ -7,10 +7,12 @@
 mod channels;
 mod diagnostics;
 mod file;
+mod read;
 mod validate;
 
 pub(crate) use diagnostics::Locator;
 pub use diagnostics::{Diagnostic, FieldPath, Problem, ScenarioError, Segment};
+pub use read::{MAX_FILE_BYTES, read_capped};
 pub(crate) use validate::check_finite;
 
 use std::path::Path;
@@ -206,7 +208,7 @@ impl Scenario {
         if path.is_dir() {
             return Err(read_error("it is a directory, not a TOML file".into()));
         }
-        let bytes = std::fs::read(path).map_err(|e| read_error(e.to_string()))?;
+        let bytes = read::read_capped(path).map_err(read_error)?;
         let text = match String::from_utf8(bytes) {
             Ok(text) => text,
             Err(e) => {

@@ -5,9 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use quadviz::campaign::{self, Campaign, CampaignOptions, Row, Shard};
+use quadviz::output::Output;
 
 use crate::common::{quadviz, write_paper_lasting};
 use crate::scenario_errors::position;
@@ -18,7 +19,7 @@ fn campaigns_dir() -> PathBuf {
 
 fn options(out: &Path) -> CampaignOptions {
     CampaignOptions {
-        out: out.to_owned(),
+        out: Output::resolve(out, "the results").unwrap(),
         shard: Shard::WHOLE,
         threads: None,
         keep_worst: 0,
@@ -108,7 +109,7 @@ fn rows_are_identical_whatever_the_threads_and_the_shards() {
         .map(|index| run(&format!("s{index}.parquet"), Some(2), Shard { index, count: 3 }).1)
         .collect();
     let merged = dir.path().join("merged.parquet");
-    let merged_summary = campaign::merge("small", &shards, &merged).unwrap();
+    let merged_summary = campaign::merge(&shards, &Output::resolve(&merged, "the merge").unwrap(), false).unwrap();
     assert_eq!(read(&merged), rows);
     assert_eq!(merged_summary.controllers, one_summary.controllers);
     // The grid: 15 runs at each mass; the masses are the run's own column.
@@ -252,13 +253,10 @@ fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // The sign: the first row groups are on disk.
-    let partial = out.with_extension("parquet.partial");
-    let started = Instant::now();
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 20_000 {
-        assert!(started.elapsed() < Duration::from_secs(30), "no results appeared");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    // The sign: the first row group is on disk.
+    crate::common::wait_until("the first results", Duration::from_secs(60), || {
+        crate::common::partial_bytes(dir.path(), "r.parquet") > 5_000
+    });
     Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -172,3 +172,67 @@ impl Recording {
         rows
     }
 }
+
+/// The temporary files in `dir` that outputs are written to before they take their names
+/// (`.NAME.XXXXXX.partial`).
+pub fn partial_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("the folder is readable")
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with('.') && n.to_string_lossy().ends_with(".partial"))
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// Bytes in the temporary file that `name` in `dir` is being written to (0 until there is one).
+pub fn partial_bytes(dir: &Path, name: &str) -> u64 {
+    partial_files(dir)
+        .iter()
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with(&format!(".{name}.")))
+        })
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum()
+}
+
+/// Wait, up to `limit`, until `ready()`; panics saying what it waited for.
+pub fn wait_until(what: &str, limit: Duration, mut ready: impl FnMut() -> bool) {
+    let started = Instant::now();
+    while !ready() {
+        assert!(started.elapsed() < limit, "waited {limit:?} for {what}");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// Send `signal` (e.g. "TERM") to process `pid`.
+pub fn send(signal: &str, pid: u32) {
+    let status = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(pid.to_string())
+        .status()
+        .expect("kill runs");
+    assert!(status.success(), "kill -{signal} {pid}");
+}
+
+/// Wait, up to `limit`, for `child` to exit; its exit code (panics if it is still running, after
+/// killing it).
+pub fn exit_within(child: &mut std::process::Child, limit: Duration) -> Option<i32> {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("the child can be waited for") {
+            return status.code();
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the process did not exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}

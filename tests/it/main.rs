@@ -9,6 +9,8 @@ mod faults;
 mod figures;
 mod golden;
 mod live;
+mod merge;
+mod never_destroy;
 mod option_errors;
 mod options;
 mod paper_claims;

@@ -8,7 +8,7 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use crate::common::{Recording, assert_rrd_verifies, quadviz, scenario};
+use crate::common::{Recording, assert_rrd_verifies, partial_bytes, quadviz, scenario};
 
 /// When to send the signal: once the recording holds at least this many bytes.
 #[derive(Debug, Clone, Copy)]
@@ -17,17 +17,14 @@ struct Once(u64);
 /// The recording has begun: its first bytes are on disk.
 const RECORDING: Once = Once(1);
 
-/// Wait until the file at `path` holds `at_least` bytes; panics after 8 s.
-fn wait_for(path: &std::path::Path, Once(at_least): Once) {
-    let started = Instant::now();
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < at_least {
-        assert!(
-            started.elapsed() < Duration::from_secs(8),
-            "{} did not reach {at_least} bytes within 8 s",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(1));
-    }
+/// Wait until the recording `name` in `dir` (written to a temporary file until it is whole)
+/// holds `at_least` bytes; panics after 8 s.
+fn wait_for(dir: &std::path::Path, name: &str, Once(at_least): Once) {
+    crate::common::wait_until(
+        &format!("{name} to reach {at_least} bytes"),
+        Duration::from_secs(8),
+        || partial_bytes(dir, name) >= at_least,
+    );
 }
 
 fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value) {
@@ -45,7 +42,7 @@ fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value)
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    wait_for(&rrd, when);
+    wait_for(dir.path(), "run.rrd", when);
     let status = Command::new("kill")
         .arg(format!("-{signal}"))
         .arg(child.id().to_string())
