@@ -12,10 +12,10 @@ use super::plan::Complete;
 use crate::output::Output;
 use crate::scenario::{RecordSettings, Scenario};
 
-/// Bytes a complete recording takes per controller and logged step, measured on
-/// `scenarios/paper.toml` (2 controllers, 10,001 steps): a little above the measured mean, so
-/// that the estimate errs large.
-const BYTES_PER_CONTROLLER_STEP: f64 = 1_000.0;
+/// Bytes a complete recording takes per controller and logged step: measured 492 on
+/// `scenarios/paper.toml` (9.84 MB for 2 controllers × 10,001 steps) and 390 on
+/// `scenarios/actuators.toml`; a little above, so that the estimate errs large.
+const BYTES_PER_CONTROLLER_STEP: f64 = 550.0;
 
 /// The largest recording written without `--allow-large`, bytes.
 pub const LIMIT: u64 = 16 << 30;
