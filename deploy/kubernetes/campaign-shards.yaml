@@ -2,13 +2,19 @@
 # a shared volume. Kubernetes sets JOB_COMPLETION_INDEX (0..completions−1) in each pod but not the
 # count, so the count goes on the command line (--shards, equal to `completions`).
 #
-#   kubectl apply -f deploy/kubernetes/campaign-job.yaml
+#   kubectl apply -f deploy/kubernetes/campaign-shards.yaml
 #   kubectl wait --for=condition=complete job/quadviz-campaign --timeout=24h
-#   kubectl apply -f deploy/kubernetes/campaign-job.yaml -l step=merge   # or the Job below by name
+#   kubectl apply -f deploy/kubernetes/campaign-merge.yaml
 #
-# The image holds the quadviz binary; the volume `quadviz-data` holds the campaign, its base
-# scenario, and the results (a ReadWriteMany claim, e.g. NFS). quadviz's tests run the same
-# shards locally with JOB_COMPLETION_INDEX set.
+# This file holds the shards only: the merge is a file of its own so that applying this one
+# starts no merge. Apply it only once the wait has returned 0 (every shard succeeded). If the Job
+# fails, the wait does not notice: it waits out its timeout and exits non-zero
+# (`kubectl get job quadviz-campaign` shows the failure sooner).
+#
+# The image holds the quadviz binary (deploy/kubernetes/Containerfile builds it); the volume
+# `quadviz-data` holds the campaign, its base scenario, and the results (a ReadWriteMany claim,
+# e.g. NFS). quadviz's tests run the same shards locally with JOB_COMPLETION_INDEX set, and
+# validate this file against the Kubernetes schema (tests/it/deploy.rs).
 apiVersion: batch/v1
 kind: Job
 metadata:
@@ -32,35 +38,6 @@ spec:
               --out /data/results/shard-$JOB_COMPLETION_INDEX.parquet
           resources:
             requests: { cpu: "2", memory: 512Mi }
-          volumeMounts:
-            - { name: data, mountPath: /data }
-      volumes:
-        - name: data
-          persistentVolumeClaim: { claimName: quadviz-data }
----
-# Once the shards are complete: merge them into one results file and summary.
-apiVersion: batch/v1
-kind: Job
-metadata:
-  name: quadviz-campaign-merge
-  labels: { app: quadviz, step: merge }
-spec:
-  backoffLimit: 1
-  template:
-    spec:
-      restartPolicy: Never
-      containers:
-        - name: merge
-          image: quadviz:latest
-          command:
-            - quadviz
-            - campaign
-            - merge
-            - /data/results
-            - --out
-            - /data/paper-robustness.parquet
-            - --summary
-            - /data/paper-robustness.json
           volumeMounts:
             - { name: data, mountPath: /data }
       volumes:
