@@ -3,6 +3,8 @@
 # --dependency=afterok:ARRAYJOB so that it runs once every shard has succeeded.
 #
 #   sbatch --dependency=afterok:$JOB deploy/slurm/merge.sbatch OUT/ OUT/results.parquet
+#
+# quadviz refuses to merge an incomplete shard set (exit 1); exec passes that on: the job fails.
 #SBATCH --job-name=quadviz-merge
 #SBATCH --cpus-per-task=1
 #SBATCH --output=slurm-%j.out
