@@ -4,6 +4,7 @@ mod common;
 
 mod campaigns;
 mod control_laws;
+mod deploy;
 mod end_to_end;
 mod faults;
 mod figures;
