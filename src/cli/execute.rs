@@ -93,7 +93,15 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
             record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
             record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
             let (report, pacing, served) =
-                record(&scenario, &plan, outputs.recording.as_ref(), stop.clone()).map_err(Failure::Run)?;
+                record(&scenario, &plan, outputs.recording.as_ref(), stop.clone()).map_err(|e| {
+                    if let Some(recording) = outputs.recording.as_ref().filter(|o| !o.in_place()) {
+                        eprintln!(
+                            "quadviz: {} was not written; what was there before is untouched",
+                            recording.path().display()
+                        );
+                    }
+                    Failure::Run(e)
+                })?;
             if !plan.quiet {
                 print_summary(&report, pacing, &plan.sinks);
             }

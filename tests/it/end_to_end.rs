@@ -275,6 +275,23 @@ fn stdout_sink_keeps_the_summary_off_the_piped_recording() {
 fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
+    // /proc exists but takes no new file: the failure comes only when the summary is written.
+    let output = quadviz()
+        .arg(scenario("hover.toml"))
+        .arg("--save")
+        .arg(&rrd)
+        .args(["--summary", "/proc/quadviz-summary.json", "-q"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("writing the summary to /proc/quadviz-summary.json"));
+    assert_rrd_verifies(&rrd);
+}
+
+#[test]
+fn a_summary_into_a_missing_directory_is_refused_before_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
     let output = quadviz()
         .arg(scenario("hover.toml"))
         .arg("--save")
@@ -282,7 +299,11 @@ fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
         .args(["--summary", "/nonexistent-dir/summary.json", "-q"])
         .output()
         .unwrap();
-    assert_eq!(output.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&output.stderr).contains("writing the summary to /nonexistent-dir/summary.json"));
-    assert_rrd_verifies(&rrd);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("the directory /nonexistent-dir does not exist"),
+        "{stderr}"
+    );
+    assert!(!rrd.exists(), "nothing ran");
 }

@@ -30,17 +30,22 @@ const NO_HANG: Duration = Duration::from_secs(10);
 fn unwritable_recording_paths_fail_at_once_with_the_path_and_the_reason() {
     let dir = tempfile::tempdir().unwrap();
     let directory = dir.path().to_str().unwrap().to_owned();
-    for (path, reason) in [
-        ("/dev/full", "No space left on device"),
-        ("/proc/quadviz-test.rrd", "No such file or directory"),
-        (directory.as_str(), "Is a directory"),
+    for (path, code_, message) in [
+        (
+            "/dev/full",
+            1,
+            "cannot write the recording to /dev/full: No space left on device",
+        ),
+        (
+            "/proc/quadviz-test.rrd",
+            1,
+            "cannot write the recording to /proc/quadviz-test.rrd: No such file or directory",
+        ),
+        (directory.as_str(), 2, "it is a directory"),
     ] {
         let (code, stderr, wall) = run(quadviz().arg(scenario("paper.toml")).args(["--save", path]));
-        assert_eq!(code, Some(1), "{path}: {stderr}");
-        assert!(
-            stderr.contains(&format!("cannot write the recording to {path}: {reason}")),
-            "{path}: {stderr}"
-        );
+        assert_eq!(code, Some(code_), "{path}: {stderr}");
+        assert!(stderr.contains(message), "{path}: {stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
         assert!(wall < NO_HANG, "{path}: took {wall:?}");
     }
@@ -48,7 +53,7 @@ fn unwritable_recording_paths_fail_at_once_with_the_path_and_the_reason() {
 }
 
 #[test]
-fn a_disk_filling_up_mid_run_stops_the_run_and_removes_the_partial_file() {
+fn a_disk_filling_up_mid_run_stops_the_run_and_removes_the_temporary_file() {
     let dir = tempfile::tempdir().unwrap();
     let toml = dir.path().join("long.toml");
     std::fs::write(&toml, paper_with("", 300.0)).unwrap();
@@ -65,10 +70,14 @@ fn a_disk_filling_up_mid_run_stops_the_run_and_removes_the_partial_file() {
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("writing the recording failed"), "{stderr}");
     assert!(
-        stderr.contains(&format!("removed the incomplete {}", rrd.display())),
+        stderr.contains(&format!("{} was not written", rrd.display())),
         "{stderr}"
     );
     assert!(!rrd.exists(), "no half-written output is left");
+    assert!(
+        crate::common::partial_files(dir.path()).is_empty(),
+        "nor its temporary file"
+    );
     assert!(wall < NO_HANG, "took {wall:?}");
 }
 

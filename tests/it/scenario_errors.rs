@@ -233,7 +233,9 @@ fn valid_base_scenario_runs_and_saves_a_recording() {
     assert_eq!(output.status.code(), Some(0), "check: {}", stderr(&output));
     let out = String::from_utf8_lossy(&output.stdout);
     assert!(
-        out.contains(": ok (50 steps of 0.001 s, 2 controller(s): SMC, SMC-BLF)"),
+        out.contains(
+            ": ok (50 steps of 0.001 s, 2 controller(s): SMC, SMC-BLF; a complete recording would take about 56 kB)"
+        ),
         "{out}"
     );
     // The directory is kept until here.
