@@ -284,7 +284,7 @@ fn resolve(path: &Path, what: &str) -> Result<Output, Failure> {
 
 /// Whether a file found in a shard folder is the merge's own output (an earlier merge's).
 fn is_output(path: &Path, out: &Output) -> bool {
-    Output::resolve(path, "").is_ok_and(|found| output::check_distinct(&[], &[("", &found), ("", out)]).is_err())
+    Output::resolve(path, "").is_ok_and(|found| found.same_file(out))
 }
 
 fn write_summary(output: Option<&Output>, summary: &CampaignSummary) -> Result<(), Failure> {

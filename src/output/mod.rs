@@ -206,6 +206,11 @@ impl Output {
         pending.commit()
     }
 
+    /// Whether the two write the same file.
+    pub fn same_file(&self, other: &Output) -> bool {
+        self.identity == other.identity
+    }
+
     /// Whether this output would write over `input` (an existing file read by the run).
     fn is(&self, input: &Path) -> bool {
         identity_of(input).is_some_and(|id| id == self.identity)
@@ -277,7 +282,7 @@ pub fn check_distinct(inputs: &[(&str, &Path)], outputs: &[(&str, &Output)]) -> 
         if let Some((input_what, input)) = inputs.iter().find(|(_, input)| output.is(input)) {
             return Err(same(input_what, input, what, output.path()));
         }
-        if let Some((other_what, other)) = outputs[..k].iter().find(|(_, other)| other.identity == output.identity) {
+        if let Some((other_what, other)) = outputs[..k].iter().find(|(_, other)| other.same_file(output)) {
             return Err(same(other_what, other.path(), what, output.path()));
         }
     }

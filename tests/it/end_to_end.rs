@@ -273,16 +273,8 @@ fn stdout_sink_keeps_the_summary_off_the_piped_recording() {
 
 #[test]
 fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
-    let dir = tempfile::tempdir().unwrap();
-    let rrd = dir.path().join("run.rrd");
     // /proc exists but takes no new file: the failure comes only when the summary is written.
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .arg("--save")
-        .arg(&rrd)
-        .args(["--summary", "/proc/quadviz-summary.json", "-q"])
-        .output()
-        .unwrap();
+    let (_dir, rrd, output) = hover_saved_with_summary("/proc/quadviz-summary.json");
     assert_eq!(output.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&output.stderr).contains("writing the summary to /proc/quadviz-summary.json"));
     assert_rrd_verifies(&rrd);
@@ -290,15 +282,7 @@ fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
 
 #[test]
 fn a_summary_into_a_missing_directory_is_refused_before_the_run() {
-    let dir = tempfile::tempdir().unwrap();
-    let rrd = dir.path().join("run.rrd");
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .arg("--save")
-        .arg(&rrd)
-        .args(["--summary", "/nonexistent-dir/summary.json", "-q"])
-        .output()
-        .unwrap();
+    let (_dir, rrd, output) = hover_saved_with_summary("/nonexistent-dir/summary.json");
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -306,4 +290,18 @@ fn a_summary_into_a_missing_directory_is_refused_before_the_run() {
         "{stderr}"
     );
     assert!(!rrd.exists(), "nothing ran");
+}
+
+/// hover.toml saved to a fresh folder's run.rrd, with its summary to `summary`.
+fn hover_saved_with_summary(summary: &str) -> (tempfile::TempDir, std::path::PathBuf, std::process::Output) {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let output = quadviz()
+        .arg(scenario("hover.toml"))
+        .arg("--save")
+        .arg(&rrd)
+        .args(["--summary", summary, "-q"])
+        .output()
+        .unwrap();
+    (dir, rrd, output)
 }

@@ -211,17 +211,17 @@ fn keep_worst_writes_its_own_folder_and_replaces_only_its_own_earlier_set() {
     // A file of the user's with a name --keep-worst once wrote over.
     std::fs::write(d.join("worst-SMC-1.toml"), "mine").unwrap();
     let out = d.join("r.parquet");
-    let keep = |n: &str| {
+    let keep = |out: &Path, n: &str| {
         quadviz()
             .args(["campaign", "-q"])
             .arg(&c)
             .arg("--out")
-            .arg(&out)
+            .arg(out)
             .args(["--keep-worst", n])
             .output()
             .unwrap()
     };
-    assert!(keep("4").status.success());
+    assert!(keep(&out, "4").status.success());
     assert_eq!(std::fs::read_to_string(d.join("worst-SMC-1.toml")).unwrap(), "mine");
     let folder = d.join("r.worst");
     let names = || {
@@ -235,7 +235,7 @@ fn keep_worst_writes_its_own_folder_and_replaces_only_its_own_earlier_set() {
     };
     assert_eq!(names().len(), 8, "4 per controller: {:?}", names());
     std::fs::write(folder.join("notes.txt"), "mine too").unwrap();
-    assert!(keep("1").status.success());
+    assert!(keep(&out, "1").status.success());
     assert_eq!(
         names(),
         ["notes.txt", "worst-SMC-1.toml", "worst-SMC-BLF-1.toml"],
@@ -244,14 +244,7 @@ fn keep_worst_writes_its_own_folder_and_replaces_only_its_own_earlier_set() {
     // A folder of that name that quadviz did not make is refused before the campaign runs.
     let other = d.join("o.parquet");
     std::fs::create_dir(d.join("o.worst")).unwrap();
-    let output = quadviz()
-        .args(["campaign", "-q"])
-        .arg(&c)
-        .arg("--out")
-        .arg(&other)
-        .args(["--keep-worst", "1"])
-        .output()
-        .unwrap();
+    let output = keep(&other, "1");
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(
         stderr(&output).contains("not made by --keep-worst"),
