@@ -24,7 +24,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match execute(plan, signals.stop.clone()) {
+    let outcome = execute(plan, signals.stop.clone());
+    signals.yield_to_hard_stop();
+    match outcome {
         Ok(()) => signals.exit_code(),
         Err(failure) => {
             eprintln!("{failure}");

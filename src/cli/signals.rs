@@ -19,6 +19,8 @@ pub struct Signals {
     pub stop: Arc<AtomicBool>,
     /// The number of the first signal received, 0 if none.
     received: Arc<AtomicUsize>,
+    /// Set by a second signal, whose thread then settles the outputs and ends the process.
+    hard: Arc<AtomicBool>,
 }
 
 impl Signals {
@@ -28,7 +30,8 @@ impl Signals {
         let stop = Arc::new(AtomicBool::new(false));
         let received = Arc::new(AtomicUsize::new(0));
         let mut incoming = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
-        let (stop_, received_) = (stop.clone(), received.clone());
+        let hard = Arc::new(AtomicBool::new(false));
+        let (stop_, received_, hard_) = (stop.clone(), received.clone(), hard.clone());
         std::thread::Builder::new().name("signals".into()).spawn(move || {
             for signal in incoming.forever() {
                 if received_
@@ -38,6 +41,7 @@ impl Signals {
                     stop_.store(true, Ordering::SeqCst);
                     continue;
                 }
+                hard_.store(true, Ordering::SeqCst);
                 eprintln!("quadviz: a second signal: stopping at once");
                 for line in crate::output::settle(Instant::now() + SETTLE_LIMIT) {
                     eprintln!("quadviz: {line}");
@@ -45,7 +49,17 @@ impl Signals {
                 std::process::exit(128 + signal);
             }
         })?;
-        Ok(Self { stop, received })
+        Ok(Self { stop, received, hard })
+    }
+
+    /// If a second signal is being handled, wait for its thread to end the process: the outcome
+    /// of the work it cut short (an error from a writer it finished) is not to be reported.
+    pub fn yield_to_hard_stop(&self) {
+        if self.hard.load(Ordering::SeqCst) {
+            loop {
+                std::thread::park();
+            }
+        }
     }
 
     /// 0, or 128 + the signal that stopped the run (130 for SIGINT, 143 for SIGTERM).
