@@ -7,7 +7,7 @@ use serde::Deserialize;
 use toml_edit::ImDocument;
 
 use super::fields::{FieldSet, Target};
-use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite};
+use crate::scenario::{Exactly, FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite};
 
 /// How one field varies. In a campaign file: one `[[vary]]` entry with `field` and exactly one
 /// of these keys.
@@ -108,8 +108,8 @@ struct RawCampaign {
 #[serde(deny_unknown_fields)]
 struct RawVary {
     field: String,
-    uniform: Option<[f64; 2]>,
-    log_uniform: Option<[f64; 2]>,
+    uniform: Option<Exactly<f64, 2>>,
+    log_uniform: Option<Exactly<f64, 2>>,
     normal: Option<RawNormal>,
     choose: Option<Vec<f64>>,
     grid: Option<RawGrid>,
@@ -289,10 +289,10 @@ fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> 
             Err((key, format!("{key} = [lo, hi] needs lo < hi, got [{lo}, {hi}]")))
         }
     };
-    Ok(if let Some(range) = vary.uniform {
+    Ok(if let Some(Exactly(range)) = vary.uniform {
         let (lo, hi) = interval("uniform", range)?;
         Distribution::Uniform { lo, hi }
-    } else if let Some(range) = vary.log_uniform {
+    } else if let Some(Exactly(range)) = vary.log_uniform {
         let (lo, hi) = interval("log_uniform", range)?;
         if lo <= 0.0 {
             return Err(("log_uniform", format!("log_uniform needs 0 < lo, got lo = {lo}")));
@@ -331,6 +331,15 @@ fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> 
             }
             Some(RawGrid::Linspace { from, to, count }) => match count {
                 0 => return Err(("grid", "a grid needs count ≥ 1".into())),
+                // One value cannot span from..to: it would silently run `from` only.
+                1 if from != to => {
+                    return Err((
+                        "grid",
+                        format!(
+                            "grid = {{ from = {from}, to = {to}, count = 1 }} would run only from = {from}: give count ≥ 2 to span from to to, or a list of values such as grid = [{from}]"
+                        ),
+                    ));
+                }
                 1 => vec![*from],
                 n => (0..*n)
                     .map(|k| from + (to - from) * k as f64 / (*n - 1) as f64)

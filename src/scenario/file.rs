@@ -132,6 +132,25 @@ impl<'de> Deserialize<'de> for RawBarrier {
     }
 }
 
+/// A TOML array of exactly `N` items. serde's `[T; N]` stops reading after `N` items, and
+/// toml_edit does not check for more, so `color = [1, 2, 3, 4]` or `[1, 2, 3, "x"]` would pass as
+/// `[1, 2, 3]`: this reads every item and checks the count.
+pub(crate) struct Exactly<T, const N: usize>(pub [T; N]);
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exactly<T, N> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let items = Vec::<T>::deserialize(deserializer)?;
+        let len = items.len();
+        let items: [T; N] = items.try_into().map_err(|_| {
+            de::Error::custom(format!(
+                "an array of {len} item{} where exactly {N} are needed",
+                if len == 1 { "" } else { "s" }
+            ))
+        })?;
+        Ok(Exactly(items))
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct Initial {
@@ -180,7 +199,7 @@ pub(super) struct RawController {
     #[serde(default)]
     pub equations: Equations,
     pub disturbance_term: Option<DisturbanceTerm>,
-    pub color: Option<[u8; 3]>,
+    pub color: Option<Exactly<u8, 3>>,
     #[serde(default)]
     pub gains: GainOverrides,
     #[serde(default)]

@@ -7,10 +7,12 @@
 mod channels;
 mod diagnostics;
 mod file;
+mod names;
 mod validate;
 
 pub(crate) use diagnostics::Locator;
 pub use diagnostics::{Diagnostic, FieldPath, Problem, ScenarioError, Segment};
+pub(crate) use file::Exactly;
 pub(crate) use validate::check_finite;
 
 use std::path::Path;

@@ -7,6 +7,7 @@ use toml_edit::{Item, Value};
 use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::diagnostics::{Locator, Segment};
 use super::file::{GainOverride, RawController, RawScenario};
+use super::names::check_name;
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Problem, Scenario, ScenarioError};
 use crate::channel::PerChannel;
 use crate::control::{Controller, Gains, Law};
@@ -60,6 +61,16 @@ impl Checks<'_> {
 /// `v` with at most six decimals, for messages (0.30000000000000004 reads as 0.3).
 pub(super) fn round6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
+}
+
+/// `v` to 12 significant digits, for suggested values (9.999000000000001 reads as 9.999, and a
+/// value of 1e-7 keeps its digits, unlike with [`round6`]).
+fn significant(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(11 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
 }
 
 /// TOML allows `inf` and `nan`; quadviz does not, anywhere.
@@ -122,10 +133,24 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
             raw.dt, raw.duration
         )
     })?;
-    let steps = (raw.duration / raw.dt).round();
+    let exact_steps = raw.duration / raw.dt;
+    let steps = exact_steps.round();
     checks.ensure_jointly(steps <= MAX_STEPS, at("dt"), || {
         format!(
             "duration / dt = {steps:.0} steps is more than the {MAX_STEPS:.0} quadviz accepts: raise dt or shorten the run"
+        )
+    })?;
+    // A run is a whole number of steps: rounding would end it early or late without a word.
+    // Relatively, as 10 / 0.001 is 9999.999999999998 in floating point.
+    checks.ensure_jointly((exact_steps - steps).abs() <= 1e-9 * steps, at("duration"), || {
+        let (below, above) = (exact_steps.floor().max(1.0), exact_steps.ceil());
+        format!(
+            "duration = {} s is not a whole number of steps of dt = {} s (it is {} steps): use duration = {} or {} s, or a dt that divides it",
+            raw.duration,
+            raw.dt,
+            round6(exact_steps),
+            significant(below * raw.dt),
+            significant(above * raw.dt)
         )
     })?;
 
@@ -143,6 +168,14 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
                     "control_rate = {rate} Hz does not divide the simulation rate 1/dt = {sim_rate} Hz: use {sim_rate}/k Hz, e.g. {} or {} Hz",
                     sim_rate / 2.0,
                     sim_rate / 4.0
+                )
+            })?;
+            checks.ensure_jointly(whole <= steps, at("control_rate"), || {
+                format!(
+                    "control_rate = {rate} Hz samples every {} s, longer than the run (duration = {} s): use at least {} Hz",
+                    significant(whole * raw.dt),
+                    raw.duration,
+                    significant(1.0 / raw.duration)
                 )
             })?;
             whole as u64
@@ -280,22 +313,7 @@ fn validate_controller(
     warnings: &mut Vec<String>,
 ) -> Checked<ControllerSpec> {
     let path = FieldPath::default().key("controllers").index(i);
-    let name_ok = !rc.name.is_empty()
-        && rc
-            .name
-            .chars()
-            .all(|ch| ch.is_ascii_alphanumeric() || matches!(ch, '-' | '_' | '.'));
-    checks.ensure(name_ok, path.clone().key("name"), || {
-        format!(
-            "name {:?} must be non-empty ASCII letters, digits, '-', '_' or '.' (it names entities in the recording)",
-            rc.name
-        )
-    })?;
-    checks.ensure(
-        !earlier.iter().any(|c| c.name == rc.name),
-        path.clone().key("name"),
-        || format!("two controllers are named {:?}: names must be unique", rc.name),
-    )?;
+    check_name(checks, path.clone().key("name"), &rc.name, earlier)?;
     checks.ensure(
         rc.disturbance_term.is_none() || rc.law == Law::SmcBlf,
         path.clone().key("disturbance_term"),
@@ -331,7 +349,7 @@ fn validate_controller(
     })?;
     Ok(ControllerSpec {
         name: rc.name,
-        color: rc.color.unwrap_or(PALETTE[i % PALETTE.len()]),
+        color: rc.color.map_or(PALETTE[i % PALETTE.len()], |c| c.0),
         controller: Controller {
             law: rc.law,
             disturbance_term: rc.disturbance_term.unwrap_or_default(),

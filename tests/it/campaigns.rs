@@ -229,6 +229,54 @@ fn bad_campaigns_are_located_errors() {
 }
 
 #[test]
+fn campaign_intervals_and_grids_that_would_be_cut_short_are_located_errors() {
+    let head = "base = \"paper.toml\"\nruns = 10\n[[vary]]\nfield = \"vehicle.mass\"\n";
+    let cases = [
+        // serde's [f64; 2] used to read the first two items and ignore the rest.
+        (
+            "uniform = [0.5, 0.8, 0.9]",
+            "[0.5",
+            "vary[0].uniform",
+            "an array of 3 items where exactly 2 are needed",
+        ),
+        (
+            "log_uniform = [0.5]",
+            "[0.5]",
+            "vary[0].log_uniform",
+            "an array of 1 item where exactly 2 are needed",
+        ),
+        (
+            "uniform = [0.5, 0.8, \"x\"]",
+            "\"x\"",
+            "vary[0].uniform[2]",
+            "invalid type: string \"x\", expected f64",
+        ),
+        // It used to run `from` only.
+        (
+            "grid = { from = 0.5, to = 0.8, count = 1 }",
+            "{ from",
+            "vary[0].grid",
+            "would run only from = 0.5: give count ≥ 2 to span from to to, or a list of values",
+        ),
+    ];
+    for (line, at, field, phrase) in cases {
+        let text = format!("{head}{line}\n");
+        let (code, stderr) = campaign_error(&text);
+        assert_eq!(code, Some(2), "{text}\n{stderr}");
+        let (line, column) = position(&text, at, at);
+        let header = format!("bad.toml:{line}:{column}: error in `{field}`: ");
+        assert!(
+            stderr.starts_with(&header),
+            "expected {header:?} for\n{text}\ngot:\n{stderr}"
+        );
+        assert!(
+            stderr.lines().next().unwrap_or_default().contains(phrase),
+            "{phrase:?} in {stderr}"
+        );
+    }
+}
+
+#[test]
 fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
     let dir = tempfile::tempdir().unwrap();
     let file = small_campaign(dir.path());

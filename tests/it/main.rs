@@ -8,6 +8,7 @@ mod end_to_end;
 mod faults;
 mod figures;
 mod golden;
+mod hostile_inputs;
 mod live;
 mod option_errors;
 mod options;
