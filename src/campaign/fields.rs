@@ -42,7 +42,7 @@ impl<'a> FieldSet<'a> {
     pub fn targets(&self, field: &str) -> Result<Vec<Target>, String> {
         let parts: Vec<&str> = field.split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
-            return Err(format!("{field:?} is not a dotted field path such as vehicle.mass"));
+            return Err(format!("`{field}` is not a dotted field path such as vehicle.mass"));
         }
         let expansions: Vec<Vec<&str>> = match parts.as_slice() {
             ["channels", "*", rest @ ..] => Channel::ALL
@@ -86,7 +86,7 @@ impl<'a> FieldSet<'a> {
                         .min_by_key(|n| strsim::damerau_levenshtein(name, n))
                         .map_or(String::new(), |n| format!("; did you mean `{n}`?"));
                     format!(
-                        "the base scenario has no controller named {name:?} (it has {}){near}",
+                        "the base scenario has no controller named `{name}` (it has {}){near}",
                         names.join(", ")
                     )
                 })?;

@@ -157,6 +157,25 @@ impl Campaign {
         };
         let document = ImDocument::parse(text.to_owned()).map_err(|e| invalid(locator.syntax(&e)))?;
         locator.document = Some(&document);
+        let root = document.as_table();
+        let scenario_keys: Vec<&str> = ["duration", "channels", "controllers"]
+            .into_iter()
+            .filter(|key| root.contains_key(key))
+            .collect();
+        if let (false, Some(first)) = (root.contains_key("base"), scenario_keys.first()) {
+            let keys = scenario_keys
+                .iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(invalid(locator.field(
+                &FieldPath::default().key(first),
+                format!(
+                    "{0} is a scenario file (it has {keys}), not a campaign: run it with `quadviz {0}`, or give `quadviz campaign` a campaign file (see campaigns/reference.toml)",
+                    path.display()
+                ),
+            )));
+        }
         check_finite(&locator, document.as_item(), &mut FieldPath::default()).map_err(invalid)?;
         let raw: RawCampaign =
             toml_edit::de::from_document(document.clone()).map_err(|e| invalid(locator.serde(&e)))?;

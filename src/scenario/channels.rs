@@ -2,7 +2,7 @@
 //! once the controllers are known, the conditions of the SMC-BLF guarantee on its corridor.
 
 use super::file::{RawBarrier, RawBound, RawChannel};
-use super::validate::{Checked, Checks, round6};
+use super::validate::{Checked, Checks, number, round6};
 use super::{ChannelSpec, ControllerSpec, FieldPath, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
@@ -65,7 +65,11 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         .all(|v| v.is_finite());
     checks.ensure(finite, reference_path, || {
         format!(
-            "the reference overflows (y_d, ẏ_d, ÿ_d at t = 0: {reference0:?}): use amplitudes and frequencies of a sane size"
+            "the reference overflows: at t = 0, y_d = {}, ẏ_d = {}, ÿ_d = {}, and sup|y_d| = {}: use amplitudes and frequencies of a sane size",
+            number(reference0.value),
+            number(reference0.rate),
+            number(reference0.acceleration),
+            number(sup)
         )
     })?;
     let constraint = Constraint { bounds, barrier };
@@ -277,7 +281,7 @@ fn condition_error(
             (
                 bound_path(side),
                 format!(
-                    "the barrier {} closes too fast for controller {:?}: at t = {time:.3} s, k̇/k = {:.3} 1/s, and c1 + k̇/k = {} + {:.3} < 0 (the guarantee needs the barrier to close no faster than e^(−c1 t)): {advice}",
+                    "the barrier {} closes too fast for controller \"{}\": at t = {time:.3} s, k̇/k = {:.3} 1/s, and c1 + k̇/k = {} + {:.3} < 0 (the guarantee needs the barrier to close no faster than e^(−c1 t)): {advice}",
                     side.name(),
                     spec.name,
                     rate,

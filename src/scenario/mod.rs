@@ -242,6 +242,16 @@ impl Scenario {
         }
         let document = ImDocument::parse(text.to_owned()).map_err(|e| locator.syntax(&e))?;
         locator.document = Some(&document);
+        let root = document.as_table();
+        if root.contains_key("base") && root.contains_key("runs") {
+            return Err(locator.field(
+                &FieldPath::default().key("base"),
+                format!(
+                    "{0} is a campaign file (it has `base` and `runs`), not a scenario: run it with `quadviz campaign {0}`",
+                    file.display()
+                ),
+            ));
+        }
         validate::check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
         let raw: RawScenario = toml_edit::de::from_document(document.clone()).map_err(|e| locator.serde(&e))?;
         let default_name = file

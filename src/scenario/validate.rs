@@ -63,6 +63,16 @@ pub(super) fn round6(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
 }
 
+/// `v` for a message: in exponent form when very large or small, where `{}` would print hundreds
+/// of digits (1e300) or zeros.
+pub(super) fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// `v` to 12 significant digits, for suggested values (9.999000000000001 reads as 9.999, and a
 /// value of 1e-7 keeps its digits, unlike with [`round6`]).
 fn significant(v: f64) -> f64 {

@@ -1,8 +1,10 @@
 //! Inputs that used to be accepted although invalid, or to be reported with a misleading message
 //! (issue 14): each is now a located error with exit code 2 that says what would be valid.
 
+use std::path::Path;
+
 use crate::common::quadviz;
-use crate::scenario_errors::{assert_invalid, edit, position, replace};
+use crate::scenario_errors::{BASE, assert_invalid, edit, position, replace};
 
 /// `quadviz check` on `text`: (exit code, stdout, stderr).
 fn check(text: &str) -> (Option<i32>, String, String) {
@@ -144,4 +146,76 @@ fn controller_names_are_short_plain_and_unique_ignoring_case() {
     let text = edit("name = \"SMC\"", &format!("name = \"a-Z_0+9{}\"", "x".repeat(57)));
     let (code, _, err) = check(&text);
     assert_eq!(code, Some(0), "{err}");
+}
+
+// ---- A campaign where a scenario is expected, and the reverse. ----
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn a_campaign_given_as_a_scenario_says_how_to_run_it() {
+    let campaign = root().join("campaigns/reference.toml");
+    let text = std::fs::read_to_string(&campaign).unwrap();
+    let (line, column) = position(&text, "\nbase = \"", "\"");
+    for args in [vec![], vec!["check"]] {
+        let output = quadviz().args(&args).arg(&campaign).output().unwrap();
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        let header = format!(
+            "{0}:{line}:{column}: error in `base`: {0} is a campaign file (it has `base` and `runs`), not a scenario: run it with `quadviz campaign {0}`",
+            campaign.display()
+        );
+        assert!(err.starts_with(&header), "{args:?}: expected {header:?}, got:\n{err}");
+        assert!(!err.contains("did you mean"), "{err}");
+    }
+}
+
+#[test]
+fn a_scenario_given_as_a_campaign_says_how_to_run_it() {
+    let scenario = root().join("scenarios/paper.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let output = quadviz()
+        .arg("campaign")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.path().join("out.parquet"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(2), "{err}");
+    let (line, column) = position(BASE, "\nduration = 10.0", "10.0");
+    let header = format!(
+        "{0}:{line}:{column}: error in `duration`: {0} is a scenario file (it has `duration`, `channels`, `controllers`), not a campaign: run it with `quadviz {0}`, or give `quadviz campaign` a campaign file",
+        scenario.display()
+    );
+    assert!(err.starts_with(&header), "expected {header:?}, got:\n{err}");
+    assert!(!err.contains("did you mean"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "nothing written");
+}
+
+// ---- Messages without Debug dumps. ----
+
+#[test]
+fn a_reference_that_overflows_is_described_in_plain_numbers() {
+    // ẏ_d(0) = 0.1 · 1e300, ÿ_d(0) = −0.1 · ∞ · sin 0 = NaN.
+    let text = edit(
+        "reference = { kind = \"cosine\", amplitude = 0.1, omega = 1.0 }",
+        "reference = { kind = \"sine\", amplitude = 0.1, omega = 1e300 }",
+    );
+    let rejected = assert_invalid(
+        &text,
+        position(&text, "reference = { kind = \"sine\"", "{"),
+        "channels.roll.reference",
+        &["the reference overflows: at t = 0, y_d = 0, ẏ_d = 1e299, ÿ_d = NaN"],
+    );
+    let (code, _, err) = check(&text);
+    assert_eq!(code, Some(2), "{err}");
+    let message = err.lines().next().unwrap();
+    assert!(
+        !message.contains('{') && !message.contains("ReferenceSample"),
+        "a Debug dump in: {message}"
+    );
+    rejected.also_by_check();
 }
