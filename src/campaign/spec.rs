@@ -7,7 +7,7 @@ use serde::Deserialize;
 use toml_edit::ImDocument;
 
 use super::fields::{FieldSet, Target};
-use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
+use crate::scenario::{Exactly, FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
 
 /// How one field varies. In a campaign file: one `[[vary]]` entry with `field` and exactly one
 /// of these keys.
@@ -108,8 +108,8 @@ struct RawCampaign {
 #[serde(deny_unknown_fields)]
 struct RawVary {
     field: String,
-    uniform: Option<[f64; 2]>,
-    log_uniform: Option<[f64; 2]>,
+    uniform: Option<Exactly<f64, 2>>,
+    log_uniform: Option<Exactly<f64, 2>>,
     normal: Option<RawNormal>,
     choose: Option<Vec<f64>>,
     grid: Option<RawGrid>,
@@ -160,6 +160,25 @@ impl Campaign {
         };
         let document = ImDocument::parse(text.to_owned()).map_err(|e| invalid(locator.syntax(&e)))?;
         locator.document = Some(&document);
+        let root = document.as_table();
+        let scenario_keys: Vec<&str> = ["duration", "channels", "controllers"]
+            .into_iter()
+            .filter(|key| root.contains_key(key))
+            .collect();
+        if let (false, Some(first)) = (root.contains_key("base"), scenario_keys.first()) {
+            let keys = scenario_keys
+                .iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(invalid(locator.field(
+                &FieldPath::default().key(first),
+                format!(
+                    "{0} is a scenario file (it has {keys}), not a campaign: run it with `quadviz {0}`, or give `quadviz campaign` a campaign file (see campaigns/reference.toml)",
+                    path.display()
+                ),
+            )));
+        }
         check_finite(&locator, document.as_item(), &mut FieldPath::default()).map_err(invalid)?;
         let raw: RawCampaign =
             toml_edit::de::from_document(document.clone()).map_err(|e| invalid(locator.serde(&e)))?;
@@ -294,10 +313,10 @@ fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> 
             Err((key, format!("{key} = [lo, hi] needs lo < hi, got [{lo}, {hi}]")))
         }
     };
-    Ok(if let Some(range) = vary.uniform {
+    Ok(if let Some(Exactly(range)) = vary.uniform {
         let (lo, hi) = interval("uniform", range)?;
         Distribution::Uniform { lo, hi }
-    } else if let Some(range) = vary.log_uniform {
+    } else if let Some(Exactly(range)) = vary.log_uniform {
         let (lo, hi) = interval("log_uniform", range)?;
         if lo <= 0.0 {
             return Err(("log_uniform", format!("log_uniform needs 0 < lo, got lo = {lo}")));
@@ -336,6 +355,15 @@ fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> 
             }
             Some(RawGrid::Linspace { from, to, count }) => match count {
                 0 => return Err(("grid", "a grid needs count ≥ 1".into())),
+                // One value cannot span from..to: it would silently run `from` only.
+                1 if from != to => {
+                    return Err((
+                        "grid",
+                        format!(
+                            "grid = {{ from = {from}, to = {to}, count = 1 }} would run only from = {from}: give count ≥ 2 to span from to to, or a list of values such as grid = [{from}]"
+                        ),
+                    ));
+                }
                 1 => vec![*from],
                 n => (0..*n)
                     .map(|k| from + (to - from) * k as f64 / (*n - 1) as f64)

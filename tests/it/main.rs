@@ -9,6 +9,7 @@ mod end_to_end;
 mod faults;
 mod figures;
 mod golden;
+mod hostile_inputs;
 mod live;
 mod merge;
 mod never_destroy;
