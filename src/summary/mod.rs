@@ -8,8 +8,9 @@ use serde::Serialize;
 use crate::channel::{Channel, PerChannel};
 use crate::constraint::Corridor;
 use crate::control::{Controller, Errors};
+use crate::model::State;
 use crate::scenario::Scenario;
-use crate::sim::{self, Frame};
+use crate::sim::Frame;
 
 /// One channel of one controller, over the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -74,6 +75,11 @@ pub struct FaultRecord {
     /// s.
     pub time: f64,
     pub cause: String,
+    /// The controller's figures cover t = 0 to this time, s: `time`, as the state at which the
+    /// fault was detected counts like any other sample, unless it is not finite (then the step
+    /// before). The figures of the input (chattering, clamped, saturated) stop at the step
+    /// before the fault, the last one that computed an input.
+    pub figures_to: f64,
 }
 
 /// The whole run, finished: what the table and `--summary FILE.json` show.
@@ -100,7 +106,10 @@ struct Accumulator {
     previous_sigma: Option<f64>,
     last_outside_band: Option<f64>,
     first_time: f64,
+    /// The last sample of the state, and of the input (one step earlier at a fault: no input is
+    /// computed from the state that faulted), s.
     last_time: f64,
+    last_input_time: f64,
 }
 
 /// A summary being accumulated, frame by frame.
@@ -170,22 +179,24 @@ impl SummaryBuilder {
         let steady_from = self.summary.steady_from;
         self.summary.simulated_time = t;
         for (i, fault) in &frame.faults {
+            let state = &frame.vehicles[*i].state;
+            // The state at which the fault was detected still happened: it counts like any other
+            // sample, unless it is not a number (a NaN has no size to count).
+            let counted = state.components().all(f64::is_finite);
             let summary = &mut self.summary.controllers[*i];
             summary.fault = Some(FaultRecord {
                 time: t,
                 cause: fault.to_string(),
+                figures_to: if counted { t } else { summary.end_time },
             });
             summary.end_time = t;
-            // The state that faulted still happened: it counts for the constraint and the error.
-            let state = &frame.vehicles[*i].state;
-            for (channel, m) in summary.channels.iter_mut() {
-                m.observe_output(state.output(channel), &frame.corridors[channel]);
-            }
-            if let sim::Fault::Barrier(b) = fault {
-                // The true error: the controller's own may come from noisy or delayed sensors.
-                let eta1 = state.output(b.channel) - frame.references[b.channel].value;
-                let m = &mut summary.channels[b.channel];
-                m.max_abs_error = m.max_abs_error.max(eta1.abs());
+            if counted {
+                let sample = Sample {
+                    state,
+                    frame,
+                    dt: self.dt,
+                };
+                sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
@@ -202,45 +213,24 @@ impl SummaryBuilder {
                     *time += if saturated { self.dt } else { 0.0 };
                 }
             }
+            let sample = Sample {
+                state: &vehicle.state,
+                frame,
+                dt: self.dt,
+            };
+            sample.observe(summary, accumulators, controller);
             for channel in Channel::ALL {
-                let m = &mut summary.channels[channel];
                 let acc = &mut accumulators[channel];
-                let signals = &vehicle.command.channels[channel];
-                // The true errors: the controller's own may come from noisy or delayed sensors.
-                let (x, reference) = (&vehicle.state, &frame.references[channel]);
-                let c1 = controller.gains[channel].c1;
-                let e = Errors::new(x.output(channel), x.rate(channel), reference, c1);
-                let corridor = &frame.corridors[channel];
-                if m.observe_output(x.output(channel), corridor) {
-                    m.time_outside_constraint += self.dt;
-                }
-                if acc.samples == 0 {
-                    acc.first_time = t;
-                    m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e, &corridor.barrier);
-                }
-                m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
-                if m.reaching_time.is_none() {
-                    match acc.previous_sigma {
-                        _ if e.sigma == 0.0 => m.reaching_time = Some(t),
-                        Some(previous) if previous.signum() != e.sigma.signum() => m.reaching_time = Some(t),
-                        _ => {}
-                    }
-                }
-                acc.previous_sigma = Some(e.sigma);
-                if e.eta1.abs() > m.settling_band {
-                    acc.last_outside_band = Some(t);
-                }
-                acc.samples += 1;
-                acc.sum_sq_error += e.eta1 * e.eta1;
+                let input = vehicle.command.channels[channel].input;
                 if let Some(previous) = acc.previous_input {
-                    let variation = (signals.input - previous).abs();
+                    let variation = (input - previous).abs();
                     acc.total_variation += variation;
                     if t > steady_from {
                         acc.steady_variation += variation;
                     }
                 }
-                acc.previous_input = Some(signals.input);
-                acc.last_time = t;
+                acc.previous_input = Some(input);
+                acc.last_input_time = t;
             }
         }
     }
@@ -257,9 +247,9 @@ impl SummaryBuilder {
                     continue;
                 }
                 m.rms_error = (acc.sum_sq_error / acc.samples as f64).sqrt();
-                let span = acc.last_time - acc.first_time;
+                let span = acc.last_input_time - acc.first_time;
                 m.chattering = if span > 0.0 { acc.total_variation / span } else { 0.0 };
-                let steady_span = acc.last_time - steady_from;
+                let steady_span = acc.last_input_time - steady_from;
                 m.steady_chattering = if steady_span > 0.0 {
                     acc.steady_variation / steady_span
                 } else {
@@ -273,6 +263,60 @@ impl SummaryBuilder {
             }
         }
         summary
+    }
+}
+
+/// One sample of a controller's state: what every figure of the state (all but the input's)
+/// is made of.
+struct Sample<'a> {
+    state: &'a State,
+    frame: &'a Frame,
+    dt: f64,
+}
+
+impl Sample<'_> {
+    fn observe(
+        &self,
+        summary: &mut ControllerSummary,
+        accumulators: &mut PerChannel<Accumulator>,
+        controller: &Controller,
+    ) {
+        let (x, t) = (self.state, self.frame.time);
+        for channel in Channel::ALL {
+            let m = &mut summary.channels[channel];
+            let acc = &mut accumulators[channel];
+            // The true errors: the controller's own may come from noisy or delayed sensors.
+            let reference = &self.frame.references[channel];
+            let e = Errors::new(
+                x.output(channel),
+                x.rate(channel),
+                reference,
+                controller.gains[channel].c1,
+            );
+            let corridor = &self.frame.corridors[channel];
+            if m.observe_output(x.output(channel), corridor) {
+                m.time_outside_constraint += self.dt;
+            }
+            if acc.samples == 0 {
+                acc.first_time = t;
+                m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e, &corridor.barrier);
+            }
+            m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
+            if m.reaching_time.is_none() {
+                match acc.previous_sigma {
+                    _ if e.sigma == 0.0 => m.reaching_time = Some(t),
+                    Some(previous) if previous.signum() != e.sigma.signum() => m.reaching_time = Some(t),
+                    _ => {}
+                }
+            }
+            acc.previous_sigma = Some(e.sigma);
+            if e.eta1.abs() > m.settling_band {
+                acc.last_outside_band = Some(t);
+            }
+            acc.samples += 1;
+            acc.sum_sq_error += e.eta1 * e.eta1;
+            acc.last_time = t;
+        }
     }
 }
 

@@ -4,6 +4,16 @@ use std::fmt::Write as _;
 
 use super::Summary;
 
+/// `v` with `decimals`, or in exponent form when so large that the columns would not hold it (a
+/// run that diverged has figures of 1e300).
+fn number(v: f64, decimals: usize) -> String {
+    if v.abs() >= 1e9 {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
 impl Summary {
     /// The summary as a fixed-width text table, one row per controller and channel.
     pub fn table(&self) -> String {
@@ -32,20 +42,20 @@ impl Summary {
             for m in c.channels.values() {
                 let _ = writeln!(
                     out,
-                    "{:<16} {:<8} {:>9.4} {:>7} {:>5} {:>9.4} {:>7} {:>8} {:>8.3} {:>8} {:>9.5} {:>11.4} {:>11.4}",
+                    "{:<16} {:<8} {:>9} {:>7} {:>5} {:>9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>11} {:>11}",
                     c.name,
                     m.channel,
-                    m.max_abs_output,
+                    number(m.max_abs_output, 4),
                     fixed(m.constraint),
                     if m.constraint_held { "yes" } else { "NO" },
-                    m.max_abs_error,
+                    number(m.max_abs_error, 4),
                     fixed(m.barrier),
                     opt(m.reaching_time),
-                    m.reaching_bound,
+                    number(m.reaching_bound, 3),
                     opt(m.settling_time),
-                    m.rms_error,
-                    m.chattering,
-                    m.steady_chattering
+                    number(m.rms_error, 5),
+                    number(m.chattering, 4),
+                    number(m.steady_chattering, 4)
                 );
             }
             if c.clamped_steps > 0 {
@@ -74,8 +84,8 @@ impl Summary {
             if let Some(fault) = &c.fault {
                 let _ = writeln!(
                     out,
-                    "{:<16} STOPPED at t = {:.3} s: {}",
-                    c.name, fault.time, fault.cause
+                    "{:<16} STOPPED at t = {:.3} s: {}; its figures above cover only t = 0 to {:.3} s",
+                    c.name, fault.time, fault.cause, fault.figures_to
                 );
             }
         }

@@ -286,3 +286,70 @@ fn a_run_writes_nothing_but_the_paths_named() {
     written.sort();
     assert_eq!(written, ["run.json", "run.rrd"]);
 }
+
+/// The figures of one channel's summary agree with each other: held exactly when no time was
+/// spent outside and the margin is not negative, and max|η1| at least max|y| − sup|y_d|.
+fn assert_consistent(channel: &serde_json::Value, sup_reference: f64) {
+    let number = |key: &str| channel[key].as_f64().unwrap_or_else(|| panic!("{key} in {channel}"));
+    let held = channel["constraint_held"].as_bool().unwrap();
+    assert_eq!(held, number("time_outside_constraint") == 0.0, "{channel}");
+    assert_eq!(held, number("margin") >= 0.0, "{channel}");
+    assert!(
+        number("max_abs_error") >= number("max_abs_output") - sup_reference - 1e-12,
+        "{channel}"
+    );
+}
+
+#[test]
+fn a_controller_that_diverges_at_once_has_a_summary_that_agrees_with_itself() {
+    // The roll reference is 0.1 cos t (sup 0.1) and y(0) = 0.25: the initial error is 0.15.
+    let dir = tempfile::tempdir().unwrap();
+    for rate in ["1e300", "1e6"] {
+        let text = paper_lasting(1.0).replace(
+            "initial = { value = 0.25, rate = 1.5 }",
+            &format!("initial = {{ value = 0.25, rate = {rate} }}"),
+        );
+        let (toml, json) = (dir.path().join("wild.toml"), dir.path().join("wild.json"));
+        std::fs::write(&toml, text).unwrap();
+        let output = quadviz()
+            .arg(&toml)
+            .arg("--save")
+            .arg(dir.path().join("wild.rrd"))
+            .arg("--summary")
+            .arg(&json)
+            .output()
+            .unwrap();
+        let (stdout, stderr) = (
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr),
+        );
+        assert_eq!(output.status.code(), Some(0), "a fault is a result: {stderr}");
+        let summary = summary_of(&json);
+        for controller in summary["metrics"]["controllers"].as_array().unwrap() {
+            let fault = &controller["fault"];
+            let time = fault["time"]
+                .as_f64()
+                .unwrap_or_else(|| panic!("rate {rate}: {controller}"));
+            assert!(time <= 0.01, "rate {rate}: {fault}");
+            // The state at the fault is finite: it counts, and the figures cover it.
+            assert_eq!(fault["figures_to"], fault["time"], "rate {rate}: {fault}");
+            let roll = &controller["channels"][0];
+            assert!(
+                roll["max_abs_error"].as_f64().unwrap() >= 0.15 - 1e-12,
+                "rate {rate}: the initial error is 0.15: {roll}"
+            );
+            for (i, channel) in controller["channels"].as_array().unwrap().iter().enumerate() {
+                assert_consistent(channel, [0.1, 0.1, 0.2, 1.2][i]);
+            }
+            let name = controller["name"].as_str().unwrap();
+            let line = format!("{name:<16} STOPPED at t = {time:.3} s: ");
+            let stopped = stdout.lines().find(|l| l.starts_with(&line));
+            assert!(
+                stopped.is_some_and(|l| l.ends_with(&format!("its figures above cover only t = 0 to {time:.3} s"))),
+                "rate {rate}: {stdout}"
+            );
+        }
+        // No figure in the table is hundreds of digits wide.
+        assert!(stdout.lines().all(|l| l.chars().count() < 200), "rate {rate}: {stdout}");
+    }
+}
