@@ -48,10 +48,11 @@ pub fn merge(shards: &[PathBuf], out: &Output, allow_partial: bool) -> anyhow::R
         }
         if reader.columns != columns {
             bail!(
-                "{} varies {:?}, {} varies {columns:?}: shards of one campaign vary the same fields",
+                "{} varies {}, {} varies {}: shards of one campaign vary the same fields",
                 path.display(),
-                reader.columns,
-                first_path.display()
+                reader.columns.join(", "),
+                first_path.display(),
+                columns.join(", ")
             );
         }
     }

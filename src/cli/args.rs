@@ -222,7 +222,7 @@ pub struct SinkArgs {
 const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
 
 fn parse_speed(text: &str) -> Result<f64, String> {
-    let speed: f64 = text.parse().map_err(|_| format!("{text:?} is not a number"))?;
+    let speed: f64 = text.parse().map_err(|_| format!("'{text}' is not a number"))?;
     if SPEED_RANGE.contains(&speed) {
         Ok(speed)
     } else {
@@ -238,16 +238,16 @@ fn parse_speed(text: &str) -> Result<f64, String> {
 fn parse_shard(text: &str) -> Result<(u64, u64), String> {
     let (index, count) = text
         .split_once('/')
-        .ok_or_else(|| format!("{text:?} is not I/N, e.g. 0/4"))?;
+        .ok_or_else(|| format!("'{text}' is not I/N, e.g. 0/4"))?;
     let (index, count): (u64, u64) = (
         index
             .trim()
             .parse()
-            .map_err(|_| format!("{index:?} is not a shard index"))?,
+            .map_err(|_| format!("'{index}' is not a shard index"))?,
         count
             .trim()
             .parse()
-            .map_err(|_| format!("{count:?} is not a shard count"))?,
+            .map_err(|_| format!("'{count}' is not a shard count"))?,
     );
     if count == 0 || index >= count {
         return Err(format!("shard {index}/{count}: the index must be in 0..{count}"));
@@ -259,7 +259,7 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
 fn parse_rate(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(rate) if rate.is_finite() && rate > 0.0 => Ok(rate),
-        _ => Err(format!("{text:?} is not a rate in Hz (a number > 0)")),
+        _ => Err(format!("'{text}' is not a rate in Hz (a number > 0)")),
     }
 }
 

@@ -85,7 +85,7 @@ pub fn shard(
             .map(|v| {
                 v.trim()
                     .parse::<u64>()
-                    .map_err(|_| format!("{name}={v:?} is not a whole number"))
+                    .map_err(|_| format!("{name}='{v}' is not a whole number"))
             })
             .transpose()
     };
@@ -229,15 +229,15 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         );
     }
     if !plan.quiet {
-        println!("{}", report.summary.table());
-        println!(
+        say!("{}", report.summary.table());
+        say!(
             "{} runs in {:.2} s wall, results in {}",
             report.runs_done,
             report.wall_time,
             out.path().display()
         );
         for path in &report.worst {
-            println!("worst run: {}", path.display());
+            say!("worst run: {}", path.display());
         }
     }
     write_summary(summary.as_ref(), &report.summary)
@@ -271,8 +271,8 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
     output::check_distinct(&inputs, &outputs).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
     let merged = campaign::merge(&files, &out, plan.partial).map_err(Failure::Run)?;
     if !plan.quiet {
-        println!("{}", merged.table());
-        println!("{} shard file(s) merged into {}", files.len(), out.path().display());
+        say!("{}", merged.table());
+        say!("{} shard file(s) merged into {}", files.len(), out.path().display());
     }
     write_summary(summary.as_ref(), &merged)
 }

@@ -67,7 +67,7 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
                 return Ok(());
             };
             let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
-            println!(
+            say!(
                 "{}: ok ({} steps of {} s, {} controller(s): {}; a complete recording would take about {})",
                 path.display(),
                 scenario.steps,
@@ -382,7 +382,7 @@ fn print_summary(report: &RunReport, pacing: Pacing, sinks: &Sinks) {
     if sinks.complete == Some(Complete::Stdout) {
         eprintln!("{text}");
     } else {
-        println!("{text}");
+        say!("{text}");
     }
 }
 

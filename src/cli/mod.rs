@@ -2,6 +2,16 @@
 //! what to do ([`plan`]), carried out by [`execute`]. The binary only maps the outcome to an exit
 //! code.
 
+/// `println!` for what quadviz prints on standard output: a reader that went away (`| head`)
+/// ends nothing but the printing (`println!` would panic, and the run's files would not be
+/// written).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod args;
 mod campaign;
 mod execute;

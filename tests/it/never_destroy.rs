@@ -509,3 +509,24 @@ fn each_cause_is_said_once() {
         }
     }
 }
+
+#[test]
+fn a_reader_that_stops_reading_the_table_costs_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = dir.path().join("s.json");
+    // As `quadviz s.toml --summary s.json | head -1`, with a reader gone before the table.
+    let mut child = quadviz()
+        .arg(scenario("hover.toml"))
+        .arg("--summary")
+        .arg(&summary)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let code = exit_within(&mut child, Duration::from_secs(30));
+    let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(summary.is_file(), "the summary is written");
+}
