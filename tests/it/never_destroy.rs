@@ -415,7 +415,7 @@ fn runaway_inputs_are_refused_before_they_run() {
     assert!(stderr(&output).contains("16 MiB"), "{}", stderr(&output));
     // A step so small that the recording would fill a disk.
     let tiny = dir.path().join("tiny.toml");
-    let text = crate::common::paper_lasting(1.0).replace("dt = 0.001", "dt = 1e-8");
+    let text = crate::common::paper_lasting(1.0).replace("dt = 0.001", "dt = 1e-9");
     std::fs::write(&tiny, text).unwrap();
     let rrd = dir.path().join("tiny.rrd");
     let output = quadviz().arg(&tiny).arg("--save").arg(&rrd).output().unwrap();
