@@ -23,7 +23,7 @@ impl Law {
     }
 }
 
-/// How the SMC-BLF law dominates the disturbance (MODEL.md, item 7).
+/// How the SMC-BLF law dominates the disturbance (docs/model.md, item 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DisturbanceTerm {
@@ -95,7 +95,7 @@ pub struct OutsideBarrier {
     pub barrier: f64,
 }
 
-/// sgn with sgn(0) = 0 (MODEL.md), unlike `f64::signum`.
+/// sgn with sgn(0) = 0 (docs/model.md), unlike `f64::signum`.
 pub fn sgn(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -113,7 +113,7 @@ pub struct SlidingLaw {
     pub law: Law,
     pub gains: Gains,
     pub disturbance_term: DisturbanceTerm,
-    /// Reproduce the printed eq. 31's signed η1 in the barrier term (MODEL.md, item 4).
+    /// Reproduce the printed eq. 31's signed η1 in the barrier term (docs/model.md, item 4).
     pub signed_barrier_term: bool,
 }
 
@@ -160,7 +160,7 @@ impl SlidingLaw {
         }
     }
 
-    /// The theorem's bound on the time to reach σ = 0 from `e0`, s: eq. 30 as MODEL.md states it
+    /// The theorem's bound on the time to reach σ = 0 from `e0`, s: eq. 30 as docs/model.md states it
     /// for SMC, √2|σ0|/(κ − L_δ); eq. 46 for SMC-BLF, (√2/κ) √(|σ0| + ½ ln(k²/(k² − η10²))).
     pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> f64 {
         let Gains { kappa, l_delta, .. } = self.gains;

@@ -14,10 +14,10 @@ use crate::reference::ReferenceSample;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Equations {
-    /// MODEL.md's corrected laws. The default.
+    /// docs/model.md's corrected laws. The default.
     #[default]
     Corrected,
-    /// The laws as printed, typos and all (MODEL.md items 1–4), to show what they cost. The plant
+    /// The laws as printed, typos and all (docs/model.md items 1–4), to show what they cost. The plant
     /// stays the corrected one.
     Printed,
 }

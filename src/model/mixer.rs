@@ -71,7 +71,7 @@ mod tests {
         let vehicle = Vehicle::default();
         let rotors = vehicle.rotor_speeds(&Inputs::new(vehicle.hover_thrust(), 0.0, 0.0, 0.0));
         assert_eq!(rotors.clamped, 0);
-        // Ω = √(m g / 4b) = 225.7 rad/s for the OS4 (MODEL.md).
+        // Ω = √(m g / 4b) = 225.7 rad/s for the OS4 (docs/model.md).
         let expected = (vehicle.hover_thrust() / (4.0 * vehicle.thrust_coefficient)).sqrt();
         assert!((expected - 225.7).abs() < 0.05, "{expected}");
         assert!(rotors.speeds.iter().all(|&w| close(w, expected)), "{rotors:?}");

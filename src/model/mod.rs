@@ -1,4 +1,4 @@
-//! The quadrotor: vehicle parameters, the 12-state plant of eq. 12 (MODEL.md) with each channel's
+//! The quadrotor: vehicle parameters, the 12-state plant of eq. 12 (docs/model.md) with each channel's
 //! f and g, and the rotor mixer of eqs. 7–10.
 //!
 //! Conventions: z points DOWN (NED), angles in rad, positions in m. The input is U1 (total
@@ -17,7 +17,7 @@ use serde::Deserialize;
 use crate::channel::{Channel, PerChannel};
 
 /// Physical parameters of the vehicle. Defaults: the OS4 quadrotor of Bouabdallah & Siegwart
-/// (ICRA 2005), the paper's reference [35], as fixed by MODEL.md.
+/// (ICRA 2005), the paper's reference [35], as fixed by docs/model.md.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Vehicle {
@@ -123,7 +123,7 @@ pub struct Coefficients {
 }
 
 impl Coefficients {
-    /// f(ξ) of MODEL.md's table: the channel's input-free acceleration. `omega_r` is Ωr, rad/s.
+    /// f(ξ) of docs/model.md's table: the channel's input-free acceleration. `omega_r` is Ωr, rad/s.
     pub fn drift(&self, channel: Channel, x: &State, omega_r: f64) -> f64 {
         let (phi_dot, theta_dot, psi_dot) = (x.rate(Channel::Roll), x.rate(Channel::Pitch), x.rate(Channel::Yaw));
         match channel {
@@ -134,7 +134,7 @@ impl Coefficients {
         }
     }
 
-    /// g(ξ) of MODEL.md's table: how the channel's input enters its acceleration.
+    /// g(ξ) of docs/model.md's table: how the channel's input enters its acceleration.
     pub fn input_gain(&self, channel: Channel, attitude: &Attitude) -> f64 {
         match channel {
             Channel::Roll => self.b1,
@@ -144,7 +144,7 @@ impl Coefficients {
         }
     }
 
-    /// ẋ of eq. 12 with the corrections of MODEL.md: each controlled channel is ξ̈ = f + g u + δ
+    /// ẋ of eq. 12 with the corrections of docs/model.md: each controlled channel is ξ̈ = f + g u + δ
     /// (the same f and g the controllers use), x and y follow the thrust direction (NED).
     /// `omega_r` is Ωr (rad/s), `disturbance` is δ per channel.
     pub fn derivative(&self, x: &State, u: &Inputs, omega_r: f64, disturbance: &PerChannel<f64>) -> State {

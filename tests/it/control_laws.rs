@@ -136,7 +136,7 @@ fn blf_reaches_sigma_zero_within_its_bound() {
             let e0 = Errors::new(x0[0], x0[1], &reference().sample(0.0), 2.0);
             let bound = blf.reaching_bound(&e0, &BARRIER);
             let cases = worst_cases();
-            // The printed (linear) L_δ σ term does not dominate δ for |σ| < 1 (MODEL.md item 7):
+            // The printed (linear) L_δ σ term does not dominate δ for |σ| < 1 (docs/model.md item 7):
             // only the rigorous variant is promised the bound under adversarial disturbances.
             let cases = if term == DisturbanceTerm::Sign {
                 &cases[..]

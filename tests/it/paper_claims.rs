@@ -1,4 +1,4 @@
-//! The paper's claims, on `scenarios/paper.toml` (MODEL.md's experiment).
+//! The paper's claims, on `scenarios/paper.toml` (docs/model.md's experiment).
 
 use std::path::Path;
 

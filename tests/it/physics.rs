@@ -15,7 +15,7 @@ fn hover_is_an_equilibrium() {
     assert_eq!(rotors.clamped, 0);
     assert!(
         (rotors.speeds[0] - 225.7).abs() < 0.1,
-        "hover Ω ≈ 225.7 rad/s (MODEL.md), got {}",
+        "hover Ω ≈ 225.7 rad/s (docs/model.md), got {}",
         rotors.speeds[0]
     );
     let mut x = State::zeros();
