@@ -201,8 +201,15 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
     if plan.keep_worst > 0 {
         let folder = campaign::worst_folder(out.path());
         campaign::check_worst_folder(&folder).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+        let inside = |input: &Path| {
+            let dir = match input.parent() {
+                Some(dir) if !dir.as_os_str().is_empty() => dir,
+                _ => Path::new("."),
+            };
+            matches!((dir.canonicalize(), folder.canonicalize()), (Ok(a), Ok(b)) if a == b)
+        };
         for (what, input) in inputs {
-            if input.parent().and_then(|p| p.canonicalize().ok()) == folder.canonicalize().ok() {
+            if inside(input) {
                 return Err(Failure::BadInput(format!(
                     "quadviz: {what} {} is inside {}, where --keep-worst replaces its files: move it",
                     input.display(),
