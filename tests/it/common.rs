@@ -58,8 +58,56 @@ pub fn wait_for_listener(port: u16, limit: Duration) {
     }
 }
 
+/// How long any one run of the binary may take before a test fails saying so: far beyond the
+/// slowest run in the suite (the 1000-run campaign, seconds), so only a hang reaches it.
+pub const RUN_LIMIT: Duration = Duration::from_secs(300);
+
+/// Run `command` to its end, with its output captured: the one way the tests run the binary.
+/// Panics, naming the command, if it has not exited within [`RUN_LIMIT`] (it is killed).
+pub fn run(command: &mut Command) -> Output {
+    run_within(command, RUN_LIMIT)
+}
+
+/// [`run`] with its own deadline.
+pub fn run_within(command: &mut Command, limit: Duration) -> Output {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = command
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{command:?} does not start: {e}"));
+    let pipe_reader = |mut pipe: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = pipe.read_to_end(&mut bytes);
+            bytes
+        })
+    };
+    let stdout = pipe_reader(Box::new(child.stdout.take().unwrap()));
+    let stderr = pipe_reader(Box::new(child.stderr.take().unwrap()));
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("the child can be waited for") {
+            break status;
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{command:?} did not exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    Output {
+        status,
+        stdout: stdout.join().expect("stdout read"),
+        stderr: stderr.join().expect("stderr read"),
+    }
+}
+
+/// [`run`], asserting success (printing both streams if not).
 pub fn run_ok(command: &mut Command) -> Output {
-    let output = command.output().expect("quadviz runs");
+    let output = run(command);
     assert!(
         output.status.success(),
         "quadviz failed ({:?}):\nstdout:\n{}\nstderr:\n{}",
@@ -70,13 +118,26 @@ pub fn run_ok(command: &mut Command) -> Output {
     output
 }
 
+/// A JSON file the binary wrote (`--summary`), parsed.
+pub fn read_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// `text` written to `dir/name` as a campaign file; its path.
+pub fn write_campaign(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).expect("the campaign is written");
+    path
+}
+
 /// `rerun rrd verify FILE`: the recording is complete (it has its footer) and decodes.
 pub fn assert_rrd_verifies(path: &Path) {
-    let output = Command::new("rerun")
-        .args(["rrd", "verify"])
-        .arg(path)
-        .output()
-        .expect("the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (.ci/run does)");
+    assert!(
+        Command::new("rerun").arg("--version").output().is_ok(),
+        "the `rerun` CLI must be on PATH for this test: pip install rerun-sdk==0.36.3 (.ci/run does)"
+    );
+    let output = run(Command::new("rerun").args(["rrd", "verify"]).arg(path));
     assert!(
         output.status.success(),
         "rerun rrd verify {} failed:\n{}{}",
@@ -122,6 +183,14 @@ impl Recording {
             let strings = array.as_string::<i32>();
             (0..strings.len()).map(|i| strings.value(i).to_owned()).collect()
         })
+    }
+
+    /// Every text of the `events` log, with its time in ns, in time order.
+    pub fn events(&self) -> Vec<(i64, String)> {
+        self.texts("/events")
+            .into_iter()
+            .flat_map(|(t, texts)| texts.into_iter().map(move |text| (t, text)))
+            .collect()
     }
 
     /// Rows of `entity`'s translations (Transform3D) on `sim_time`.

@@ -37,11 +37,15 @@ fn manifests() -> Vec<PathBuf> {
 }
 
 fn validate(files: &[PathBuf], version: &str) -> Output {
-    Command::new("kubernetes-validate")
-        .args(["--strict", "--kubernetes-version", version])
-        .args(files)
-        .output()
-        .unwrap_or_else(|e| panic!("kubernetes-validate does not run ({e}): {INSTALL}"))
+    assert!(
+        Command::new("kubernetes-validate").arg("--version").output().is_ok(),
+        "kubernetes-validate does not run: {INSTALL}"
+    );
+    crate::common::run(
+        Command::new("kubernetes-validate")
+            .args(["--strict", "--kubernetes-version", version])
+            .args(files),
+    )
 }
 
 fn text(output: &Output) -> String {
@@ -54,14 +58,14 @@ fn text(output: &Output) -> String {
 
 /// The documents of a YAML file, parsed by PyYAML (kubernetes-validate's own parser).
 fn documents(path: &Path) -> Vec<Value> {
-    let output = Command::new("python3")
-        .args([
-            "-c",
-            "import json, sys, yaml; print(json.dumps(list(yaml.safe_load_all(open(sys.argv[1])))))",
-        ])
-        .arg(path)
-        .output()
-        .unwrap_or_else(|e| panic!("python3 does not run ({e}): {INSTALL}"));
+    let output = crate::common::run(
+        Command::new("python3")
+            .args([
+                "-c",
+                "import json, sys, yaml; print(json.dumps(list(yaml.safe_load_all(open(sys.argv[1])))))",
+            ])
+            .arg(path),
+    );
     assert!(
         output.status.success(),
         "parsing {} with PyYAML failed ({INSTALL}):\n{}",

@@ -242,12 +242,12 @@ fn each_warning_is_printed_once_by_a_run_a_check_and_a_campaign() {
 
 #[test]
 fn without_a_display_or_a_sink_flag_the_run_still_completes() {
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let output = crate::common::run(
+        quadviz()
+            .arg(scenario("hover.toml"))
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY"),
+    );
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(
         String::from_utf8_lossy(&output.stderr).contains("--save"),
@@ -257,7 +257,7 @@ fn without_a_display_or_a_sink_flag_the_run_still_completes() {
 
 #[test]
 fn stdout_sink_keeps_the_summary_off_the_piped_recording() {
-    let output = quadviz().arg(scenario("hover.toml")).arg("--stdout").output().unwrap();
+    let output = crate::common::run(quadviz().arg(scenario("hover.toml")).arg("--stdout"));
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(output.stdout.starts_with(b"RRF2"), "stdout is the recording");
     assert!(!String::from_utf8_lossy(&output.stdout).contains("controller       channel"));
@@ -276,13 +276,11 @@ fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
     // /proc exists but takes no new file: the failure comes only when the summary is written.
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .arg("--save")
-        .arg(&rrd)
-        .args(["--summary", "/proc/quadviz-summary.json", "-q"])
-        .output()
-        .unwrap();
+    let output = crate::common::run(quadviz().arg(scenario("hover.toml")).arg("--save").arg(&rrd).args([
+        "--summary",
+        "/proc/quadviz-summary.json",
+        "-q",
+    ]));
     assert_eq!(output.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&output.stderr).contains("writing the summary to /proc/quadviz-summary.json"));
     assert_rrd_verifies(&rrd);
@@ -292,13 +290,11 @@ fn a_summary_that_cannot_be_written_keeps_the_complete_recording() {
 fn a_summary_into_a_missing_directory_is_refused_before_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .arg("--save")
-        .arg(&rrd)
-        .args(["--summary", "/nonexistent-dir/summary.json", "-q"])
-        .output()
-        .unwrap();
+    let output = crate::common::run(quadviz().arg(scenario("hover.toml")).arg("--save").arg(&rrd).args([
+        "--summary",
+        "/nonexistent-dir/summary.json",
+        "-q",
+    ]));
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(

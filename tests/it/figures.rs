@@ -122,14 +122,14 @@ fn figures_py_draws_the_papers_figures_from_a_recording_and_a_campaign() {
             .arg(&results),
     );
     let out = dir.path().join("figures");
-    let output = Command::new("python3")
-        .arg(root().join("examples/figures.py"))
-        .arg(&rrd)
-        .arg(&out)
-        .arg("--campaign")
-        .arg(&results)
-        .output()
-        .expect("`python3` must be on PATH for this test, with examples/requirements.txt installed");
+    let output = crate::common::run(
+        Command::new("python3")
+            .arg(root().join("examples/figures.py"))
+            .arg(&rrd)
+            .arg(&out)
+            .arg("--campaign")
+            .arg(&results),
+    );
     assert!(
         output.status.success(),
         "figures.py failed ({:?}); is examples/requirements.txt installed \

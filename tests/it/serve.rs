@@ -82,11 +82,13 @@ fn stop(mut server: Server, signal: libc::c_int) -> i32 {
 #[test]
 fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
     let _timing = timing_sensitive();
-    let setup = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/setup.sh"))
-        .status()
-        .expect("tests/browser/setup.sh runs");
+    // The first time it installs Chromium and playwright-core: minutes.
+    let setup = crate::common::run_within(
+        &mut Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/setup.sh")),
+        Duration::from_secs(900),
+    );
     assert!(
-        setup.success(),
+        setup.status.success(),
         "tests/browser/setup.sh: Chromium and playwright-core are needed"
     );
     let (child, lines) = serve(&scenario("paper.toml"));
@@ -108,13 +110,13 @@ fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
     );
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("serve.png");
-    let browser = Command::new("node")
+    let mut browser = Command::new("node");
+    browser
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/browser/viewer-screenshot.mjs"))
         .args([url.as_str(), shot.to_str().unwrap(), "--colors", CONTROLLER_COLOURS])
-        .args(["--min-pixels", "1000", "--timeout", "300"])
-        .stderr(Stdio::inherit())
-        .output()
-        .expect("node runs");
+        .args(["--min-pixels", "1000", "--timeout", "300"]);
+    // The script gives up after its own 300 s; this is the deadline if it hangs anyway.
+    let browser = crate::common::run_within(&mut browser, Duration::from_secs(360));
     let result: serde_json::Value = serde_json::from_slice(&browser.stdout)
         .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&browser.stdout)));
     // Refresh the README's picture with QUADVIZ_SERVE_SCREENSHOT=assets/serve.png.
@@ -123,7 +125,8 @@ fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
     }
     assert!(
         browser.status.success() && result["ok"] == true,
-        "the viewer never showed the run: {result}"
+        "the viewer never showed the run: {result}\n{}",
+        String::from_utf8_lossy(&browser.stderr)
     );
     for colour in CONTROLLER_COLOURS.split(';') {
         let pixels = result["pixels"][colour].as_u64().unwrap();
