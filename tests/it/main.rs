@@ -16,6 +16,7 @@ mod option_errors;
 mod options;
 mod paper_claims;
 mod physics;
+mod recorded_values;
 mod scenario_errors;
 mod scenario_fuzz;
 mod serve;
