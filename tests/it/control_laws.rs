@@ -109,12 +109,31 @@ fn worst_cases() -> Vec<(&'static str, DisturbanceFn)> {
     ]
 }
 
+/// (η1(0), σ(0)) of `x0` against [`reference`] at t = 0, by hand: η1 = y − y_d, η2 = ẏ − ẏ_d,
+/// σ = c1 η1 + η2 with c1 = 2 (eq. 22; `Errors::new`). y_d(0) = 0.1 cos 0 = 0.1, ẏ_d(0) = 0.
+fn initial_errors(x0: Xi) -> (f64, f64) {
+    let eta1 = x0[0] - 0.1;
+    (eta1, 2.0 * eta1 + x0[1])
+}
+
+/// The SMC bound, from the law's own Lyapunov function V = σ²/2: σ̇ = −κ sgn σ + δ with
+/// |δ| ≤ L_δ gives d|σ|/dt ≤ −(κ − L_δ), so σ reaches 0 by |σ(0)|/(κ − L_δ); eq. 30 as MODEL.md
+/// states it, √2 |σ(0)|/(κ − L_δ), is √2 times looser. κ = 5, L_δ = 1 here.
+fn smc_bound(sigma0: f64) -> f64 {
+    sigma0.abs() / (5.0 - 1.0)
+}
+
+/// Eq. 46 (MODEL.md): t_r ≤ (√2/κ) √(|σ(0)| + ½ ln(h_b²/(h_b² − η1(0)²))), κ = 5, h_b = 0.25.
+fn blf_bound(eta1: f64, sigma0: f64) -> f64 {
+    let potential = 0.5 * (H_B * H_B / (H_B * H_B - eta1 * eta1)).ln();
+    std::f64::consts::SQRT_2 / 5.0 * (sigma0.abs() + potential).sqrt()
+}
+
 #[test]
 fn smc_reaches_sigma_zero_within_its_bound_under_worst_case_disturbance() {
     let smc = law(Law::Smc, DisturbanceTerm::Linear);
     for x0 in [Xi::new(0.25, 1.5), Xi::new(-0.3, 2.0), Xi::new(0.0, -3.0)] {
-        let e0 = Errors::new(x0[0], x0[1], &reference().sample(0.0), 2.0);
-        let bound = smc.reaching_bound(&e0, &BARRIER);
+        let bound = smc_bound(initial_errors(x0).1);
         for (name, delta) in worst_cases() {
             let trace = simulate(&smc, reference(), x0, 3.0, delta);
             let reached = trace
@@ -133,8 +152,8 @@ fn blf_reaches_sigma_zero_within_its_bound() {
     for term in [DisturbanceTerm::Linear, DisturbanceTerm::Sign] {
         let blf = law(Law::SmcBlf, term);
         for x0 in [Xi::new(0.25, 1.5), Xi::new(-0.05, -2.0), Xi::new(0.3, 0.0)] {
-            let e0 = Errors::new(x0[0], x0[1], &reference().sample(0.0), 2.0);
-            let bound = blf.reaching_bound(&e0, &BARRIER);
+            let (eta1, sigma0) = initial_errors(x0);
+            let bound = blf_bound(eta1, sigma0);
             let cases = worst_cases();
             // The printed (linear) L_δ σ term does not dominate δ for |σ| < 1 (MODEL.md item 7):
             // only the rigorous variant is promised the bound under adversarial disturbances.

@@ -75,36 +75,88 @@ fn both_controllers_settle_within_half_a_second_of_each_other() {
     }
 }
 
+/// The README: "once η1 has decayed the BLF inputs are 1000–1600× smoother (steady TV/s)", and
+/// over the whole run "only ~25× less". The run is bit-identical, so the ratios are fixed numbers:
+/// these ranges are the README's figures, with room only for its rounding.
 #[test]
-fn smc_blf_input_chatters_orders_of_magnitude_less() {
+fn smc_blf_input_chatters_as_much_less_as_the_readme_says() {
     let metrics = run_headless(&paper());
     for (smc, blf) in pairs(&metrics) {
         // Once the transient is over (t ≥ 5 s) the BLF inputs are smooth.
         let steady = smc.steady_chattering / blf.steady_chattering;
-        assert!(steady >= 100.0, "{}: steady-state TV ratio {steady}", smc.channel);
+        assert!(
+            (1000.0..=1650.0).contains(&steady),
+            "{}: steady-state TV ratio {steady}, the README says 1000–1600×",
+            smc.channel
+        );
         // Over the whole run the BLF law's κ|η1|/√(h_b² − η1²)·sgn σ term chatters while |η1| is
         // still large (its first second), so the ratio is smaller there.
         let whole = smc.chattering / blf.chattering;
-        assert!(whole >= 20.0, "{}: whole-run TV ratio {whole}", smc.channel);
+        assert!(
+            (24.0..=30.0).contains(&whole),
+            "{}: whole-run TV ratio {whole}, the README says ~25×",
+            smc.channel
+        );
     }
 }
 
+/// The initial errors of `paper.toml`, by hand from the file: (c1, κ, L_δ, h_b, η1(0), σ(0)) per
+/// channel, with η1 = y − y_d, η2 = ẏ − ẏ_d and σ = c1 η1 + η2 (eq. 22, `Errors::new`).
+/// roll: y_d = 0.1 cos t, y(0) = 0.25, ẏ(0) = 1.5, h_b = 0.35 − 0.1: η1 = 0.15, σ = 2·0.15 + 1.5.
+/// pitch: y_d = −0.1 cos t, y(0) = −0.25, ẏ(0) = −1.5: the mirror image.
+/// yaw: y_d = 0.2 cos 0.5t, y(0) = 0.30, ẏ(0) = 1.3, h_b = 0.40 − 0.2: η1 = 0.1, σ = 0.2 + 1.3.
+/// altitude: z_d = 1 + 0.2 cos t, z(0) = 1.30, ż(0) = 1.5, h_b = 1.40 − 1.2: η1 = 0.1, σ = 1.7.
+const PAPER_INITIAL: [(&str, f64, f64, f64, f64, f64, f64); 4] = [
+    ("roll", 2.0, 5.0, 1.0, 0.25, 0.15, 1.8),
+    ("pitch", 2.0, 5.0, 1.0, 0.25, -0.15, -1.8),
+    ("yaw", 2.0, 4.0, 1.0, 0.20, 0.1, 1.5),
+    ("altitude", 2.0, 4.0, 1.0, 0.20, 0.1, 1.7),
+];
+
 #[test]
-fn every_measured_reaching_time_is_within_its_bound() {
-    let metrics = run_headless(&paper());
-    for c in &metrics.controllers {
-        for m in &c.channels {
-            let reached = m
-                .reaching_time
-                .unwrap_or_else(|| panic!("{} {}: σ never reached 0", c.name, m.channel));
+fn reaching_times_are_within_the_theorems_bounds_computed_by_hand() {
+    let scenario = paper();
+    let metrics = run_headless(&scenario);
+    let [smc, blf] = [controller(&metrics, "SMC"), controller(&metrics, "SMC-BLF")];
+    for (k, (name, c1, kappa, l_delta, h_b, eta1, sigma0)) in PAPER_INITIAL.into_iter().enumerate() {
+        // The hand values are the file's: a change to paper.toml shows here first.
+        let channel = quadviz::channel::Channel::ALL[k];
+        let spec = &scenario.channels[channel];
+        let gains = spec.gains;
+        assert_eq!((gains.c1, gains.kappa, gains.l_delta), (c1, kappa, l_delta), "{name}");
+        let r0 = spec.reference.sample(0.0);
+        assert!(
+            (spec.initial.0 - r0.value - eta1).abs() < 1e-12
+                && (c1 * eta1 + spec.initial.1 - r0.rate - sigma0).abs() < 1e-12,
+            "{name}: η1(0), σ(0) from {:?} against {r0:?}",
+            spec.initial
+        );
+        // Eq. 30 as MODEL.md states it: t_r ≤ √2 |σ(0)| / (κ − L_δ).
+        let eq30 = std::f64::consts::SQRT_2 * sigma0.abs() / (kappa - l_delta);
+        // Eq. 46: t_r ≤ (√2/κ) √(|σ(0)| + ½ ln(h_b² / (h_b² − η1(0)²))).
+        let potential = 0.5 * (h_b * h_b / (h_b * h_b - eta1 * eta1)).ln();
+        let eq46 = std::f64::consts::SQRT_2 / kappa * (sigma0.abs() + potential).sqrt();
+        for (c, bound) in [(smc, eq30), (blf, eq46)] {
+            let m = &c.channels[channel];
             assert!(
-                reached <= m.reaching_bound,
-                "{} {}: {reached} s > bound {} s",
+                (m.reaching_bound - bound).abs() < 1e-12,
+                "{} {name}: the summary's bound {} s, by hand {bound} s",
                 c.name,
-                m.channel,
                 m.reaching_bound
             );
+            let reached = m
+                .reaching_time
+                .unwrap_or_else(|| panic!("{} {name}: σ never reached 0", c.name));
+            assert!(
+                reached <= bound,
+                "{} {name}: reached at {reached} s > {bound} s",
+                c.name
+            );
         }
+        // V = σ²/2 gives the tighter |σ(0)|/(κ − L_δ) for SMC; it holds too.
+        let tight = sigma0.abs() / (kappa - l_delta);
+        let reached = smc.channels[channel].reaching_time.unwrap();
+        assert!(reached <= tight, "SMC {name}: reached at {reached} s > {tight} s");
     }
 }
 
