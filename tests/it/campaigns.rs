@@ -2,7 +2,7 @@
 //! and shards, rejected runs counted, located errors, a clean stop that keeps what finished.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -10,7 +10,7 @@ use std::time::Duration;
 use quadviz::campaign::{self, Campaign, CampaignOptions, Row, Shard};
 use quadviz::output::Output;
 
-use crate::common::{quadviz, write_paper_lasting};
+use crate::common::{quadviz, run_ok, timing_sensitive, write_paper_lasting};
 use crate::scenario_errors::position;
 
 fn campaigns_dir() -> PathBuf {
@@ -67,6 +67,7 @@ fn read(path: &Path) -> Vec<Row> {
 
 #[test]
 fn smc_blf_never_leaves_the_constraint_over_the_papers_feasibility_region_and_smc_does() {
+    let _cpu = timing_sensitive();
     let campaign = Campaign::load(&campaigns_dir().join("paper-robustness.toml")).unwrap();
     assert!(campaign.total_runs() >= 1000);
     let dir = tempfile::tempdir().unwrap();
@@ -81,6 +82,26 @@ fn smc_blf_never_leaves_the_constraint_over_the_papers_feasibility_region_and_sm
     );
     assert!(blf.worst_margin.is_some_and(|m| m > 0.0));
     assert!(smc.violations > 0 && smc.violation_interval[0] > 0.0, "{smc:?}");
+    // The README's table, to its printed digits: SMC 5 of 1000 (0.21 %–1.17 %), worst margin
+    // −0.02462 in run 170; SMC-BLF 0 (0.00 %–0.38 %), worst 0.00220 in run 825.
+    let printed = |x: f64, digits: i32| (x * 10f64.powi(digits)).round() / 10f64.powi(digits);
+    assert_eq!(smc.violations, 5, "{smc:?}");
+    assert_eq!(
+        (printed(smc.worst_margin.unwrap(), 5), smc.worst_run),
+        (-0.02462, Some(170)),
+        "{smc:?}"
+    );
+    assert_eq!(
+        smc.violation_interval.map(|p| printed(100.0 * p, 2)),
+        [0.21, 1.17],
+        "{smc:?}"
+    );
+    assert_eq!(
+        (printed(blf.worst_margin.unwrap(), 5), blf.worst_run),
+        (0.0022, Some(825)),
+        "{blf:?}"
+    );
+    assert_eq!(blf.violation_interval.map(|p| printed(100.0 * p, 2)), [0.0, 0.38]);
     assert_eq!(read(&dir.path().join("r.parquet")).len() as u64, 1000 * 2 * 4);
 }
 
@@ -122,33 +143,24 @@ fn kubernetes_shards_from_job_completion_index_merge_into_the_same_rows() {
     let dir = tempfile::tempdir().unwrap();
     let file = small_campaign(dir.path());
     let whole = dir.path().join("whole.parquet");
-    let status = quadviz()
-        .args(["campaign", "-q"])
-        .arg(&file)
-        .arg("--out")
-        .arg(&whole)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    run_ok(quadviz().args(["campaign", "-q"]).arg(&file).arg("--out").arg(&whole));
     for index in 0..3 {
-        let status = quadviz()
-            .args(["campaign", "-q", "--shards", "3"])
-            .arg(&file)
-            .env("JOB_COMPLETION_INDEX", index.to_string())
-            .status()
-            .unwrap();
-        assert!(status.success());
+        run_ok(
+            quadviz()
+                .args(["campaign", "-q", "--shards", "3"])
+                .arg(&file)
+                .env("JOB_COMPLETION_INDEX", index.to_string()),
+        );
         assert!(dir.path().join(format!("small.shard-{index}-of-3.parquet")).is_file());
     }
     let merged = dir.path().join("merged.parquet");
-    let output = quadviz()
-        .args(["campaign", "merge"])
-        .args((0..3).map(|i| dir.path().join(format!("small.shard-{i}-of-3.parquet"))))
-        .arg("--out")
-        .arg(&merged)
-        .output()
-        .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let output = run_ok(
+        quadviz()
+            .args(["campaign", "merge"])
+            .args((0..3).map(|i| dir.path().join(format!("small.shard-{i}-of-3.parquet"))))
+            .arg("--out")
+            .arg(&merged),
+    );
     assert!(String::from_utf8_lossy(&output.stdout).contains("95% Wilson"));
     assert_eq!(read(&merged), read(&whole));
 }
@@ -163,7 +175,7 @@ fn campaign_error(text: &str) -> (Option<i32>, String) {
     .unwrap();
     let path = dir.path().join("bad.toml");
     std::fs::write(&path, text).unwrap();
-    let output = quadviz().arg("campaign").arg(&path).output().unwrap();
+    let output = crate::common::run(quadviz().arg("campaign").arg(&path));
     assert!(
         !dir.path().join("bad.parquet").exists(),
         "no results for a bad campaign"
@@ -231,6 +243,7 @@ fn bad_campaigns_are_located_errors() {
 
 #[test]
 fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
+    let _cpu = timing_sensitive();
     let dir = tempfile::tempdir().unwrap();
     let file = small_campaign(dir.path());
     std::fs::write(
@@ -257,15 +270,14 @@ fn a_stopped_campaign_keeps_a_valid_results_file_of_what_finished() {
     crate::common::wait_until("the first results", Duration::from_secs(60), || {
         crate::common::partial_bytes(dir.path(), "r.parquet") > 5_000
     });
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
+    crate::common::send("INT", child.id());
+    assert_eq!(
+        crate::common::exit_within(&mut child, Duration::from_secs(30)),
+        Some(130)
+    );
     let rows = read(&out);
     assert!(!rows.is_empty() && rows.len().is_multiple_of(8) && (rows.len() as u64) < 100_000 * 8);
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = crate::common::read_json(&summary);
     assert_eq!(json["interrupted"], true);
     assert_eq!(json["runs"].as_u64().unwrap() * 8, rows.len() as u64);
 }
@@ -275,14 +287,7 @@ fn a_campaign_recorded_to_rerun_shows_each_controllers_margin_histogram_and_scat
     let dir = tempfile::tempdir().unwrap();
     let file = small_campaign(dir.path());
     let rrd = dir.path().join("campaign.rrd");
-    let status = quadviz()
-        .args(["campaign", "-q"])
-        .arg(&file)
-        .arg("--save")
-        .arg(&rrd)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    run_ok(quadviz().args(["campaign", "-q"]).arg(&file).arg("--save").arg(&rrd));
     crate::common::assert_rrd_verifies(&rrd);
     let entities = crate::common::Recording::open(&rrd).entities();
     for controller in ["SMC", "SMC-BLF"] {

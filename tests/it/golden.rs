@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use quadviz::scenario::Scenario;
 use quadviz::session::run_headless;
 
-fn golden_dir() -> PathBuf {
+pub fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
@@ -34,7 +34,7 @@ fn summary_of(path: &Path) -> (String, String) {
 }
 
 /// Compare `actual` with the golden file `name`, or write it when blessing.
-fn compare(name: &str, actual: &str) -> Result<(), String> {
+pub fn compare(name: &str, actual: &str) -> Result<(), String> {
     let path = golden_dir().join(name);
     if std::env::var_os("QUADVIZ_BLESS").is_some() {
         std::fs::write(&path, actual).unwrap();

@@ -2,6 +2,7 @@
 
 mod common;
 
+mod campaign_golden;
 mod campaigns;
 mod control_laws;
 mod deploy;
