@@ -13,7 +13,7 @@ use std::time::Duration;
 use quadviz::record::{Density, LIVE_BATCHER, LiveFeed, Recorder};
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, Recordings, RunOptions};
-use quadviz::sim::{Fault, Frame, Pacing, Simulation};
+use quadviz::sim::{Fault, Frame, Pacing, PacingStats, Simulation};
 use rerun::log::LogMsg;
 use rerun::sink::{FileSink, LogSink, SinkFlushError};
 
@@ -21,24 +21,43 @@ use crate::common::{
     Recording, assert_rrd_verifies, free_port, quadviz, timing_sensitive, wait_for_listener, write_paper_lasting,
 };
 
-/// What "pacing intact" means here: no step released more than 250 ms off its period (a stall
-/// behind the viewer lasts as long as the pause, seconds), and at most 5 % of deadlines missed
-/// (without real-time scheduling a busy 2-core machine preempts the simulation now and then).
-const MAX_PERIOD_ERROR: f64 = 0.25;
-const MAX_MISSED_SHARE: f64 = 0.05;
+/// What "pacing intact" means: the viewer does not stall the simulation. A stall behind the
+/// paused viewer would last the pause (seconds), so no step may be released 50 ms or more off its
+/// period, and at most 2 % of deadlines may be missed. Not the README's "0 missed, tens of µs":
+/// on this shared 2-core machine even SCHED_FIFO (granted here, as root) leaves a few misses in
+/// thousands of steps, up to about 7 ms late (measured: 6–15 of 5001–8001, worst 6.8 ms), which
+/// the benchmarks report and no test can promise.
+const MAX_PERIOD_ERROR: f64 = 0.05;
+const MAX_MISSED_SHARE: f64 = 0.02;
 
 /// Rerun's gRPC server in its own process group, so that a signal reaches both the `rerun`
 /// wrapper on PATH and the viewer binary it starts.
-struct GrpcServer {
+pub struct GrpcServer {
     child: Child,
     port: u16,
 }
 
 impl GrpcServer {
-    fn start() -> Self {
+    pub fn start() -> Self {
+        Self::with(&["--serve-grpc"])
+    }
+
+    /// A server that writes what it receives to `path` (`rerun --save`), as a viewer would see it.
+    pub fn saving_to(path: &Path) -> Self {
+        Self::with(&["--save", path.to_str().unwrap()])
+    }
+
+    /// Stop it with SIGINT (a saving server then finishes its file) and wait, up to 20 s.
+    pub fn finish(mut self) {
+        self.signal(libc::SIGINT);
+        crate::common::exit_within(&mut self.child, Duration::from_secs(20));
+    }
+
+    fn with(args: &[&str]) -> Self {
         let port = free_port();
         let child = Command::new("rerun")
-            .args(["--serve-grpc", "--port", &port.to_string()])
+            .args(args)
+            .args(["--port", &port.to_string()])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .process_group(0)
@@ -50,11 +69,11 @@ impl GrpcServer {
         Self { child, port }
     }
 
-    fn url(&self) -> String {
+    pub fn url(&self) -> String {
         format!("rerun+http://127.0.0.1:{}/proxy", self.port)
     }
 
-    fn signal(&self, signal: libc::c_int) {
+    pub fn signal(&self, signal: libc::c_int) {
         // SAFETY: kill(2) on the process group we started; no memory is involved.
         let status = unsafe { libc::kill(-(self.child.id() as libc::pid_t), signal) };
         assert_eq!(status, 0, "signal {signal} to the gRPC server");
@@ -74,14 +93,22 @@ impl Drop for GrpcServer {
     }
 }
 
-fn assert_pacing_intact(summary: &serde_json::Value) {
-    let pacing = &summary["pacing"];
-    let steps = pacing["steps"].as_f64().unwrap();
-    let missed = pacing["missed_deadlines"].as_f64().unwrap();
-    let worst = pacing["max_period_error"].as_f64().unwrap();
+pub fn assert_pacing_intact(summary: &serde_json::Value) {
+    let pacing = PacingStats {
+        steps: summary["pacing"]["steps"].as_u64().unwrap(),
+        missed_deadlines: summary["pacing"]["missed_deadlines"].as_u64().unwrap(),
+        max_period_error: summary["pacing"]["max_period_error"].as_f64().unwrap(),
+        realtime_scheduling: summary["pacing"]["realtime_scheduling"].as_bool().unwrap(),
+        ..PacingStats::default()
+    };
+    assert_stats_intact(&pacing);
+}
+
+fn assert_stats_intact(pacing: &PacingStats) {
     assert!(
-        worst < MAX_PERIOD_ERROR && missed <= MAX_MISSED_SHARE * steps,
-        "the viewer stalled the simulation: {pacing}"
+        pacing.max_period_error < MAX_PERIOD_ERROR
+            && pacing.missed_deadlines as f64 <= MAX_MISSED_SHARE * pacing.steps as f64,
+        "the viewer stalled the simulation: {pacing:?}"
     );
 }
 
@@ -254,7 +281,7 @@ fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
         live_report.frames_thinned > 0 && live_report.delivered,
         "{live_report:?}"
     );
-    assert!(report.pacing.max_period_error < MAX_PERIOD_ERROR, "{:?}", report.pacing);
+    assert_stats_intact(&report.pacing);
     assert_eq!(notices.lock().unwrap().len(), 1, "one notice at the first gap");
     let events: Vec<String> = Recording::open(&live_path)
         .texts("/events")

@@ -9,6 +9,8 @@ mod deploy;
 mod end_to_end;
 mod faults;
 mod figures;
+mod flags;
+mod flags_live;
 mod golden;
 mod live;
 mod merge;
