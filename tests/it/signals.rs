@@ -5,10 +5,12 @@
 //! first bytes appear (the process is up and recording), or once it has grown by a given amount
 //! (the run is streaming steps; at 1 kHz the paper run writes about 1 MB per simulated second).
 
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Stdio;
+use std::time::Duration;
 
-use crate::common::{Recording, assert_rrd_verifies, partial_bytes, quadviz, scenario};
+use crate::common::{
+    Recording, assert_rrd_verifies, exit_within, partial_bytes, quadviz, read_json, scenario, send, timing_sensitive,
+};
 
 /// When to send the signal: once the recording holds at least this many bytes.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +29,13 @@ fn wait_for(dir: &std::path::Path, name: &str, Once(at_least): Once) {
     );
 }
 
+/// The deadline for the process to exit after the signal: it stops at the next step (1 ms) and
+/// then finishes a file of at most 10 MB, well under a second on this machine.
+const STOP_LIMIT: Duration = Duration::from_secs(2);
+
 fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value) {
+    // A real-time run: not beside the CPU-heavy tests, whose load would slow its stop.
+    let _timing = timing_sensitive();
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
     let summary = dir.path().join("summary.json");
@@ -43,26 +51,12 @@ fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value)
         .spawn()
         .unwrap();
     wait_for(dir.path(), "run.rrd", when);
-    let status = Command::new("kill")
-        .arg(format!("-{signal}"))
-        .arg(child.id().to_string())
-        .status()
-        .unwrap();
-    assert!(status.success(), "kill -{signal}");
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(5),
-            "quadviz did not stop within 5 s of SIG{signal}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    send(signal, child.id());
+    // "The run stops at the next step": then it writes the rest of the file, a few MB at most.
+    let code = exit_within(&mut child, STOP_LIMIT);
     assert_rrd_verifies(&rrd);
-    let json = serde_json::from_str(&std::fs::read_to_string(&summary).expect("summary written")).unwrap();
-    (status.code().expect("exited, not killed"), Recording::open(&rrd), json)
+    let json = read_json(&summary);
+    (code.expect("exited, not killed"), Recording::open(&rrd), json)
 }
 
 fn assert_holds_every_step_up_to_the_stop(recording: &Recording, summary: &serde_json::Value) {

@@ -5,10 +5,16 @@
 
 use std::path::Path;
 use std::process::Command;
+use std::time::Duration;
 
 use quadviz::campaign;
 
-use crate::common::{quadviz, write_paper_lasting};
+use crate::common::{quadviz, run_ok, run_within, timing_sensitive, write_paper_lasting};
+
+/// How long `sbatch --wait` may wait for the array and its dependent merge (seconds of work on
+/// an idle node): a job stuck in the queue fails the test, saying so, instead of hanging it.
+const SBATCH_LIMIT: Duration = Duration::from_secs(300);
+const CLUSTER_LIMIT: Duration = Duration::from_secs(900);
 
 fn deploy(file: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("deploy/slurm").join(file)
@@ -16,11 +22,14 @@ fn deploy(file: &str) -> std::path::PathBuf {
 
 #[test]
 fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
-    let started = Command::new(deploy("local-cluster.sh"))
-        .arg("start")
-        .status()
-        .expect("bash runs");
-    assert!(started.success(), "the local Slurm cluster did not start");
+    let _cpu = timing_sensitive();
+    // The first start installs Slurm from Debian's packages: minutes, not hours.
+    let started = run_within(Command::new(deploy("local-cluster.sh")).arg("start"), CLUSTER_LIMIT);
+    assert!(
+        started.status.success(),
+        "the local Slurm cluster did not start:\n{}",
+        String::from_utf8_lossy(&started.stderr)
+    );
     let dir = tempfile::tempdir().unwrap();
     write_paper_lasting(dir.path(), "short.toml", 1.0);
     let campaign_file = dir.path().join("slurm.toml");
@@ -30,12 +39,13 @@ fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
     )
     .unwrap();
     let sbatch = |args: &[&std::ffi::OsStr]| {
-        let output = Command::new("sbatch")
-            .args(args)
-            .current_dir(dir.path())
-            .env("QUADVIZ", env!("CARGO_BIN_EXE_quadviz"))
-            .output()
-            .expect("sbatch runs");
+        let output = run_within(
+            Command::new("sbatch")
+                .args(args)
+                .current_dir(dir.path())
+                .env("QUADVIZ", env!("CARGO_BIN_EXE_quadviz")),
+            SBATCH_LIMIT,
+        );
         assert!(
             output.status.success(),
             "sbatch {args:?}: {}",
@@ -69,14 +79,13 @@ fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
         assert!(out.join(format!("shard-{shard}.parquet")).is_file());
     }
     let single = dir.path().join("single.parquet");
-    let status = quadviz()
-        .args(["campaign", "-q"])
-        .arg(&campaign_file)
-        .arg("--out")
-        .arg(&single)
-        .status()
-        .unwrap();
-    assert!(status.success());
+    run_ok(
+        quadviz()
+            .args(["campaign", "-q"])
+            .arg(&campaign_file)
+            .arg("--out")
+            .arg(&single),
+    );
     let rows = |path: &Path| campaign::read_results(path).unwrap().1;
     assert_eq!(rows(&merged).len(), 40 * 8);
     assert_eq!(rows(&merged), rows(&single));
