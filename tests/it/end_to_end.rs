@@ -97,7 +97,7 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
     );
     assert_eq!((roll0[3], roll0[4], roll0[5], roll0[6]), (0.35, -0.35, 0.25, 0.25));
 
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = crate::common::read_json(&summary);
     let controllers = json["metrics"]["controllers"].as_array().unwrap();
     assert_eq!(controllers.len(), 2);
     assert_eq!(controllers[1]["channels"][0]["constraint_held"], true);
@@ -132,7 +132,7 @@ fn the_same_scenario_recorded_twice_gives_identical_numbers() {
     }
     assert_eq!(compared, 22 * 10_001, "every plot entity, every step: {compared} rows");
     let strip_wall_time = |path: &std::path::Path| {
-        let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let mut json = crate::common::read_json(path);
         json.as_object_mut().unwrap().remove("wall_time");
         json
     };

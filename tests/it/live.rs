@@ -144,7 +144,7 @@ fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>
         "quadviz failed ({:?}):\n{stderr}",
         output.status
     );
-    let json = serde_json::from_str(&std::fs::read_to_string(&summary).expect("summary written")).unwrap();
+    let json = crate::common::read_json(&summary);
     (json, stderr)
 }
 
@@ -284,9 +284,9 @@ fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
     assert_stats_intact(&report.pacing);
     assert_eq!(notices.lock().unwrap().len(), 1, "one notice at the first gap");
     let events: Vec<String> = Recording::open(&live_path)
-        .texts("/events")
+        .events()
         .into_iter()
-        .flat_map(|(_, texts)| texts)
+        .map(|(_, t)| t)
         .collect();
     let told = events.iter().filter(|t| t.contains("the viewer fell behind")).count();
     assert!(told >= 1, "the live recording's events: {events:?}");
@@ -338,10 +338,6 @@ fn a_fault_in_a_stretch_the_viewer_was_not_sent_still_reaches_its_events() {
     let (rec, report) = feed.finish(Duration::from_secs(5));
     drop(rec.expect("the viewer took the rest"));
     assert!(report.delivered, "{report:?}");
-    let events: Vec<String> = Recording::open(&path)
-        .texts("/events")
-        .into_iter()
-        .flat_map(|(_, texts)| texts)
-        .collect();
+    let events: Vec<String> = Recording::open(&path).events().into_iter().map(|(_, t)| t).collect();
     assert!(events.iter().any(|t| t.starts_with("SMC stopped:")), "{events:?}");
 }

@@ -302,7 +302,7 @@ fn the_recording_shows_actual_rotors_realised_inputs_measured_outputs_and_moving
         12,
         "3 controllers × 4 rotors"
     );
-    let events: Vec<String> = recording.texts("/events").into_iter().flat_map(|(_, t)| t).collect();
+    let events: Vec<String> = recording.events().into_iter().map(|(_, t)| t).collect();
     assert!(
         events
             .iter()
