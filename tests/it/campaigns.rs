@@ -10,7 +10,7 @@ use std::time::Duration;
 use quadviz::campaign::{self, Campaign, CampaignOptions, Row, Shard};
 use quadviz::output::Output;
 
-use crate::common::{quadviz, run_ok, timing_sensitive, write_paper_lasting};
+use crate::common::{quadviz, run_ok, timing_sensitive, write_campaign, write_paper_lasting};
 use crate::scenario_errors::position;
 
 fn campaigns_dir() -> PathBuf {
@@ -33,9 +33,9 @@ fn options(out: &Path) -> CampaignOptions {
 /// and initial errors, 15 runs per cell.
 fn small_campaign(dir: &Path) -> PathBuf {
     write_paper_lasting(dir, "short.toml", 2.0);
-    let path = dir.join("small.toml");
-    std::fs::write(
-        &path,
+    write_campaign(
+        dir,
+        "small.toml",
         r#"base = "short.toml"
 runs = 15
 seed = 11
@@ -57,8 +57,6 @@ field = "controllers.SMC-BLF.gains.roll.kappa"
 log_uniform = [2.0, 8.0]
 "#,
     )
-    .unwrap();
-    path
 }
 
 fn read(path: &Path) -> Vec<Row> {

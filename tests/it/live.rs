@@ -130,20 +130,20 @@ fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>
     if save {
         command.arg("--save").arg(dir.join("run.rrd"));
     }
-    let child = command.spawn().unwrap();
+    let mut child = command.spawn().unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let stderr = std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
     std::thread::sleep(Duration::from_secs(1));
     server.signal(libc::SIGSTOP);
     if let Some(pause) = resume_after {
         std::thread::sleep(pause);
         server.signal(libc::SIGCONT);
     }
-    let output = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert!(
-        output.status.success(),
-        "quadviz failed ({:?}):\n{stderr}",
-        output.status
-    );
+    // The 8 s run, then at most 5 s for the viewer to take the rest: a run still going at 60 s
+    // waits for the viewer, which it must never do.
+    let code = crate::common::exit_within(&mut child, Duration::from_secs(60));
+    let stderr = stderr.join().unwrap();
+    assert_eq!(code, Some(0), "quadviz failed:\n{stderr}");
     let json = crate::common::read_json(&summary);
     (json, stderr)
 }

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use quadviz::campaign;
 
-use crate::common::{quadviz, run_ok, run_within, timing_sensitive, write_paper_lasting};
+use crate::common::{quadviz, run_ok, run_within, timing_sensitive, write_campaign, write_paper_lasting};
 
 /// How long `sbatch --wait` may wait for the array and its dependent merge (seconds of work on
 /// an idle node): a job stuck in the queue fails the test, saying so, instead of hanging it.
@@ -32,12 +32,11 @@ fn a_slurm_job_array_and_its_dependent_merge_give_the_rows_of_one_process() {
     );
     let dir = tempfile::tempdir().unwrap();
     write_paper_lasting(dir.path(), "short.toml", 1.0);
-    let campaign_file = dir.path().join("slurm.toml");
-    std::fs::write(
-        &campaign_file,
+    let campaign_file = write_campaign(
+        dir.path(),
+        "slurm.toml",
         "base = \"short.toml\"\nruns = 40\nseed = 3\n[[vary]]\nfield = \"channels.*.disturbance.phase\"\nuniform = [0.0, 6.28]\n",
-    )
-    .unwrap();
+    );
     let sbatch = |args: &[&std::ffi::OsStr]| {
         let output = run_within(
             Command::new("sbatch")
