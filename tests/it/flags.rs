@@ -464,3 +464,43 @@ fn quiet_prints_no_table_and_without_it_the_table_is_printed() {
         }
     }
 }
+
+/// Flags the README shows that belong to other programs: cargo, rerun, sbatch, kubectl,
+/// kubernetes-validate, valgrind, examples/figures.py.
+const OTHER_PROGRAMS_FLAGS: &[&str] = &[
+    "--release",
+    "--all-targets",
+    "--profile",
+    "--tool",
+    "--headless",
+    "--renderer",
+    "--window-size",
+    "--screenshot-to",
+    "--serve-web",
+    "--serve-grpc",
+    "--parsable",
+    "--array",
+    "--dependency",
+    "--wait",
+    "--for",
+    "--timeout",
+    "--strict",
+    "--campaign",
+];
+
+#[test]
+fn every_flag_the_readme_shows_is_in_the_list() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let mut unlisted: Vec<&str> = readme
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+        .filter(|word| word.starts_with("--") && word.len() > 2 && word.as_bytes()[2].is_ascii_lowercase())
+        .filter(|flag| *flag != "--help") // end_to_end::help_explains_every_flag
+        .filter(|flag| !FLAGS.iter().any(|(_, f, _)| f == flag) && !OTHER_PROGRAMS_FLAGS.contains(flag))
+        .collect();
+    unlisted.sort_unstable();
+    unlisted.dedup();
+    assert!(
+        unlisted.is_empty(),
+        "README flags with no entry in flags::FLAGS: {unlisted:?}"
+    );
+}
