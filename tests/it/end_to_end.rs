@@ -97,7 +97,7 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
     );
     assert_eq!((roll0[3], roll0[4], roll0[5], roll0[6]), (0.35, -0.35, 0.25, 0.25));
 
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = crate::common::read_json(&summary);
     let controllers = json["metrics"]["controllers"].as_array().unwrap();
     assert_eq!(controllers.len(), 2);
     assert_eq!(controllers[1]["channels"][0]["constraint_held"], true);
@@ -132,7 +132,7 @@ fn the_same_scenario_recorded_twice_gives_identical_numbers() {
     }
     assert_eq!(compared, 22 * 10_001, "every plot entity, every step: {compared} rows");
     let strip_wall_time = |path: &std::path::Path| {
-        let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let mut json = crate::common::read_json(path);
         json.as_object_mut().unwrap().remove("wall_time");
         json
     };
@@ -242,12 +242,12 @@ fn each_warning_is_printed_once_by_a_run_a_check_and_a_campaign() {
 
 #[test]
 fn without_a_display_or_a_sink_flag_the_run_still_completes() {
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let output = crate::common::run(
+        quadviz()
+            .arg(scenario("hover.toml"))
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY"),
+    );
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(
         String::from_utf8_lossy(&output.stderr).contains("--save"),
@@ -257,7 +257,7 @@ fn without_a_display_or_a_sink_flag_the_run_still_completes() {
 
 #[test]
 fn stdout_sink_keeps_the_summary_off_the_piped_recording() {
-    let output = quadviz().arg(scenario("hover.toml")).arg("--stdout").output().unwrap();
+    let output = crate::common::run(quadviz().arg(scenario("hover.toml")).arg("--stdout"));
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
     assert!(output.stdout.starts_with(b"RRF2"), "stdout is the recording");
     assert!(!String::from_utf8_lossy(&output.stdout).contains("controller       channel"));
@@ -296,12 +296,10 @@ fn a_summary_into_a_missing_directory_is_refused_before_the_run() {
 fn hover_saved_with_summary(summary: &str) -> (tempfile::TempDir, std::path::PathBuf, std::process::Output) {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("run.rrd");
-    let output = quadviz()
-        .arg(scenario("hover.toml"))
-        .arg("--save")
-        .arg(&rrd)
-        .args(["--summary", summary, "-q"])
-        .output()
-        .unwrap();
+    let output = crate::common::run(quadviz().arg(scenario("hover.toml")).arg("--save").arg(&rrd).args([
+        "--summary",
+        summary,
+        "-q",
+    ]));
     (dir, rrd, output)
 }

@@ -2,12 +2,15 @@
 
 mod common;
 
+mod campaign_golden;
 mod campaigns;
 mod control_laws;
 mod deploy;
 mod end_to_end;
 mod faults;
 mod figures;
+mod flags;
+mod flags_live;
 mod golden;
 mod hostile_inputs;
 mod live;
@@ -17,6 +20,7 @@ mod option_errors;
 mod options;
 mod paper_claims;
 mod physics;
+mod recorded_values;
 mod scenario_errors;
 mod scenario_fuzz;
 mod serve;
