@@ -305,3 +305,15 @@ pub fn exit_within(child: &mut std::process::Child, limit: Duration) -> Option<i
         std::thread::sleep(Duration::from_millis(10));
     }
 }
+
+/// `Command::output` with [`run`]'s deadline: a process that hangs fails the test, naming it,
+/// instead of hanging the suite.
+pub trait BoundedOutput {
+    fn bounded_output(&mut self) -> Output;
+}
+
+impl BoundedOutput for Command {
+    fn bounded_output(&mut self) -> Output {
+        run(self)
+    }
+}

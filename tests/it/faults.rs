@@ -2,6 +2,7 @@
 //! promised, a controller that blows up (signals are in `signals.rs`). Each ends in a clear message
 //! and a usable result.
 
+use crate::common::BoundedOutput as _;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -11,7 +12,7 @@ use crate::common::{Recording, assert_rrd_verifies, paper_lasting, quadviz, scen
 /// Run quadviz to completion, returning (exit code, stderr, wall time).
 fn run(command: &mut Command) -> (Option<i32>, String, Duration) {
     let started = Instant::now();
-    let output = command.stdout(Stdio::null()).output().expect("quadviz runs");
+    let output = command.stdout(Stdio::null()).bounded_output();
     (
         output.status.code(),
         String::from_utf8_lossy(&output.stderr).into_owned(),
@@ -317,8 +318,7 @@ fn a_controller_that_diverges_at_once_has_a_summary_that_agrees_with_itself() {
             .arg(dir.path().join("wild.rrd"))
             .arg("--summary")
             .arg(&json)
-            .output()
-            .unwrap();
+            .bounded_output();
         let (stdout, stderr) = (
             String::from_utf8_lossy(&output.stdout),
             String::from_utf8_lossy(&output.stderr),

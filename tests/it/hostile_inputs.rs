@@ -1,6 +1,7 @@
 //! Inputs that used to be accepted although invalid, or to be reported with a misleading message
 //! (issue 14): each is now a located error with exit code 2 that says what would be valid.
 
+use crate::common::BoundedOutput as _;
 use std::path::Path;
 
 use crate::common::quadviz;
@@ -11,7 +12,7 @@ fn check(text: &str) -> (Option<i32>, String, String) {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scenario.toml");
     std::fs::write(&path, text).unwrap();
-    let output = quadviz().arg("check").arg(&path).output().unwrap();
+    let output = quadviz().arg("check").arg(&path).bounded_output();
     let text = |bytes: &[u8]| String::from_utf8_lossy(bytes).into_owned();
     (output.status.code(), text(&output.stdout), text(&output.stderr))
 }
@@ -160,7 +161,7 @@ fn a_campaign_given_as_a_scenario_says_how_to_run_it() {
     let text = std::fs::read_to_string(&campaign).unwrap();
     let (line, column) = position(&text, "\nbase = \"", "\"");
     for args in [vec![], vec!["check"]] {
-        let output = quadviz().args(&args).arg(&campaign).output().unwrap();
+        let output = quadviz().args(&args).arg(&campaign).bounded_output();
         let err = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
         let header = format!(
@@ -181,8 +182,7 @@ fn a_scenario_given_as_a_campaign_says_how_to_run_it() {
         .arg(&scenario)
         .arg("--out")
         .arg(dir.path().join("out.parquet"))
-        .output()
-        .unwrap();
+        .bounded_output();
     let err = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{err}");
     let (line, column) = position(BASE, "\nduration = 10.0", "10.0");

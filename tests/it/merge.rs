@@ -2,6 +2,7 @@
 //! complete. Anything less is refused, naming what is missing, unless asked for with
 //! `--partial`, and then the file, the JSON and the table say "partial".
 
+use crate::common::BoundedOutput as _;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
@@ -38,8 +39,7 @@ fn merge(shards: &[&Path], out: &Path, extra: &[&str]) -> Output {
         .arg("--out")
         .arg(out)
         .args(extra)
-        .output()
-        .unwrap()
+        .bounded_output()
 }
 
 fn stderr(output: &Output) -> String {

@@ -3,6 +3,7 @@
 //! file or the finished runs; a blocked read still obeys the first signal; runaway inputs are
 //! refused before they fill a disk or the memory. Each test pins a case that was reproduced.
 
+use crate::common::BoundedOutput as _;
 use std::ffi::CString;
 use std::os::unix::ffi::OsStrExt as _;
 use std::os::unix::fs::FileTypeExt as _;
@@ -91,8 +92,7 @@ fn an_output_never_replaces_a_device_and_writes_into_it_in_place() {
         .arg(&c)
         .arg("--out")
         .arg(&full)
-        .output()
-        .unwrap();
+        .bounded_output();
     assert_eq!(
         output.status.code(),
         Some(1),
@@ -186,7 +186,7 @@ fn outputs_never_overwrite_inputs_or_each_other() {
     ];
     for (args, input) in cases {
         let before = std::fs::read(input).unwrap();
-        let output = quadviz().args(&args).output().unwrap();
+        let output = quadviz().args(&args).bounded_output();
         let err = stderr(&output);
         assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains("are the same file"), "{args:?}: {err}");
@@ -218,8 +218,7 @@ fn keep_worst_writes_its_own_folder_and_replaces_only_its_own_earlier_set() {
             .arg("--out")
             .arg(out)
             .args(["--keep-worst", n])
-            .output()
-            .unwrap()
+            .bounded_output()
     };
     assert!(keep(&out, "4").status.success());
     assert_eq!(std::fs::read_to_string(d.join("worst-SMC-1.toml")).unwrap(), "mine");
@@ -264,8 +263,7 @@ fn output_directories_are_checked_before_the_campaign_runs() {
             .arg(&c)
             .arg(flag)
             .arg(dir.path().join("missing/x"))
-            .output()
-            .unwrap();
+            .bounded_output();
         assert_eq!(output.status.code(), Some(2), "{flag}: {}", stderr(&output));
         assert!(
             stderr(&output).contains("does not exist"),
@@ -410,7 +408,7 @@ fn runaway_inputs_are_refused_before_they_run() {
     let dir = tempfile::tempdir().unwrap();
     // An endless input: a zero device.
     let zero = device(dir.path(), "zero", 5);
-    let output = quadviz().arg("check").arg(&zero).output().unwrap();
+    let output = quadviz().arg("check").arg(&zero).bounded_output();
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(stderr(&output).contains("16 MiB"), "{}", stderr(&output));
     // A step so small that the recording would fill a disk.
@@ -418,7 +416,7 @@ fn runaway_inputs_are_refused_before_they_run() {
     let text = crate::common::paper_lasting(1.0).replace("dt = 0.001", "dt = 1e-9");
     std::fs::write(&tiny, text).unwrap();
     let rrd = dir.path().join("tiny.rrd");
-    let output = quadviz().arg(&tiny).arg("--save").arg(&rrd).output().unwrap();
+    let output = quadviz().arg(&tiny).arg("--save").arg(&rrd).bounded_output();
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(stderr(&output).contains("--allow-large"), "{}", stderr(&output));
     assert!(!rrd.exists() && partial_files(dir.path()).is_empty());
@@ -441,8 +439,7 @@ fn partial_cluster_environments_are_errors_never_a_full_run_in_every_task() {
             .args(["campaign", "-q"])
             .arg(&c)
             .envs(vars.iter().copied())
-            .output()
-            .unwrap();
+            .bounded_output();
         assert_eq!(output.status.code(), Some(2), "{vars:?}: {}", stderr(&output));
         assert!(stderr(&output).contains(missing), "{vars:?}: {}", stderr(&output));
         assert!(!dir.path().join("c.parquet").exists());
@@ -451,8 +448,7 @@ fn partial_cluster_environments_are_errors_never_a_full_run_in_every_task() {
         .args(["campaign", "-q", "--shards", "3"])
         .arg(&c)
         .env_remove("JOB_COMPLETION_INDEX")
-        .output()
-        .unwrap();
+        .bounded_output();
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(stderr(&output).contains("JOB_COMPLETION_INDEX"), "{}", stderr(&output));
 }
@@ -497,7 +493,7 @@ fn each_cause_is_said_once() {
             "/proc/version".into(),
         ],
     ] {
-        let output = quadviz().args(&args).output().unwrap();
+        let output = quadviz().args(&args).bounded_output();
         let err = stderr(&output);
         assert!(!output.status.success(), "{args:?}");
         for cause in [

@@ -5,6 +5,7 @@
 //! Each bad scenario is `scenarios/paper.toml` with one edit; the expected line and column are
 //! computed from the edited text, so the tests follow the base file if it changes.
 
+use crate::common::BoundedOutput as _;
 use std::ffi::OsStr;
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
@@ -112,8 +113,7 @@ fn quadviz<'a>(args: impl IntoIterator<Item = &'a OsStr>) -> Output {
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
         .stdin(Stdio::null())
-        .output()
-        .expect("running quadviz")
+        .bounded_output()
 }
 
 fn stderr(output: &Output) -> String {

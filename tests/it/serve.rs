@@ -1,6 +1,7 @@
 //! `--serve`: the run watched in a real browser (Debian's Chromium, headless, WebGL in software),
 //! and served until Ctrl-C or SIGTERM, which end it cleanly.
 
+use crate::common::BoundedOutput as _;
 use std::io::{BufRead as _, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -164,8 +165,7 @@ fn a_taken_port_is_a_clear_error() {
     let output = quadviz()
         .arg(scenario("hover.toml"))
         .args(["--serve", "--bind", "127.0.0.1", "--grpc-port", &port])
-        .output()
-        .unwrap();
+        .bounded_output();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
