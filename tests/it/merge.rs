@@ -13,12 +13,13 @@ use crate::common::{quadviz, run_ok, write_paper_lasting};
 /// A 40-run campaign named `name` in `dir`, sharded three ways; the shard files.
 fn three_shards(dir: &Path, name: &str, seed: u64) -> Vec<PathBuf> {
     write_paper_lasting(dir, "base.toml", 0.05);
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(
-        &file,
-        format!("base = \"base.toml\"\nruns = 40\nseed = {seed}\n\n[[vary]]\nfield = \"vehicle.mass\"\nuniform = [0.6, 0.8]\n"),
-    )
-    .unwrap();
+    let file = crate::common::write_campaign(
+        dir,
+        &format!("{name}.toml"),
+        &format!(
+            "base = \"base.toml\"\nruns = 40\nseed = {seed}\n\n[[vary]]\nfield = \"vehicle.mass\"\nuniform = [0.6, 0.8]\n"
+        ),
+    );
     (0..3)
         .map(|i| {
             run_ok(
@@ -80,7 +81,7 @@ fn a_partial_merge_says_so_in_the_file_the_json_and_the_table() {
     assert!(output.status.success(), "{}", stderr(&output));
     let table = String::from_utf8_lossy(&output.stdout);
     assert!(table.contains("PARTIAL: shard 1 of 3 missing"), "{table}");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json = crate::common::read_json(&summary);
     assert_eq!(json["partial"], "shard 1 of 3 missing");
     let reader = campaign::ResultsReader::open(&out).unwrap();
     let provenance = reader.provenance.unwrap();

@@ -52,15 +52,13 @@ fn is_char_device(path: &Path) -> bool {
 /// A campaign of `runs` short runs of the paper in `dir`, named `name`.toml; its path.
 fn campaign_file(dir: &Path, name: &str, runs: u64, seconds: f64) -> PathBuf {
     write_paper_lasting(dir, "base.toml", seconds);
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(
-        &path,
-        format!(
+    crate::common::write_campaign(
+        dir,
+        &format!("{name}.toml"),
+        &format!(
             "base = \"base.toml\"\nruns = {runs}\nseed = 3\n\n[[vary]]\nfield = \"vehicle.mass\"\nuniform = [0.6, 0.8]\n"
         ),
     )
-    .unwrap();
-    path
 }
 
 fn stderr(output: &Output) -> String {
