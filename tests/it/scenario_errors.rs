@@ -8,7 +8,7 @@
 use crate::common::BoundedOutput as _;
 use std::ffi::OsStr;
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
 use tempfile::TempDir;
 
@@ -106,8 +106,10 @@ impl Case {
     }
 }
 
+/// The binary on `args`, with a backtrace should it panic and no display (bad input must never
+/// reach a viewer).
 fn quadviz<'a>(args: impl IntoIterator<Item = &'a OsStr>) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_quadviz"))
+    crate::common::quadviz()
         .args(args)
         .env("RUST_BACKTRACE", "1")
         .env_remove("DISPLAY")
