@@ -11,7 +11,7 @@ use anyhow::Context as _;
 use super::execute::Shard;
 use super::results::Row;
 use super::spec::Campaign;
-use crate::output::{Output, OutputError};
+use crate::output::{Output, OutputError, directory_of};
 
 /// The list of files the folder's last set wrote, one name a line.
 const LIST: &str = ".quadviz-worst";
@@ -33,11 +33,7 @@ pub fn check_folder(folder: &Path) -> Result<(), OutputError> {
     };
     match std::fs::symlink_metadata(folder) {
         Err(_) => {
-            let parent = folder
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
-            if parent.is_dir() {
+            if directory_of(folder).is_dir() {
                 Ok(())
             } else {
                 Err(refuse("its directory does not exist"))

@@ -33,7 +33,7 @@ pub struct ResultsWriter {
 struct Open {
     output: Output,
     /// Both none once finished, by whichever came first.
-    file: Mutex<Option<(ArrowWriter<File>, Pending)>>,
+    file: Mutex<Writing>,
     provenance: Provenance,
     runs_written: AtomicU64,
     /// The temporary file (none in place), for a hard stop that cannot wait to remove.

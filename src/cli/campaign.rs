@@ -157,12 +157,7 @@ fn default_out(campaign: &Path, shard: Shard) -> PathBuf {
 }
 
 pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
-    let path = plan.campaign.clone();
-    let Some(loaded) = read_input(&stop, move || Campaign::load(&path)) else {
-        eprintln!(
-            "quadviz: stopped while reading {}; nothing was run",
-            plan.campaign.display()
-        );
+    let Some(loaded) = read_input(&stop, &plan.campaign, Campaign::load) else {
         return Ok(());
     };
     let campaign = loaded.map_err(|e| Failure::BadInput(e.to_string()))?;
@@ -179,16 +174,16 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         .out
         .clone()
         .unwrap_or_else(|| default_out(&plan.campaign, plan.shard));
-    let out = resolve(&out_path, "the results (--out)")?;
+    let out = Output::resolve(&out_path, "the results (--out)")?;
     let summary = plan
         .summary
         .as_deref()
-        .map(|p| resolve(p, "the summary (--summary)"))
+        .map(|p| Output::resolve(p, "the summary (--summary)"))
         .transpose()?;
     let save = plan
         .save
         .as_deref()
-        .map(|p| resolve(p, "the picture (--save)"))
+        .map(|p| Output::resolve(p, "the picture (--save)"))
         .transpose()?;
     let mut outputs = vec![("the results (--out)", &out)];
     outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
@@ -197,16 +192,15 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         ("the campaign", campaign.path.as_path()),
         ("its base scenario", campaign.base_path.as_path()),
     ];
-    output::check_distinct(&inputs, &outputs).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+    output::check_distinct(&inputs, &outputs)?;
     if plan.keep_worst > 0 {
         let folder = campaign::worst_folder(out.path());
-        campaign::check_worst_folder(&folder).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+        campaign::check_worst_folder(&folder)?;
         let inside = |input: &Path| {
-            let dir = match input.parent() {
-                Some(dir) if !dir.as_os_str().is_empty() => dir,
-                _ => Path::new("."),
-            };
-            matches!((dir.canonicalize(), folder.canonicalize()), (Ok(a), Ok(b)) if a == b)
+            matches!(
+                (output::directory_of(input).canonicalize(), folder.canonicalize()),
+                (Ok(a), Ok(b)) if a == b
+            )
         };
         for (what, input) in inputs {
             if inside(input) {
@@ -251,11 +245,11 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
 }
 
 pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
-    let out = resolve(&plan.out, "the merged results (--out)")?;
+    let out = Output::resolve(&plan.out, "the merged results (--out)")?;
     let summary = plan
         .summary
         .as_deref()
-        .map(|p| resolve(p, "the summary (--summary)"))
+        .map(|p| Output::resolve(p, "the summary (--summary)"))
         .transpose()?;
     let mut files = Vec::new();
     for path in &plan.shards {
@@ -275,18 +269,13 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
     let inputs: Vec<(&str, &Path)> = files.iter().map(|f| ("a shard's results", f.as_path())).collect();
     let mut outputs = vec![("the merged results (--out)", &out)];
     outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
-    output::check_distinct(&inputs, &outputs).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+    output::check_distinct(&inputs, &outputs)?;
     let merged = campaign::merge(&files, &out, plan.partial).map_err(Failure::Run)?;
     if !plan.quiet {
         say!("{}", merged.table());
         say!("{} shard file(s) merged into {}", files.len(), out.path().display());
     }
     write_summary(summary.as_ref(), &merged)
-}
-
-/// An output path resolved, or a usage error (exit 2) before anything runs.
-fn resolve(path: &Path, what: &str) -> Result<Output, Failure> {
-    Output::resolve(path, what).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))
 }
 
 /// Whether a file found in a shard folder is the merge's own output (an earlier merge's).

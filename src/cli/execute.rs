@@ -47,6 +47,13 @@ fn causes(error: &anyhow::Error) -> String {
     text
 }
 
+/// An output that cannot be written is a usage error, found before anything runs.
+impl From<output::OutputError> for Failure {
+    fn from(e: output::OutputError) -> Self {
+        Failure::BadInput(format!("quadviz: {e}"))
+    }
+}
+
 impl Failure {
     pub fn exit_code(&self) -> u8 {
         match self {
@@ -132,17 +139,14 @@ struct RunOutputs {
 
 impl RunOutputs {
     fn resolve(plan: &RunPlan) -> Result<Self, Failure> {
-        let resolve = |path: &Path, what: &str| {
-            Output::resolve(path, what).map_err(|e| Failure::BadInput(format!("quadviz: {e}")))
-        };
         let recording = match &plan.sinks.complete {
-            Some(Complete::File(path)) => Some(resolve(path, "the recording (--save)")?),
+            Some(Complete::File(path)) => Some(Output::resolve(path, "the recording (--save)")?),
             _ => None,
         };
         let summary = plan
             .summary
             .as_deref()
-            .map(|path| resolve(path, "the summary (--summary)"))
+            .map(|path| Output::resolve(path, "the summary (--summary)"))
             .transpose()?;
         let stdout = match plan.sinks.complete {
             Some(Complete::Stdout) => output::stdout(),
@@ -152,17 +156,14 @@ impl RunOutputs {
         outputs.extend(recording.iter().map(|o| ("the recording (--save)", o)));
         outputs.extend(stdout.iter().map(|o| ("the recording (--stdout)", o)));
         outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
-        output::check_distinct(&[("the scenario", plan.scenario.as_path())], &outputs)
-            .map_err(|e| Failure::BadInput(format!("quadviz: {e}")))?;
+        output::check_distinct(&[("the scenario", plan.scenario.as_path())], &outputs)?;
         Ok(Self { recording, summary })
     }
 }
 
 /// The scenario at `path`, its warnings printed; none if a signal came while it was being read.
 fn load(path: &Path, stop: &Arc<AtomicBool>) -> Result<Option<Scenario>, Failure> {
-    let owned = path.to_owned();
-    let Some(loaded) = read_input(stop, move || Scenario::load(&owned)) else {
-        eprintln!("quadviz: stopped while reading {}; nothing was run", path.display());
+    let Some(loaded) = read_input(stop, path, Scenario::load) else {
         return Ok(None);
     };
     let scenario = loaded.map_err(|e| Failure::BadInput(e.to_string()))?;
@@ -172,25 +173,29 @@ fn load(path: &Path, stop: &Arc<AtomicBool>) -> Result<Option<Scenario>, Failure
     Ok(Some(scenario))
 }
 
-/// `read` (an input being read: a file, a FIFO, standard input) on a thread of its own, so that
-/// a signal stops the wait at once even when the read blocks; none if it did.
-pub(super) fn read_input<T: Send + 'static>(stop: &AtomicBool, read: impl FnOnce() -> T + Send + 'static) -> Option<T> {
+/// `read(path)` (an input: a file, a FIFO, standard input) on a thread of its own, so that a
+/// signal stops the wait at once even when the read blocks; none, said on stderr, if it did.
+pub(super) fn read_input<T: Send + 'static>(stop: &AtomicBool, path: &Path, read: fn(&Path) -> T) -> Option<T> {
     let (done, result) = crossbeam_channel::bounded(1);
+    let owned = path.to_owned();
     // A reader blocked for good is left behind: the process exits without it.
     let spawned = std::thread::Builder::new()
         .name("input".into())
-        .spawn(move || done.send(read()).ok());
-    if spawned.is_err() {
-        return None;
-    }
-    loop {
-        match result.recv_timeout(Duration::from_millis(20)) {
-            Ok(value) => return Some(value),
-            Err(crossbeam_channel::RecvTimeoutError::Disconnected) => return None,
-            Err(crossbeam_channel::RecvTimeoutError::Timeout) if stop.load(Ordering::SeqCst) => return None,
-            Err(crossbeam_channel::RecvTimeoutError::Timeout) => {}
+        .spawn(move || done.send(read(&owned)).ok());
+    let value = spawned.ok().and_then(|_| {
+        loop {
+            match result.recv_timeout(Duration::from_millis(20)) {
+                Ok(value) => break Some(value),
+                Err(crossbeam_channel::RecvTimeoutError::Disconnected) => break None,
+                Err(crossbeam_channel::RecvTimeoutError::Timeout) if stop.load(Ordering::SeqCst) => break None,
+                Err(crossbeam_channel::RecvTimeoutError::Timeout) => {}
+            }
         }
+    });
+    if value.is_none() {
+        eprintln!("quadviz: stopped while reading {}; nothing was run", path.display());
     }
+    value
 }
 
 /// Open the sinks, run, and close the recordings; returns the report, the pacing used, and the

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use super::execute::Failure;
 use super::plan::Complete;
-use crate::output::Output;
+use crate::output::{self, Output};
 use crate::scenario::{RecordSettings, Scenario};
 
 /// Bytes a complete recording takes per controller and logged step: measured 492 on
@@ -78,11 +78,7 @@ pub fn check(
 
 /// Free bytes on the file system that holds `path`'s directory.
 fn free_space(path: &Path) -> Option<u64> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    let c_dir = CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let c_dir = CString::new(output::directory_of(path).as_os_str().as_bytes()).ok()?;
     let mut stat = std::mem::MaybeUninit::<libc::statvfs>::uninit();
     // SAFETY: a NUL-terminated path and a buffer of the right type; read only if it succeeded.
     let stat = unsafe {

@@ -74,7 +74,7 @@ pub fn note_finished(line: String) {
 /// what it can by `deadline`. Returns a line for each, for stderr. Called once, by the hard
 /// stop, right before the process exits.
 pub fn settle(deadline: Instant) -> Vec<String> {
-    let mut lines = std::mem::take(&mut *DONE.lock().unwrap_or_else(PoisonError::into_inner));
+    let mut lines = Vec::new();
     let finishers: Vec<Finisher> = {
         let mut entries = hold();
         let mut finishers = Vec::new();

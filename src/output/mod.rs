@@ -127,10 +127,7 @@ impl Output {
                     Err(_) => path.to_owned(),
                 };
                 let name = target.file_name().ok_or_else(|| unusable("it names no file".into()))?;
-                let dir = match target.parent() {
-                    Some(dir) if !dir.as_os_str().is_empty() => dir,
-                    _ => Path::new("."),
-                };
+                let dir = directory_of(&target);
                 let no_directory = || OutputError::NoDirectory {
                     what: what.to_owned(),
                     path: shown(),
@@ -258,6 +255,14 @@ impl Pending {
             registration.leave(&mut held);
         }
         temp.persist(&self.output.target).map_err(|e| e.error)
+    }
+}
+
+/// The directory `path` is in: its parent, or `.` for a bare file name.
+pub fn directory_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
     }
 }
 

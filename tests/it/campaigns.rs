@@ -163,6 +163,23 @@ fn kubernetes_shards_from_job_completion_index_merge_into_the_same_rows() {
     assert_eq!(read(&merged), read(&whole));
 }
 
+/// `text` as a campaign is refused with exit 2 and a first line `bad.toml:LINE:COL: error in
+/// `FIELD`: …` pointing at `at` and saying `phrase`.
+fn assert_located_campaign_error(text: &str, at: &str, field: &str, phrase: &str) {
+    let (code, stderr) = campaign_error(text);
+    assert_eq!(code, Some(2), "{text}\n{stderr}");
+    let (line, column) = position(text, at, at);
+    let header = format!("bad.toml:{line}:{column}: error in `{field}`: ");
+    assert!(
+        stderr.starts_with(&header),
+        "expected {header:?} for\n{text}\ngot:\n{stderr}"
+    );
+    assert!(
+        stderr.lines().next().unwrap_or_default().contains(phrase),
+        "{phrase:?} in {stderr}"
+    );
+}
+
 /// `quadviz campaign FILE` on `text` in a fresh folder beside a copy of the paper: (exit, stderr).
 fn campaign_error(text: &str) -> (Option<i32>, String) {
     let dir = tempfile::tempdir().unwrap();
@@ -224,18 +241,7 @@ fn bad_campaigns_are_located_errors() {
         ),
     ];
     for (text, at, field, phrase) in cases {
-        let (code, stderr) = campaign_error(&text);
-        assert_eq!(code, Some(2), "{text}\n{stderr}");
-        let (line, column) = position(&text, at, at);
-        let header = format!("bad.toml:{line}:{column}: error in `{field}`: ");
-        assert!(
-            stderr.starts_with(&header),
-            "expected {header:?} for\n{text}\ngot:\n{stderr}"
-        );
-        assert!(
-            stderr.lines().next().unwrap_or_default().contains(phrase),
-            "{phrase:?} in {stderr}"
-        );
+        assert_located_campaign_error(&text, at, field, phrase);
     }
 }
 
@@ -272,18 +278,7 @@ fn campaign_intervals_and_grids_that_would_be_cut_short_are_located_errors() {
     ];
     for (line, at, field, phrase) in cases {
         let text = format!("{head}{line}\n");
-        let (code, stderr) = campaign_error(&text);
-        assert_eq!(code, Some(2), "{text}\n{stderr}");
-        let (line, column) = position(&text, at, at);
-        let header = format!("bad.toml:{line}:{column}: error in `{field}`: ");
-        assert!(
-            stderr.starts_with(&header),
-            "expected {header:?} for\n{text}\ngot:\n{stderr}"
-        );
-        assert!(
-            stderr.lines().next().unwrap_or_default().contains(phrase),
-            "{phrase:?} in {stderr}"
-        );
+        assert_located_campaign_error(&text, at, field, phrase);
     }
 }
 
