@@ -222,21 +222,21 @@ impl Recorder {
     /// Send the rest, and hand back the stream (dropping it writes the file's footer) with the
     /// count of numbers logged.
     pub fn finish(mut self) -> RecordResult<(RecordingStream, u64)> {
-        self.report_thinning(None)?;
+        let left = [self.notices.thinned(None), self.notices.release(None)];
+        left.into_iter().try_for_each(|notice| self.warn(notice))?;
         self.send()?;
         Ok((self.rec, self.values_logged))
     }
 
     /// Note frames this recording was not sent (a live viewer fell behind), for the events log.
     pub fn note_thinned(&mut self, thinned: Thinned) -> RecordResult<()> {
-        self.report_thinning(Some(thinned))
+        let notice = self.notices.thinned(Some(thinned));
+        self.warn(notice)
     }
 
-    fn report_thinning(&mut self, thinned: Option<Thinned>) -> RecordResult<()> {
-        match self.notices.thinned(thinned) {
-            Some((time, text)) => self.event(time, "WARN", &text),
-            None => Ok(()),
-        }
+    /// Log a gathered warning, if one is due, at its simulated time.
+    fn warn(&self, notice: Option<(f64, String)>) -> RecordResult<()> {
+        notice.map_or(Ok(()), |(time, text)| self.event(time, "WARN", &text))
     }
 
     /// Log a free-form event on the events log at simulated time `time`, s.
@@ -389,9 +389,7 @@ impl Recorder {
             Some([lateness, error]) => [lateness.max(sample[0]), error.max(sample[1])],
             None => sample,
         });
-        match self.notices.release(sim_time, release) {
-            Some(text) => self.event(sim_time, "WARN", &text),
-            None => Ok(()),
-        }
+        let notice = self.notices.release(Some((sim_time, release)));
+        self.warn(notice)
     }
 }
