@@ -32,6 +32,7 @@ use quadviz::output::Output;
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, Recordings, RunOptions};
 use quadviz::sim::Pacing;
+use quadviz::simulate;
 
 fn paper_text() -> String {
     std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
@@ -95,7 +96,7 @@ fn simulation_only() {
 fn sim_rate(scenario: &Scenario) -> f64 {
     let controller_steps = (scenario.steps * scenario.controllers.len() as u64) as f64;
     let started = Instant::now();
-    std::hint::black_box(session::run_headless(scenario));
+    std::hint::black_box(simulate(scenario));
     controller_steps / started.elapsed().as_secs_f64()
 }
 

@@ -16,22 +16,16 @@
 //! scenarios made from one, headless, on every core, into Parquet rows and a summary of them.
 
 pub mod campaign;
-pub mod channel;
 pub mod cli;
-pub mod constraint;
-pub mod control;
-pub mod disturbance;
-pub mod integrate;
-pub mod model;
-pub mod motors;
 pub mod output;
 pub mod record;
-pub mod reference;
-pub mod scenario;
-pub mod sensors;
 pub mod session;
-pub mod sim;
-pub mod summary;
+
+// The simulation core, under the names it always had here.
+pub use quadviz_core::{
+    channel, constraint, control, disturbance, integrate, model, motors, reference, scenario, sensors, sim, simulate,
+    summary,
+};
 
 /// The README's examples, compiled and run as doctests.
 #[doc = include_str!("../README.md")]

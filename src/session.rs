@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::record::{Density, LiveFeed, LiveReport, Recorder};
 use crate::scenario::Scenario;
-use crate::sim::{self, Pacing, PacingStats, Simulation};
+use crate::sim::{self, Pacing, PacingStats};
 use crate::summary::{Summary, SummaryBuilder};
 
 /// How a run is driven.
@@ -187,11 +187,4 @@ pub fn run(
         live: live_report,
     };
     Ok((report, live))
-}
-
-/// Simulate `scenario` to its end on this thread, unpaced and unrecorded, and summarise it.
-pub fn run_headless(scenario: &Scenario) -> Summary {
-    let mut summary = SummaryBuilder::new(scenario);
-    Simulation::new(scenario).run_to_end(|frame| summary.observe(frame));
-    summary.finish(false)
 }

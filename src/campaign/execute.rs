@@ -14,29 +14,12 @@ use rayon::prelude::*;
 use super::picture::Picture;
 use super::provenance::Provenance;
 use super::results;
+use super::shard::Shard;
 use super::spec::Campaign;
 use super::stats::{CampaignSummary, StatsBuilder};
 use super::worst::{self, WorstRuns};
 use super::writer::ResultsWriter;
 use crate::output::Output;
-
-/// Which share of the runs this process takes: shard `index` of `count`, a contiguous block.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    pub index: u64,
-    pub count: u64,
-}
-
-impl Shard {
-    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
-
-    /// The run indices of this shard of `total` runs.
-    pub fn runs(&self, total: u64) -> std::ops::Range<u64> {
-        // In 128 bits: index × total may not fit in 64.
-        let at = |i: u64| (u128::from(i) * u128::from(total) / u128::from(self.count)) as u64;
-        at(self.index)..at(self.index + 1)
-    }
-}
 
 #[derive(Debug, Clone)]
 pub struct CampaignOptions {

@@ -11,7 +11,7 @@ use toml_edit::DocumentMut;
 use super::fields;
 use super::spec::{Campaign, Distribution};
 use crate::scenario::Scenario;
-use crate::session::run_headless;
+use crate::simulate;
 use crate::summary::Summary;
 
 /// What one run is: its index, the seed of its scenario's noise, and one value per column.
@@ -87,7 +87,7 @@ impl Campaign {
         let spec = self.run_spec(index);
         let file = format!("{} run {index}", self.name);
         let outcome = Scenario::parse(&self.scenario_text(&spec), Path::new(&file))
-            .map(|scenario| run_headless(&scenario))
+            .map(|scenario| simulate(&scenario))
             .map_err(|e| match e.diagnostic() {
                 Some(d) => format!("`{}`: {}", d.field, d.message),
                 None => e.to_string(),

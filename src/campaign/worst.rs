@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 
-use super::execute::Shard;
 use super::results::Row;
+use super::shard::Shard;
 use super::spec::Campaign;
 use crate::output::{Output, OutputError, directory_of};
 

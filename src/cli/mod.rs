@@ -14,14 +14,17 @@ macro_rules! say {
 
 mod args;
 mod campaign;
+mod campaign_plan;
 mod execute;
+mod failure;
 mod plan;
 mod serve;
 mod signals;
 mod size;
 
 pub use args::{CampaignArgs, CampaignCommand, Cli, Command, RunArgs, SinkArgs};
-pub use campaign::{CampaignPlan, MergePlan};
-pub use execute::{Failure, execute};
+pub use campaign_plan::{CampaignPlan, MergePlan};
+pub use execute::execute;
+pub use failure::Failure;
 pub use plan::{Complete, Live, Plan, RunPlan, Serve, Sinks};
 pub use signals::Signals;

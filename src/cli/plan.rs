@@ -8,7 +8,7 @@ use std::str::FromStr;
 use rerun::external::re_uri::ProxyUri;
 
 use super::args::{Cli, Command, RunArgs, SinkArgs};
-use super::campaign::{CampaignPlan, MergePlan};
+use super::campaign_plan::{CampaignPlan, CampaignTask, MergePlan};
 use crate::sim::Pacing;
 
 /// What the command line asks for.
@@ -95,7 +95,10 @@ impl Cli {
     pub fn plan(self) -> Result<Plan, String> {
         match (self.command, self.run) {
             (Some(Command::Check { scenario }), _) => Ok(Plan::Check { scenario }),
-            (Some(Command::Campaign(args)), _) => (*args).plan(|name| std::env::var(name).ok()),
+            (Some(Command::Campaign(args)), _) => Ok(match (*args).plan(|name| std::env::var(name).ok())? {
+                CampaignTask::Run(plan) => Plan::Campaign(plan),
+                CampaignTask::Merge(plan) => Plan::Merge(plan),
+            }),
             (None, run) => Ok(Plan::Run(run.plan())),
         }
     }

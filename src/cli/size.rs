@@ -7,7 +7,7 @@ use std::fmt;
 use std::os::unix::ffi::OsStrExt as _;
 use std::path::Path;
 
-use super::execute::Failure;
+use super::failure::Failure;
 use super::plan::Complete;
 use crate::output::{self, Output};
 use crate::scenario::{RecordSettings, Scenario};

@@ -9,11 +9,10 @@ use std::path::{Path, PathBuf};
 use quadviz::campaign::{self, Campaign, Row};
 use quadviz::channel::Channel;
 use quadviz::scenario::Scenario;
-use quadviz::session::run_headless;
+use quadviz::simulate;
 use serde_json::{Value, json};
 
 use crate::common::{quadviz, read_json, run_ok, timing_sensitive};
-use crate::golden::compare;
 
 fn reference_campaign() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/reference.toml")
@@ -83,7 +82,14 @@ fn the_reference_campaigns_rows_and_summary_match_their_golden_files_exactly() {
         ("campaign-reference.summary.json", summary),
     ]
     .into_iter()
-    .filter_map(|(name, actual)| compare(name, &actual).err())
+    .filter_map(|(name, actual)| {
+        crate::golden::compare(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden"),
+            name,
+            &actual,
+        )
+        .err()
+    })
     .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -167,7 +173,7 @@ fn each_varied_field_takes_its_value_in_its_runs_scenario_and_the_run_is_that_sc
         );
         // The run's figures are that scenario's, run alone.
         let result = campaign.simulate(index);
-        let summary = run_headless(&scenario);
+        let summary = simulate(&scenario);
         assert_eq!(result.outcome.as_ref().ok(), Some(&summary), "run {index}");
     }
 }

@@ -8,8 +8,8 @@ use std::path::Path;
 use quadviz::channel::Channel;
 use quadviz::control::Law;
 use quadviz::scenario::Scenario;
-use quadviz::session::run_headless;
 use quadviz::sim::{Frame, Simulation};
+use quadviz::simulate;
 use quadviz::summary::Summary;
 
 use crate::common::{Recording, quadviz, run_ok, scenario};
@@ -87,8 +87,8 @@ fn smc_blf_keeps_the_error_inside_a_moving_barrier_under_worst_case_disturbance(
 
 #[test]
 fn the_lessons_show_what_they_say() {
-    let funnel = run_headless(&parse(&shipped("funnel.toml")));
-    let corridor = run_headless(&parse(&shipped("corridor.toml")));
+    let funnel = simulate(&parse(&shipped("funnel.toml")));
+    let corridor = simulate(&parse(&shipped("corridor.toml")));
     for summary in [&funnel, &corridor] {
         let [smc, blf] = [&summary.controllers[0], &summary.controllers[1]];
         assert!(blf.channels.values().all(|c| c.constraint_held) && blf.fault.is_none());
@@ -101,7 +101,7 @@ fn the_lessons_show_what_they_say() {
         !corridor.controllers[0].channels[Channel::Altitude].constraint_held,
         "SMC touches the ceiling"
     );
-    let actuators = run_headless(&parse(&shipped("actuators.toml")));
+    let actuators = simulate(&parse(&shipped("actuators.toml")));
     let [_, blf, ideal] = [0, 1, 2].map(|i| &actuators.controllers[i]);
     let fault = blf.fault.as_ref().expect("the saturating rotors break the guarantee");
     assert!(
@@ -132,8 +132,8 @@ fn the_ideal_vehicle_beside_non_ideal_ones_is_bit_identical_to_the_paper() {
         "disturbance = { amplitude = 1.0, omega = 1.0 }\nsensor = { noise = 0.01, delay = 0.002 }",
         1,
     );
-    let with_options = run_headless(&parse(&text));
-    let paper = run_headless(&parse(&shipped("paper.toml")));
+    let with_options = simulate(&parse(&text));
+    let paper = simulate(&parse(&shipped("paper.toml")));
     let mut ideal = with_options.controllers[2].clone();
     ideal.name = "SMC-BLF".into();
     assert_eq!(ideal, paper.controllers[1]);
@@ -154,9 +154,9 @@ fn explicit_ideal_defaults_change_nothing() {
         "disturbance = { amplitude = 1.0, omega = 1.0 }\nsensor = { noise = 0.0, bias = 0.0, delay = 0.0 }",
         1,
     );
-    let mut explicit = run_headless(&parse(&text));
+    let mut explicit = simulate(&parse(&text));
     explicit.scenario = "paper".into();
-    assert_eq!(explicit, run_headless(&parse(&shipped("paper.toml"))));
+    assert_eq!(explicit, simulate(&parse(&shipped("paper.toml"))));
 }
 
 #[test]
@@ -246,7 +246,7 @@ fn a_mismatched_model_is_named_in_the_summary_and_costs_tracking() {
         "[vehicle]\nmass = 0.8",
         "[[controllers]]\nname = \"SMC-BLF-nominal\"\nlaw = \"smc-blf\"\nmodel = { mass = 0.65 }",
     );
-    let summary: Summary = run_headless(&parse(&text));
+    let summary: Summary = simulate(&parse(&text));
     let [exact, nominal] = [1, 2].map(|i| &summary.controllers[i]);
     assert!(exact.model_mismatch.is_empty());
     assert_eq!(nominal.model_mismatch, ["mass 0.65 kg (plant 0.8 kg)"]);
@@ -267,7 +267,7 @@ fn a_mismatched_model_is_named_in_the_summary_and_costs_tracking() {
 #[test]
 fn motor_and_sensor_noise_are_seeded_and_reproducible() {
     let text = shipped("actuators.toml");
-    let run = |text: &str| run_headless(&parse(text));
+    let run = |text: &str| simulate(&parse(text));
     let first = run(&text);
     assert_eq!(first, run(&text));
     let reseeded = run(&text.replacen("dt = 0.001", "seed = 1\ndt = 0.001", 1));

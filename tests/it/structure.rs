@@ -1,5 +1,6 @@
-//! The shape of `src/`, as a test: modules import one way (no cycle between the top-level
-//! modules), the binary stays thin and no file grows past what one reader holds in mind.
+//! The shape of the sources, as a test: in every module folder of both crates the modules import
+//! one way (no cycle), the binary stays thin and no file grows past what one reader holds in
+//! mind. Cargo itself keeps the core free of Rerun, Parquet and the command line.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -18,59 +19,87 @@ fn source_files(dir: &Path, files: &mut Vec<PathBuf>) {
     }
 }
 
-fn src() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+/// The source folders of the workspace's crates: the binary's and the core's.
+fn crates() -> [PathBuf; 2] {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    [root.join("src"), root.join("core/src")]
 }
 
-/// The top-level module a file belongs to: `src/sim/thread.rs` is in `sim`.
-fn module_of(path: &Path) -> Option<String> {
-    let relative = path.strip_prefix(src()).ok()?;
+/// Every module folder of a crate (its `src/` and each directory module), with its module path.
+fn folders(src: &Path) -> Vec<(PathBuf, Vec<String>)> {
+    let mut found = vec![(src.to_owned(), Vec::new())];
+    let mut i = 0;
+    while i < found.len() {
+        let (dir, path) = found[i].clone();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let entry = entry.unwrap().path();
+            if entry.is_dir() {
+                let mut child = path.clone();
+                child.push(entry.file_name().unwrap().to_string_lossy().into_owned());
+                found.push((entry, child));
+            }
+        }
+        i += 1;
+    }
+    found
+}
+
+/// The child of `folder` that a file belongs to: `cli/execute.rs` is the child `execute` of
+/// `cli`; `lib.rs`, `main.rs` and `mod.rs` are the folder itself.
+fn child_of(folder: &Path, file: &Path) -> Option<String> {
+    let relative = file.strip_prefix(folder).ok()?;
     let first = relative.components().next()?.as_os_str().to_string_lossy().into_owned();
     let name = first.strip_suffix(".rs").unwrap_or(&first).to_owned();
-    (name != "lib" && name != "main").then_some(name)
+    (!["lib", "main", "mod"].contains(&name.as_str())).then_some(name)
 }
 
-/// The top-level modules that `text` names as `crate::NAME`, comments left out.
-fn imports(text: &str) -> BTreeSet<String> {
+/// The names `text` reaches through `prefix` (`crate::`, `super::`, `crate::cli::`), comments
+/// left out: `use crate::{a, b::C}` names `a` and `b`.
+fn imports(text: &str, prefix: &str) -> BTreeSet<String> {
+    let word = |s: &str| -> String {
+        s.trim()
+            .chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
     let mut names = BTreeSet::new();
     for line in text.lines() {
         let code = line.split("//").next().unwrap_or_default();
-        for (i, _) in code.match_indices("crate::") {
-            let name: String = code[i + "crate::".len()..]
-                .chars()
-                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                .collect();
-            if !name.is_empty() {
-                names.insert(name);
+        for (i, _) in code.match_indices(prefix) {
+            let rest = &code[i + prefix.len()..];
+            // `super::super::x` is not this folder's `super::x`.
+            if code[..i].ends_with("::") || rest.starts_with(prefix) {
+                continue;
             }
-        }
-        // `use crate::{a, b}` names several at once.
-        if let Some(rest) = code.split_once("crate::{").map(|(_, rest)| rest) {
-            for part in rest.split([',', '}']) {
-                let name: String = part
-                    .trim()
-                    .chars()
-                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                    .collect();
-                if !name.is_empty() {
-                    names.insert(name);
-                }
+            match rest.strip_prefix('{') {
+                Some(group) => names.extend(group.split([',', '}']).map(word)),
+                None => _ = names.insert(word(rest)),
             }
         }
     }
+    names.retain(|n| !n.is_empty());
     names
 }
 
-/// The import graph between top-level modules.
-fn graph() -> BTreeMap<String, BTreeSet<String>> {
+/// The import graph between the children of one module folder (`path` is its module path).
+fn graph(folder: &Path, path: &[String]) -> BTreeMap<String, BTreeSet<String>> {
     let mut files = Vec::new();
-    source_files(&src(), &mut files);
+    source_files(folder, &mut files);
+    let children: BTreeSet<String> = files.iter().filter_map(|f| child_of(folder, f)).collect();
+    let absolute: String = std::iter::once("crate::".to_owned())
+        .chain(path.iter().map(|p| format!("{p}::")))
+        .collect();
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for file in files {
-        let Some(module) = module_of(&file) else { continue };
+        let Some(child) = child_of(folder, &file) else { continue };
         let text = std::fs::read_to_string(&file).unwrap();
-        let edges = graph.entry(module.clone()).or_default();
-        edges.extend(imports(&text).into_iter().filter(|m| *m != module));
+        let mut names = imports(&text, &absolute);
+        // `super::` means this folder only in a file directly in it.
+        if !path.is_empty() && file.parent() == Some(folder) {
+            names.extend(imports(&text, "super::"));
+        }
+        names.retain(|n| *n != child && children.contains(n));
+        graph.entry(child).or_default().extend(names);
     }
     graph
 }
@@ -108,27 +137,20 @@ fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>>
 }
 
 #[test]
-fn top_level_modules_import_one_way() {
-    let graph = graph();
-    assert!(graph.len() >= 10, "modules found: {graph:?}");
-    assert!(graph["sim"].contains("scenario"), "the scan sees imports: {graph:?}");
-    if let Some(cycle) = find_cycle(&graph) {
-        panic!("import cycle: {}", cycle.join(" → "));
-    }
-    // The simulation core knows nothing of its consumers or of Rerun.
-    for core in [
-        "channel",
-        "model",
-        "integrate",
-        "reference",
-        "disturbance",
-        "control",
-        "sim",
-    ] {
-        for consumer in ["summary", "record", "session", "cli"] {
-            assert!(!graph[core].contains(consumer), "{core} imports {consumer}");
+fn modules_import_one_way_in_every_folder() {
+    let mut cycles = Vec::new();
+    let mut seen = 0;
+    for src in crates() {
+        for (folder, path) in folders(&src) {
+            let graph = graph(&folder, &path);
+            seen += graph.values().map(BTreeSet::len).sum::<usize>();
+            if let Some(cycle) = find_cycle(&graph) {
+                cycles.push(format!("{}: {}", folder.display(), cycle.join(" → ")));
+            }
         }
     }
+    assert!(seen > 50, "the scan sees imports: {seen}");
+    assert!(cycles.is_empty(), "import cycles:\n{}", cycles.join("\n"));
 }
 
 #[test]
@@ -139,15 +161,24 @@ fn the_cycle_finder_finds_cycles() {
         .collect();
     assert_eq!(find_cycle(&graph).map(|c| c.len()), Some(4));
     assert_eq!(
-        imports("use crate::{a, b::C};\nuse crate::d; // crate::e"),
-        ["a", "b", "d"].map(String::from).into()
+        imports(
+            "use crate::{a, b::C};\nuse crate::d; // crate::e\nuse crate::cli::f;",
+            "crate::"
+        ),
+        ["a", "b", "cli", "d"].map(String::from).into()
+    );
+    assert_eq!(
+        imports("use super::{g, h};\nuse super::super::i;", "super::"),
+        ["g", "h"].map(String::from).into()
     );
 }
 
 #[test]
 fn no_source_file_is_too_long_and_the_binary_is_thin() {
     let mut files = Vec::new();
-    source_files(&src(), &mut files);
+    for src in crates() {
+        source_files(&src, &mut files);
+    }
     let mut long = Vec::new();
     for file in &files {
         let lines = std::fs::read_to_string(file).unwrap().lines().count();
@@ -161,4 +192,23 @@ fn no_source_file_is_too_long_and_the_binary_is_thin() {
         }
     }
     assert!(long.is_empty(), "{}", long.join("\n"));
+}
+
+#[test]
+fn the_core_depends_on_no_recorder_table_format_or_command_line() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let output = std::process::Command::new(cargo)
+        .args(["tree", "--offline", "-p", "quadviz-core", "-e", "normal", "--prefix", "none"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let tree = String::from_utf8_lossy(&output.stdout);
+    let crates: BTreeSet<&str> = tree.lines().filter_map(|l| l.split(' ').next()).collect();
+    assert!(crates.contains("nalgebra"), "the tree is read: {crates:?}");
+    let forbidden: Vec<&&str> = crates
+        .iter()
+        .filter(|c| ["rerun", "re_", "arrow", "parquet", "clap"].iter().any(|f| c.starts_with(f)))
+        .collect();
+    assert!(forbidden.is_empty(), "the core pulls in {forbidden:?}");
 }

@@ -2,9 +2,9 @@
 //! each 1 ms control sample and the plant integrated finely in between.
 
 use nalgebra::SVector;
-use quadviz::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, SlidingLaw, sgn};
-use quadviz::integrate::rk4_step;
-use quadviz::reference::{Reference, ReferenceSample};
+use quadviz_core::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, SlidingLaw, sgn};
+use quadviz_core::integrate::rk4_step;
+use quadviz_core::reference::{Reference, ReferenceSample};
 
 type Xi = SVector<f64, 2>;
 

@@ -2,14 +2,17 @@
 
 use std::path::Path;
 
-use quadviz::scenario::Scenario;
-use quadviz::session::run_headless;
-use quadviz::sim::Simulation;
-use quadviz::summary::{ChannelSummary, ControllerSummary, Summary};
+use quadviz_core::scenario::Scenario;
+use quadviz_core::sim::Simulation;
+use quadviz_core::simulate;
+use quadviz_core::summary::{ChannelSummary, ControllerSummary, Summary};
 
 fn paper() -> Scenario {
-    Scenario::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")))
-        .expect("paper.toml is valid")
+    Scenario::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenarios/paper.toml"
+    )))
+    .expect("paper.toml is valid")
 }
 
 fn controller<'a>(metrics: &'a Summary, name: &str) -> &'a ControllerSummary {
@@ -29,7 +32,7 @@ fn pairs(metrics: &Summary) -> impl Iterator<Item = (&ChannelSummary, &ChannelSu
 
 #[test]
 fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
-    let metrics = run_headless(&paper());
+    let metrics = simulate(&paper());
     for (smc, blf) in pairs(&metrics) {
         assert!(
             !smc.constraint_held,
@@ -56,7 +59,7 @@ fn smc_leaves_the_constraint_on_every_channel_and_smc_blf_never_does() {
 
 #[test]
 fn both_controllers_settle_within_half_a_second_of_each_other() {
-    let metrics = run_headless(&paper());
+    let metrics = simulate(&paper());
     for (smc, blf) in pairs(&metrics) {
         let (a, b) = (
             smc.settling_time.expect("SMC settles"),
@@ -80,7 +83,7 @@ fn both_controllers_settle_within_half_a_second_of_each_other() {
 /// these ranges are the README's figures, with room only for its rounding.
 #[test]
 fn smc_blf_input_chatters_as_much_less_as_the_readme_says() {
-    let metrics = run_headless(&paper());
+    let metrics = simulate(&paper());
     for (smc, blf) in pairs(&metrics) {
         // Once the transient is over (t ≥ 5 s) the BLF inputs are smooth.
         let steady = smc.steady_chattering / blf.steady_chattering;
@@ -116,11 +119,11 @@ const PAPER_INITIAL: [(&str, f64, f64, f64, f64, f64, f64); 4] = [
 #[test]
 fn reaching_times_are_within_the_theorems_bounds_computed_by_hand() {
     let scenario = paper();
-    let metrics = run_headless(&scenario);
+    let metrics = simulate(&scenario);
     let [smc, blf] = [controller(&metrics, "SMC"), controller(&metrics, "SMC-BLF")];
     for (k, (name, c1, kappa, l_delta, h_b, eta1, sigma0)) in PAPER_INITIAL.into_iter().enumerate() {
         // The hand values are the file's: a change to paper.toml shows here first.
-        let channel = quadviz::channel::Channel::ALL[k];
+        let channel = quadviz_core::channel::Channel::ALL[k];
         let spec = &scenario.channels[channel];
         let gains = spec.gains;
         assert_eq!((gains.c1, gains.kappa, gains.l_delta), (c1, kappa, l_delta), "{name}");
@@ -177,7 +180,7 @@ fn the_same_scenario_gives_bit_identical_frames() {
 
 #[test]
 fn seeded_noise_is_reproducible_and_the_seed_matters() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")).unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/paper.toml")).unwrap();
     let noisy = |seed: u64| {
         let text = text
             .replace("duration = 10.0", &format!("duration = 2.0\nseed = {seed}"))
@@ -185,7 +188,7 @@ fn seeded_noise_is_reproducible_and_the_seed_matters() {
                 "disturbance = { amplitude = 1.0, omega = 1.0 }",
                 "disturbance = { amplitude = 0.5, omega = 1.0, noise = 0.4 }",
             );
-        run_headless(&Scenario::parse(&text, Path::new("noisy.toml")).unwrap())
+        simulate(&Scenario::parse(&text, Path::new("noisy.toml")).unwrap())
     };
     let (first, again, other) = (noisy(7), noisy(7), noisy(8));
     assert_eq!(first, again);

@@ -5,17 +5,18 @@
 //! commented reference of every field, with units and defaults, is `scenarios/reference.toml`.
 
 mod channels;
+mod checks;
 mod diagnostics;
 mod file;
 mod names;
 mod read;
 mod validate;
 
-pub(crate) use diagnostics::Locator;
+pub use checks::check_finite;
+pub use diagnostics::Locator;
 pub use diagnostics::{Diagnostic, FieldPath, Problem, ScenarioError, Segment};
-pub(crate) use file::Exactly;
+pub use file::Exactly;
 pub use read::{MAX_FILE_BYTES, read_capped};
-pub(crate) use validate::check_finite;
 
 use std::path::Path;
 
@@ -254,7 +255,7 @@ impl Scenario {
                 ),
             ));
         }
-        validate::check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
+        checks::check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
         let raw: RawScenario = toml_edit::de::from_document(document.clone()).map_err(|e| locator.serde(&e))?;
         let default_name = file
             .file_stem()

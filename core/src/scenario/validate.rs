@@ -2,19 +2,16 @@
 //! conditions the laws need (κ > L_δ for SMC, |η1(0)| < h_b for SMC-BLF, the reference inside
 //! the constraint). Each failure names its field and says what would be valid.
 
-use toml_edit::{Item, Value};
-
 use super::channels::{ChannelContext, check_closing, validate_channel};
-use super::diagnostics::{Locator, Segment};
+use super::checks::{Checked, Checks, round6};
+use super::diagnostics::Locator;
 use super::file::{GainOverride, RawController, RawScenario};
 use super::names::check_name;
-use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Problem, Scenario, ScenarioError};
+use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario};
 use crate::channel::PerChannel;
 use crate::control::{Controller, Gains, Law};
 use crate::model::Vehicle;
 use crate::motors::Motors;
-
-pub(super) type Checked<T> = Result<T, ScenarioError>;
 
 /// Colours given to controllers that do not choose one (colour-blind-safe, high contrast).
 const PALETTE: [[u8; 3]; 6] = [
@@ -26,53 +23,6 @@ const PALETTE: [[u8; 3]; 6] = [
     [30, 190, 190],
 ];
 
-/// Located failures for one file.
-pub(super) struct Checks<'a> {
-    pub locator: &'a Locator<'a>,
-}
-
-impl Checks<'_> {
-    /// Fail at `path` with `message`: a value outside its range.
-    pub fn fail<T>(&self, path: FieldPath, message: String) -> Checked<T> {
-        Err(self.locator.field(&path, message).of_kind(Problem::Range))
-    }
-
-    /// Fail at `path` with `message`: values that do not fit together.
-    pub fn fail_jointly<T>(&self, path: FieldPath, message: String) -> Checked<T> {
-        Err(self.locator.field(&path, message).of_kind(Problem::Infeasible))
-    }
-
-    /// Fail at `path` with `message` unless `ok`, where `ok` depends on other fields too.
-    pub fn ensure_jointly(&self, ok: bool, path: FieldPath, message: impl FnOnce() -> String) -> Checked<()> {
-        if ok { Ok(()) } else { self.fail_jointly(path, message()) }
-    }
-
-    /// Fail at `path` with `message` unless `ok`.
-    pub fn ensure(&self, ok: bool, path: FieldPath, message: impl FnOnce() -> String) -> Checked<()> {
-        if ok { Ok(()) } else { self.fail(path, message()) }
-    }
-
-    /// `value` > 0, or "`what` must be > 0, got `value`".
-    pub fn positive(&self, path: FieldPath, value: f64, what: &str) -> Checked<()> {
-        self.ensure(value > 0.0, path, || format!("{what} must be > 0, got {value}"))
-    }
-}
-
-/// `v` with at most six decimals, for messages (0.30000000000000004 reads as 0.3).
-pub(super) fn round6(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
-}
-
-/// `v` for a message: in exponent form when very large or small, where `{}` would print hundreds
-/// of digits (1e300) or zeros.
-pub(super) fn number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// `v` to 12 significant digits, for suggested values (9.999000000000001 reads as 9.999, and a
 /// value of 1e-7 keeps its digits, unlike with [`round6`]).
 fn significant(v: f64) -> f64 {
@@ -81,47 +31,6 @@ fn significant(v: f64) -> f64 {
     }
     let scale = 10f64.powi(11 - v.abs().log10().floor() as i32);
     (v * scale).round() / scale
-}
-
-/// TOML allows `inf` and `nan`; quadviz does not, anywhere.
-pub(crate) fn check_finite(locator: &Locator, item: &Item, path: &mut FieldPath) -> Checked<()> {
-    let mut child = |segment: Segment, item: &Item| {
-        path.0.push(segment);
-        let result = check_finite(locator, item, path);
-        path.0.pop();
-        result
-    };
-    if let Some(table) = item.as_table_like() {
-        for (key, value) in table.iter() {
-            child(Segment::Key(key.to_owned()), value)?;
-        }
-    } else if let Some(tables) = item.as_array_of_tables() {
-        for (i, table) in tables.iter().enumerate() {
-            child(Segment::Index(i), &Item::Table(table.clone()))?;
-        }
-    } else if let Some(value) = item.as_value() {
-        match value {
-            Value::Float(f) if !f.value().is_finite() => {
-                return Err(locator.at(
-                    f.span().map_or(0, |s| s.start),
-                    path.to_string(),
-                    format!("{} is not a finite number: every number must be finite", f.value()),
-                ));
-            }
-            Value::Array(array) => {
-                for (i, v) in array.iter().enumerate() {
-                    child(Segment::Index(i), &Item::Value(v.clone()))?;
-                }
-            }
-            Value::InlineTable(t) => {
-                for (key, v) in t.iter() {
-                    child(Segment::Key(key.to_owned()), &Item::Value(v.clone()))?;
-                }
-            }
-            _ => {}
-        }
-    }
-    Ok(())
 }
 
 pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator) -> Checked<Scenario> {

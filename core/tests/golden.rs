@@ -7,16 +7,23 @@
 
 use std::path::{Path, PathBuf};
 
-use quadviz::scenario::Scenario;
-use quadviz::session::run_headless;
+use quadviz_core::scenario::Scenario;
+use quadviz_core::simulate;
 
-pub fn golden_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+#[path = "../../tests/support/golden.rs"]
+mod golden;
+
+fn compare(name: &str, actual: &str) -> Result<(), String> {
+    golden::compare(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/golden"),
+        name,
+        actual,
+    )
 }
 
 /// Every `scenarios/*.toml`, by file stem.
 fn shipped_scenarios() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("scenarios/ exists")
         .map(|entry| entry.expect("readable scenarios/").path())
@@ -29,34 +36,8 @@ fn shipped_scenarios() -> Vec<PathBuf> {
 /// The summary JSON and table of one scenario, run through the library.
 fn summary_of(path: &Path) -> (String, String) {
     let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let summary = run_headless(&scenario);
+    let summary = simulate(&scenario);
     (serde_json::to_string_pretty(&summary).unwrap() + "\n", summary.table())
-}
-
-/// Compare `actual` with the golden file `name`, or write it when blessing.
-pub fn compare(name: &str, actual: &str) -> Result<(), String> {
-    let path = golden_dir().join(name);
-    if std::env::var_os("QUADVIZ_BLESS").is_some() {
-        std::fs::write(&path, actual).unwrap();
-        return Ok(());
-    }
-    let expected =
-        std::fs::read_to_string(&path).map_err(|e| format!("{}: {e} (QUADVIZ_BLESS=1 writes it)", path.display()))?;
-    if expected == actual {
-        return Ok(());
-    }
-    let first = expected
-        .lines()
-        .zip(actual.lines())
-        .position(|(e, a)| e != a)
-        .unwrap_or(expected.lines().count().min(actual.lines().count()));
-    Err(format!(
-        "{} differs from the run, first at line {}:\n  golden: {}\n  now:    {}",
-        path.display(),
-        first + 1,
-        expected.lines().nth(first).unwrap_or("(end)"),
-        actual.lines().nth(first).unwrap_or("(end)")
-    ))
 }
 
 #[test]

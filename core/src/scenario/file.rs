@@ -135,7 +135,7 @@ impl<'de> Deserialize<'de> for RawBarrier {
 /// A TOML array of exactly `N` items. serde's `[T; N]` stops reading after `N` items, and
 /// toml_edit does not check for more, so `color = [1, 2, 3, 4]` or `[1, 2, 3, "x"]` would pass as
 /// `[1, 2, 3]`: this reads every item and checks the count.
-pub(crate) struct Exactly<T, const N: usize>(pub [T; N]);
+pub struct Exactly<T, const N: usize>(pub [T; N]);
 
 impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exactly<T, N> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
-use quadviz::scenario::{Scenario, ScenarioError};
+use quadviz_core::scenario::{Scenario, ScenarioError};
 
 const BASE: &str = include_str!("../../scenarios/paper.toml");
 const CASES: u32 = 5000;
@@ -23,7 +23,7 @@ fn config() -> ProptestConfig {
         cases: CASES,
         rng_seed: RngSeed::Fixed(seed),
         failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "tests/it/scenario_fuzz.proptest-regressions",
+            "tests/scenario_fuzz.proptest-regressions",
         ))),
         ..ProptestConfig::default()
     }

@@ -1,8 +1,8 @@
 //! Validation of one channel: its reference, constraint, barrier, disturbance and sensor; and,
 //! once the controllers are known, the conditions of the SMC-BLF guarantee on its corridor.
 
+use super::checks::{Checked, Checks, number, round6};
 use super::file::{RawBarrier, RawBound, RawChannel};
-use super::validate::{Checked, Checks, number, round6};
 use super::{ChannelSpec, ControllerSpec, FieldPath, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};

@@ -2,9 +2,9 @@
 //! `src/model/mixer.rs`).
 
 use nalgebra::{SVector, Vector1};
-use quadviz::channel::{Channel, PerChannel};
-use quadviz::integrate::rk4_step;
-use quadviz::model::{Inputs, State, Vehicle};
+use quadviz_core::channel::{Channel, PerChannel};
+use quadviz_core::integrate::rk4_step;
+use quadviz_core::model::{Inputs, State, Vehicle};
 
 #[test]
 fn hover_is_an_equilibrium() {

@@ -1,6 +1,6 @@
 //! Controller names: what they may be, and why.
 
-use super::validate::{Checked, Checks};
+use super::checks::{Checked, Checks};
 use super::{ControllerSpec, FieldPath};
 
 /// The most characters a controller's name may have.
