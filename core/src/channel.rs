@@ -63,11 +63,16 @@ impl Channel {
 }
 
 /// One `T` per channel, indexed by [`Channel`]. Serialised as a list in [`Channel::ALL`] order.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(transparent)]
 pub struct PerChannel<T>([T; 4]);
 
 impl<T> PerChannel<T> {
+    /// Values in [`Channel::ALL`] order (roll, pitch, yaw, altitude), in a constant too.
+    pub const fn new(values: [T; 4]) -> Self {
+        Self(values)
+    }
+
     /// The value `f(channel)` for each channel.
     pub fn from_fn(mut f: impl FnMut(Channel) -> T) -> Self {
         Self(Channel::ALL.map(&mut f))

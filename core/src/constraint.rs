@@ -2,6 +2,8 @@
 //! conditions under which the law's guarantee carries over (docs/time-varying-constraints.md).
 
 use crate::control::Barrier;
+/// What a controller is given of a constraint at each sample.
+pub use crate::control::Corridor;
 use crate::reference::{Reference, ReferenceSample};
 
 /// Where a channel's output must stay.
@@ -20,24 +22,6 @@ pub enum BarrierSpec {
     Fixed(f64),
     /// The exact corridor: k_a(t) = y_d(t) − y_lo(t) below, k_b(t) = y_hi(t) − y_d(t) above.
     Corridor,
-}
-
-/// A channel's constraint and barrier at one instant, channel units.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Corridor {
-    /// y_lo.
-    pub lower: f64,
-    /// y_hi.
-    pub upper: f64,
-    /// k_a and k_b on the error.
-    pub barrier: Barrier,
-}
-
-impl Corridor {
-    /// Whether output `y` is outside [y_lo, y_hi].
-    pub fn excludes(&self, y: f64) -> bool {
-        y > self.upper || y < self.lower
-    }
 }
 
 /// One channel's constraint, as a scenario sets it.

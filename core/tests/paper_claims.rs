@@ -141,11 +141,11 @@ fn reaching_times_are_within_the_theorems_bounds_computed_by_hand() {
         let eq46 = std::f64::consts::SQRT_2 / kappa * (sigma0.abs() + potential).sqrt();
         for (c, bound) in [(smc, eq30), (blf, eq46)] {
             let m = &c.channels[channel];
+            let summarised = m.reaching_bound.expect("the sliding laws declare their bound");
             assert!(
-                (m.reaching_bound - bound).abs() < 1e-12,
-                "{} {name}: the summary's bound {} s, by hand {bound} s",
+                (summarised - bound).abs() < 1e-12,
+                "{} {name}: the summary's bound {summarised} s, by hand {bound} s",
                 c.name,
-                m.reaching_bound
             );
             let reached = m
                 .reaching_time

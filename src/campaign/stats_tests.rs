@@ -31,7 +31,7 @@ fn memory_is_bounded_whatever_the_runs() {
                 time_outside_constraint: 0.0,
                 max_abs_error: 0.1,
                 reaching_time: None,
-                reaching_bound: 1.0,
+                reaching_bound: Some(1.0),
                 settling_time: (run % 2 == 0).then_some(run as f64),
                 rms_error: 0.0,
                 chattering: run as f64,

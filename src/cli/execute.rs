@@ -15,7 +15,7 @@ use super::plan::{Complete, Live, Plan, RunPlan, Sinks};
 use super::serve::{self, ServedViewer};
 use super::size;
 use crate::output::{self, Output, Pending};
-use crate::record::blueprint;
+use crate::record::stream_builder;
 use crate::scenario::Scenario;
 use crate::session::{self, Recordings, RunOptions, RunReport};
 use crate::sim::Pacing;
@@ -194,9 +194,7 @@ fn open_live(
     pacing: Pacing,
 ) -> anyhow::Result<(Option<RecordingStream>, Option<ServedViewer>)> {
     let paced = matches!(pacing, Pacing::RealTime { .. });
-    let builder = rerun::RecordingStreamBuilder::new("quadviz")
-        .with_blueprint(blueprint(paced))
-        .batcher_config(crate::record::LIVE_BATCHER);
+    let builder = stream_builder(scenario, paced).batcher_config(crate::record::LIVE_BATCHER);
     let (rec, served) = match live {
         Live::Connect(url) => {
             check_viewer_listens(url)?;
@@ -238,8 +236,7 @@ fn open_complete(
     pending: Option<&Pending>,
     pacing: Pacing,
 ) -> anyhow::Result<RecordingStream> {
-    let builder = rerun::RecordingStreamBuilder::new("quadviz")
-        .with_blueprint(blueprint(matches!(pacing, Pacing::RealTime { .. })));
+    let builder = stream_builder(scenario, matches!(pacing, Pacing::RealTime { .. }));
     let opened = match (complete, pending) {
         (Complete::File(_), Some(pending)) => builder.save(pending.path()),
         (Complete::File(path), None) => builder.save(path),

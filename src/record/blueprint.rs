@@ -1,5 +1,5 @@
 //! The default viewer layout: the 3D scene, rotor speeds, drift and events on the left, one column of plots per
-//! channel on the right (output with its bands, σ, V, input).
+//! channel on the right (output with its bands, the controllers' signals such as σ and V, input).
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
@@ -7,11 +7,21 @@ use rerun::blueprint::{
     TimeSeriesView, Vertical,
 };
 
-use super::layout::{self, Quantity};
-use crate::channel::Channel;
+use rerun::RecordingStreamBuilder;
 
-/// The layout; `paced` adds the real-time pacing plot (runs as fast as possible have none).
-pub fn blueprint(paced: bool) -> Blueprint {
+use super::layout::{self, Quantity, SignalPlot};
+use crate::channel::Channel;
+use crate::scenario::Scenario;
+
+/// A recording of `scenario`'s runs, with its layout: `.save(path)`, `.spawn()` or
+/// `.connect_grpc()` it. `paced`: the run keeps to the wall clock (it then has a pacing plot).
+pub fn stream_builder(scenario: &Scenario, paced: bool) -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new("quadviz").with_blueprint(blueprint(paced, &layout::signal_plots(scenario)))
+}
+
+/// The layout; `paced` adds the real-time pacing plot (runs as fast as possible have none), and
+/// each channel's column has a plot of every signal its controllers declare.
+fn blueprint(paced: bool, signals: &[SignalPlot]) -> Blueprint {
     let mut left = vec![
         ContainerLike::from(Spatial3DView::new("3D (NED: z down)").with_origin(format!("/{}", layout::WORLD))),
         TimeSeriesView::new("rotor speeds Ω (rad/s)")
@@ -39,18 +49,24 @@ pub fn blueprint(paced: bool) -> Blueprint {
     let left = Vertical::new(left).with_row_shares(shares);
     let columns = Channel::ALL.map(|channel| {
         let (name, unit) = (channel.name(), channel.unit());
-        let views = [
-            (Quantity::Output, format!("{name} ({unit}) with y_d ± h_b and ±h_c")),
-            (Quantity::Sigma, format!("{name}: σ")),
-            (Quantity::Lyapunov, format!("{name}: V")),
-            (
-                Quantity::Input,
-                format!("{name}: {} ({})", channel.input_name(), channel.input_unit()),
-            ),
-        ]
-        .map(|(q, title)| {
-            ContainerLike::from(TimeSeriesView::new(title).with_origin(format!("/{}", layout::plot(channel, q))))
-        });
+        let view = |title: String, entity: String| {
+            ContainerLike::from(TimeSeriesView::new(title).with_origin(format!("/{entity}")))
+        };
+        let mut views = vec![view(
+            format!("{name} ({unit}) with y_d ± h_b and ±h_c"),
+            layout::plot(channel, Quantity::Output),
+        )];
+        views.extend(signals.iter().map(|plot| {
+            let title = match plot.units[channel] {
+                Some(unit) => format!("{name}: {} ({unit})", plot.symbol),
+                None => format!("{name}: {}", plot.symbol),
+            };
+            view(title, layout::signal(channel, plot.name))
+        }));
+        views.push(view(
+            format!("{name}: {} ({})", channel.input_name(), channel.input_unit()),
+            layout::plot(channel, Quantity::Input),
+        ));
         ContainerLike::from(Vertical::new(views))
     });
     Blueprint::new(

@@ -5,7 +5,9 @@
 //! controllers of a quantity, the reference with its bands): a row costs a row id and a time
 //! stamp however many values it holds, so this keeps recordings small and fast to write.
 
-use crate::channel::Channel;
+use crate::channel::{Channel, PerChannel};
+use crate::control::MAX_SIGNALS;
+use crate::scenario::Scenario;
 
 /// Root of the 3D scene, in the model's NED axes (x forward, y right, z down).
 pub const WORLD: &str = "world";
@@ -25,15 +27,11 @@ pub const HORIZONTAL: &str = "plots/horizontal";
 /// Real-time pacing: lateness and step-period error, µs.
 pub const PACING: &str = "plots/pacing";
 
-/// What each per-channel plot shows.
+/// What each per-channel plot shows, besides the controllers' own signals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Quantity {
     /// y_d, y_d + h_b, y_d − h_b, +h_c, −h_c, then y of each controller.
     Output,
-    /// σ of each controller.
-    Sigma,
-    /// V of each controller.
-    Lyapunov,
     /// The channel's input (U2, U3, U4 or U1) of each controller.
     Input,
     /// δ.
@@ -41,23 +39,57 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    pub const ALL: [Quantity; 5] = [
-        Quantity::Output,
-        Quantity::Sigma,
-        Quantity::Lyapunov,
-        Quantity::Input,
-        Quantity::Disturbance,
-    ];
+    pub const ALL: [Quantity; 3] = [Quantity::Output, Quantity::Input, Quantity::Disturbance];
 
     pub fn name(self) -> &'static str {
         match self {
             Quantity::Output => "output",
-            Quantity::Sigma => "sigma",
-            Quantity::Lyapunov => "lyapunov",
             Quantity::Input => "input",
             Quantity::Disturbance => "disturbance",
         }
     }
+}
+
+/// One signal the controllers declare (σ, V, …), plotted per channel: its series are the
+/// controllers that record it, in scenario order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalPlot {
+    pub name: &'static str,
+    pub symbol: &'static str,
+    /// Per channel, the unit every series gives, if they agree.
+    pub units: PerChannel<Option<&'static str>>,
+    /// (controller index, slot of the signal in its values), one per series.
+    pub series: Vec<(usize, usize)>,
+}
+
+/// The signal plots of a scenario's controllers, in the order they first declare them. A
+/// signal no controller declares has no plot.
+pub fn signal_plots(scenario: &Scenario) -> Vec<SignalPlot> {
+    let mut plots: Vec<SignalPlot> = Vec::new();
+    for (i, spec) in scenario.controllers.iter().enumerate() {
+        for (slot, signal) in spec.design.build().signals().iter().take(MAX_SIGNALS).enumerate() {
+            match plots.iter_mut().find(|p| p.name == signal.name) {
+                Some(plot) => {
+                    plot.series.push((i, slot));
+                    for (channel, unit) in plot.units.iter_mut() {
+                        *unit = unit.filter(|u| *u == signal.units[channel]);
+                    }
+                }
+                None => plots.push(SignalPlot {
+                    name: signal.name,
+                    symbol: signal.symbol,
+                    units: signal.units.map(Some),
+                    series: vec![(i, slot)],
+                }),
+            }
+        }
+    }
+    plots
+}
+
+/// The entity of one channel's plot of a controller signal named `name`.
+pub fn signal(channel: Channel, name: &str) -> String {
+    format!("plots/{}/{name}", channel.name())
 }
 
 /// The entity of one channel's plot of `quantity`.

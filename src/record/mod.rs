@@ -8,23 +8,24 @@ mod extras;
 pub mod layout;
 mod live;
 mod notices;
+mod plots;
 mod style;
 
-pub use blueprint::blueprint;
+pub use blueprint::stream_builder;
 pub use live::{LIVE_BATCHER, LiveFeed, LiveReport, Thinned};
 
 use std::collections::VecDeque;
 
 use rerun::{Color, LineStrips3D, RecordingStream, TextLog};
 
-use crate::channel::{Channel, PerChannel};
+use crate::channel::Channel;
 use crate::constraint::Bounds;
 use crate::scenario::{HorizontalDisplay, RecordSettings, Scenario};
-use crate::sim::{Frame, Release, VehicleFrame};
+use crate::sim::{Frame, Release};
 use columns::{PoseColumn, ScalarColumn, nanos};
 use extras::Extras;
-use layout::Quantity;
 use notices::Notices;
+use plots::ChannelPlots;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
 pub const TIMELINE: &str = "sim_time";
@@ -69,8 +70,8 @@ struct Cadence {
 pub struct Recorder {
     rec: RecordingStream,
     vehicles: Vec<Vehicle3d>,
-    /// Per channel, per [`Quantity`]: one entity whose rows hold every series of that plot.
-    plots: PerChannel<[ScalarColumn; 5]>,
+    /// Every channel's plots.
+    plots: ChannelPlots,
     rotors: ScalarColumn,
     horizontal: ScalarColumn,
     /// Lateness and period error of the releases, µs (real-time runs only): per scalar sample,
@@ -119,16 +120,7 @@ impl Recorder {
                 }
             })
             .collect();
-        let plots = PerChannel::from_fn(|channel| {
-            Quantity::ALL.map(|quantity| {
-                let width = match quantity {
-                    Quantity::Output => 5 + count,
-                    Quantity::Disturbance => 1,
-                    _ => count,
-                };
-                ScalarColumn::new(layout::plot(channel, quantity), width)
-            })
-        });
+        let plots = ChannelPlots::new(scenario);
         let dt = scenario.dt;
         let record = &scenario.record;
         let (scalar_rate, pose_rate) = match density {
@@ -193,11 +185,10 @@ impl Recorder {
 
     /// Send whatever is buffered.
     pub fn send(&mut self) -> RecordResult<()> {
-        let columns =
-            self.plots
-                .values_mut()
-                .flatten()
-                .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
+        let columns = self
+            .plots
+            .columns()
+            .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
         for column in columns {
             self.values_logged += column.send(&self.rec)?;
         }
@@ -339,32 +330,7 @@ impl Recorder {
     /// One row of every plot. A controller that has stopped logs NaN, which the viewer leaves out.
     fn record_scalars(&mut self, frame: &Frame, time: i64) {
         let row = &mut self.row;
-        let per_vehicle = |row: &mut Vec<f64>, value: &dyn Fn(&VehicleFrame) -> f64| {
-            row.extend(
-                frame
-                    .vehicles
-                    .iter()
-                    .map(|v| if v.active { value(v) } else { f64::NAN }),
-            );
-        };
-        for (channel, [output, sigma, lyapunov, input, disturbance]) in self.plots.iter_mut() {
-            let y_d = frame.references[channel].value;
-            let c = &frame.corridors[channel];
-            row.clear();
-            row.extend([y_d, y_d + c.barrier.above, y_d - c.barrier.below, c.upper, c.lower]);
-            per_vehicle(row, &|v| v.state.output(channel));
-            output.push(time, row);
-            row.clear();
-            per_vehicle(row, &|v| v.command.channels[channel].errors.sigma);
-            sigma.push(time, row);
-            row.clear();
-            per_vehicle(row, &|v| v.command.channels[channel].lyapunov);
-            lyapunov.push(time, row);
-            row.clear();
-            per_vehicle(row, &|v| v.command.channels[channel].input);
-            input.push(time, row);
-            disturbance.push(time, &[frame.disturbance[channel]]);
-        }
+        self.plots.push(frame, time, row);
         row.clear();
         for v in &frame.vehicles {
             row.extend(v.rotor_speeds.map(|w| if v.active { w } else { f64::NAN }));

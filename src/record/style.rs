@@ -96,6 +96,13 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult
             };
             rec.log_static(layout::plot(channel, quantity), &style)?;
         }
+        for plot in layout::signal_plots(scenario) {
+            let style = SeriesLines::new()
+                .with_colors(plot.series.iter().map(|&(i, _)| colors[i]))
+                .with_names(plot.series.iter().map(|&(i, _)| names[i]))
+                .with_widths([1.5]);
+            rec.log_static(layout::signal(channel, plot.name), &style)?;
+        }
     }
     rec.log_static(
         layout::ROTORS,

@@ -156,14 +156,14 @@ fn each_varied_field_takes_its_value_in_its_runs_scenario_and_the_run_is_that_sc
         }
         let blf = scenario.controllers.iter().find(|c| c.name == "SMC-BLF").unwrap();
         assert_eq!(
-            blf.controller.gains[Channel::Altitude].kappa,
+            sliding(blf).gains[Channel::Altitude].kappa,
             v("controllers.SMC-BLF.gains.altitude.kappa"),
             "run {index}"
         );
         let smc = scenario.controllers.iter().find(|c| c.name == "SMC").unwrap();
         assert_eq!(
-            smc.controller.gains[Channel::Altitude].kappa,
-            campaign.base.controllers[0].controller.gains[Channel::Altitude].kappa,
+            sliding(smc).gains[Channel::Altitude].kappa,
+            sliding(&campaign.base.controllers[0]).gains[Channel::Altitude].kappa,
             "run {index}: SMC's gain is not varied"
         );
         assert_eq!(
@@ -202,4 +202,11 @@ fn another_seed_gives_other_rows_and_the_same_seed_the_same() {
         Err(e) => panic!("{e}"),
     };
     assert_ne!(margin(&zero), margin(&one), "other values, other figures");
+}
+
+/// The paper's controller a campaign's scenario file gives.
+fn sliding(spec: &quadviz::scenario::ControllerSpec) -> &quadviz::control::SlidingController {
+    spec.design
+        .sliding()
+        .expect("a scenario file's controllers are sliding laws")
 }

@@ -286,8 +286,8 @@ fn each_kept_worst_run_alone_gives_its_rows_figures_exactly() {
                     ("rms_error", m.rms_error),
                     ("chattering", m.chattering),
                     ("steady_chattering", m.steady_chattering),
-                    ("reaching_bound", m.reaching_bound),
                 ];
+                figures.extend(m.reaching_bound.map(|b| ("reaching_bound", b)));
                 figures.extend(m.reaching_time.map(|t| ("reaching_time", t)));
                 figures.extend(m.settling_time.map(|t| ("settling_time", t)));
                 for (name, value) in figures {

@@ -6,6 +6,7 @@ mod golden;
 
 mod campaign_golden;
 mod campaigns;
+mod custom_controller;
 mod deploy;
 mod end_to_end;
 mod faults;

@@ -58,7 +58,7 @@ fn smc_blf_keeps_the_error_inside_a_moving_barrier_under_worst_case_disturbance(
             frames(&scenario, |scenario, frame| {
                 assert!(frame.faults.is_empty(), "{lesson}, δ = {delta}: {:?}", frame.faults);
                 for (spec, vehicle) in scenario.controllers.iter().zip(&frame.vehicles) {
-                    if spec.controller.law != Law::SmcBlf {
+                    if spec.design.sliding().is_none_or(|s| s.law != Law::SmcBlf) {
                         continue;
                     }
                     for channel in Channel::ALL {
@@ -200,7 +200,7 @@ fn a_slower_control_rate_holds_the_command_between_samples() {
     assert_eq!(scenario.control_every, 4);
     let mut held = None;
     frames(&scenario, |_, frame| {
-        let inputs: Vec<_> = frame.vehicles.iter().map(|v| v.command.inputs).collect();
+        let inputs: Vec<_> = frame.vehicles.iter().map(|v| v.command).collect();
         if frame.step % 4 != 0 {
             assert_eq!(Some(&inputs), held.as_ref(), "held at step {}", frame.step);
         } else if frame.step > 0 {

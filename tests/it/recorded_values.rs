@@ -48,13 +48,16 @@ fn expected_rows(frame: &Frame) -> Vec<(String, Vec<f64>)> {
         let mut output = vec![y_d, y_d + c.barrier.above, y_d - c.barrier.below, c.upper, c.lower];
         output.extend(per_vehicle(&|v| v.state.output(channel)));
         rows.push((format!("/plots/{name}/output"), output));
-        let signals = |v: &quadviz::sim::VehicleFrame| v.command.channels[channel];
+        // The sliding laws declare σ and V, in that order.
+        rows.push((format!("/plots/{name}/sigma"), per_vehicle(&|v| v.signals[channel][0])));
         rows.push((
-            format!("/plots/{name}/sigma"),
-            per_vehicle(&|v| signals(v).errors.sigma),
+            format!("/plots/{name}/lyapunov"),
+            per_vehicle(&|v| v.signals[channel][1]),
         ));
-        rows.push((format!("/plots/{name}/lyapunov"), per_vehicle(&|v| signals(v).lyapunov)));
-        rows.push((format!("/plots/{name}/input"), per_vehicle(&|v| signals(v).input)));
+        rows.push((
+            format!("/plots/{name}/input"),
+            per_vehicle(&|v| v.command.channel(channel)),
+        ));
         rows.push((format!("/plots/{name}/disturbance"), vec![frame.disturbance[channel]]));
     }
     rows.push((
@@ -127,8 +130,8 @@ fn every_recorded_series_equals_the_simulation_at_several_instants() {
     let f = &frames[&137];
     for channel in Channel::ALL {
         for v in &f.vehicles {
-            let s = v.command.channels[channel];
-            assert_ne!(s.errors.sigma, s.lyapunov, "{channel:?} at step 137");
+            let [sigma, lyapunov, ..] = v.signals[channel];
+            assert_ne!(sigma, lyapunov, "{channel:?} at step 137");
         }
     }
 }
@@ -162,7 +165,7 @@ fn thinned_files_log_every_nth_step_at_the_scenarios_own_rates() {
     let mut sigma_at_1s = None;
     Simulation::new(&scenario).run_to_end(|frame| {
         if frame.step == 1000 {
-            sigma_at_1s = Some(frame.vehicles[1].command.channels[Channel::Roll].errors.sigma);
+            sigma_at_1s = Some(frame.vehicles[1].signals[Channel::Roll][0]);
         }
     });
     assert_eq!(recording.scalars("/plots/roll/sigma")[100].1[1], sigma_at_1s.unwrap());

@@ -1,42 +1,98 @@
-//! Controllers: one sliding law per channel, closing the loop through each channel's f and g.
+//! Controllers: anything that turns an [`Observation`] into a [`Decision`] at the control rate,
+//! behind one trait. The paper's SMC and SMC-BLF are one implementation of it
+//! ([`SlidingController`]); yours is another (see `examples/custom_controller.rs`).
+//!
+//! A controller declares what the recorder and the summary show of it: the [`Signal`]s it
+//! records per channel (σ and V for the sliding laws) and, if it drives a sliding surface to zero,
+//! its slope and the law's own bound on the reaching time. Nothing downstream names a law.
 
 mod law;
+mod sliding;
 
 pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, sgn};
+pub use sliding::{Equations, SlidingController};
 
-use serde::Deserialize;
+use std::fmt;
+use std::sync::Arc;
 
 use crate::channel::{Channel, PerChannel};
-use crate::model::{Attitude, Coefficients, Inputs, State};
+use crate::model::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::reference::ReferenceSample;
 
-/// Which equations a controller implements.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Equations {
-    /// docs/model.md's corrected laws. The default.
-    #[default]
-    Corrected,
-    /// The laws as printed, typos and all (docs/model.md items 1–4), to show what they cost. The plant
-    /// stays the corrected one.
-    Printed,
+/// The most signals a controller records per channel.
+pub const MAX_SIGNALS: usize = 4;
+
+/// A controller's signals on one channel at one sample, in the order of
+/// [`Controller::signals`]; the slots past its signals are unused.
+pub type SignalValues = [f64; MAX_SIGNALS];
+
+/// Where a channel's output must stay, at one instant: the bounds, and the barrier on the error.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Corridor {
+    /// y_lo, channel units.
+    pub lower: f64,
+    /// y_hi, channel units.
+    pub upper: f64,
+    /// k_a and k_b on the error η1 = y − y_d, channel units.
+    pub barrier: Barrier,
 }
 
-/// What a controller computed for one channel at one control sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ChannelSignals {
-    pub errors: Errors,
-    /// The law's Lyapunov value V.
-    pub lyapunov: f64,
-    /// The channel's input (U2, U3, U4 or U1), N·m or N.
-    pub input: f64,
+impl Corridor {
+    /// Whether output `y` is outside [y_lo, y_hi].
+    pub fn excludes(&self, y: f64) -> bool {
+        y > self.upper || y < self.lower
+    }
 }
 
-/// A controller's output at one control sample.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Command {
-    pub inputs: Inputs,
-    pub channels: PerChannel<ChannelSignals>,
+/// What a controller sees at one control sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation<'a> {
+    /// s.
+    pub time: f64,
+    /// The state as the sensors give it: the true one unless the scenario's sensors are noisy,
+    /// biased or delayed.
+    pub state: &'a State,
+    /// The trigonometry of `state`'s attitude.
+    pub attitude: &'a Attitude,
+    /// Per channel: y_d, ẏ_d and ÿ_d.
+    pub references: &'a PerChannel<ReferenceSample>,
+    /// Per channel: the bounds and the barrier now.
+    pub corridors: &'a PerChannel<Corridor>,
+    /// The vehicle the controller believes it flies (the plant's unless the scenario says
+    /// otherwise), and its coefficients.
+    pub model: &'a Vehicle,
+    pub coefficients: &'a Coefficients,
+    /// Ωr of the rotor speeds commanded at the previous sample, rad/s (Ωr depends on the input,
+    /// so the current one would be an algebraic loop).
+    pub omega_r: f64,
+}
+
+/// What a controller commands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Command {
+    /// The paper's inputs: total thrust U1 (N) and the torques U2, U3, U4 (N·m).
+    Inputs(Inputs),
+}
+
+/// A controller's answer at one control sample: the command, and the values of its signals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    pub command: Command,
+    /// Per channel, the values of [`Controller::signals`], in order.
+    pub signals: PerChannel<SignalValues>,
+}
+
+/// A signal a controller records on every channel: σ, V, an integrator's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Signal {
+    /// Its name in the recording (`plots/<channel>/<name>`): lower case, e.g. `sigma`. Controllers
+    /// that record a signal of the same name share its plot.
+    pub name: &'static str,
+    /// How plots title it, e.g. `σ`.
+    pub symbol: &'static str,
+    /// Its unit on roll, pitch, yaw and altitude, e.g. `rad/s` and `m/s`.
+    pub units: PerChannel<&'static str>,
 }
 
 /// A channel's error left its barrier: the SMC-BLF law is undefined there.
@@ -46,82 +102,87 @@ pub struct BarrierFault {
     pub outside: OutsideBarrier,
 }
 
-/// A full attitude-and-altitude controller: one law, applied to four channels that differ only
-/// in their f, g and gains.
+/// Why a controller cannot command: its run stops there, with this as the cause.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Controller {
-    pub law: Law,
-    /// How SMC-BLF dominates the disturbance (ignored by SMC).
-    pub disturbance_term: DisturbanceTerm,
-    pub equations: Equations,
-    pub gains: PerChannel<Gains>,
+pub enum ControlFault {
+    /// The error reached a barrier law's barrier.
+    Barrier(BarrierFault),
+    /// Any other reason, in the controller's words.
+    Other(String),
 }
 
-impl Controller {
-    /// The sliding law this controller applies to `channel`.
-    pub fn sliding_law(&self, channel: Channel) -> SlidingLaw {
-        SlidingLaw {
-            law: self.law,
-            gains: self.gains[channel],
-            disturbance_term: self.disturbance_term,
-            signed_barrier_term: self.equations == Equations::Printed,
+/// A controller: called at the control rate with what it sees, it keeps whatever state it needs
+/// (`&mut self`; each run gets a fresh instance, see [`Design`]).
+pub trait Controller: Send {
+    /// The law's short name, as the summary and the campaign rows give it: `smc`, `pid`.
+    fn law(&self) -> &str;
+
+    /// The signals it records on every channel, in the order of [`Decision::signals`]' values
+    /// (at most [`MAX_SIGNALS`]). None by default: the recording then has no plot of them.
+    fn signals(&self) -> &[Signal] {
+        &[]
+    }
+
+    /// The slope c1 (1/s) of a sliding surface σ = c1 η1 + η2 it drives to zero, per channel: the
+    /// summary then reports when σ of the true state first reached 0.
+    fn sliding_surface(&self) -> Option<PerChannel<f64>> {
+        None
+    }
+
+    /// Its own bound on that reaching time from the initial errors `e0` within `barrier`, s.
+    fn reaching_bound(&self, _channel: Channel, _e0: &Errors, _barrier: &Barrier) -> Option<f64> {
+        None
+    }
+
+    /// The command for one control sample.
+    fn command(&mut self, observation: &Observation) -> Result<Decision, ControlFault>;
+}
+
+/// Makes a fresh controller for each run.
+pub type Factory = Arc<dyn Fn() -> Box<dyn Controller> + Send + Sync>;
+
+/// What a scenario's controller is: one of the paper's sliding laws, given as data in the
+/// scenario file, or one brought by a library user.
+#[derive(Clone)]
+pub enum Design {
+    Sliding(SlidingController),
+    Custom(Factory),
+}
+
+impl Design {
+    /// A fresh controller, for one run (or to read its declarations).
+    pub fn build(&self) -> Box<dyn Controller> {
+        match self {
+            Design::Sliding(sliding) => Box::new(sliding.clone()),
+            Design::Custom(make) => make(),
         }
     }
 
-    /// The inputs for the state `x` the controller sees (whose trigonometry is `attitude`), with
-    /// its model's `coefficients`, the references, the barriers and the previous sample's Ωr
-    /// (rad/s; Ωr depends on U, so using the current one would be an algebraic loop).
-    pub fn command(
-        &self,
-        coefficients: &Coefficients,
-        x: &State,
-        attitude: &Attitude,
-        references: &PerChannel<ReferenceSample>,
-        barriers: &PerChannel<Barrier>,
-        omega_r: f64,
-    ) -> Result<Command, BarrierFault> {
-        let mut command = Command::default();
-        for channel in Channel::ALL {
-            let law = self.sliding_law(channel);
-            let reference = &references[channel];
-            let errors = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
-            let (f, g) = self.model_terms(channel, coefficients, x, attitude, omega_r);
-            let barrier = &barriers[channel];
-            let input = law
-                .input(&errors, f, g, reference.acceleration, barrier)
-                .map_err(|outside| BarrierFault { channel, outside })?;
-            command.inputs.set_channel(channel, input);
-            command.channels[channel] = ChannelSignals {
-                errors,
-                lyapunov: law.lyapunov(&errors, barrier),
-                input,
-            };
+    /// The paper's controller, if this is one.
+    pub fn sliding(&self) -> Option<&SlidingController> {
+        match self {
+            Design::Sliding(sliding) => Some(sliding),
+            Design::Custom(_) => None,
         }
-        Ok(command)
     }
+}
 
-    /// The f and g this controller believes in: the plant's own, or the printed typos.
-    fn model_terms(
-        &self,
-        channel: Channel,
-        c: &Coefficients,
-        x: &State,
-        attitude: &Attitude,
-        omega_r: f64,
-    ) -> (f64, f64) {
-        let corrected = (c.drift(channel, x, omega_r), c.input_gain(channel, attitude));
-        if self.equations == Equations::Corrected {
-            return corrected;
+impl fmt::Debug for Design {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Design::Sliding(sliding) => f.debug_tuple("Sliding").field(sliding).finish(),
+            Design::Custom(make) => write!(f, "Custom({})", make().law()),
         }
-        let (theta_dot, psi_dot) = (x.rate(Channel::Pitch), x.rate(Channel::Yaw));
-        // Eqs. 47 and 52 print +a2 θ̇ Ωr; eq. 54 copies the roll terms into the pitch BLF law.
-        let printed_roll_drift = c.a1 * theta_dot * psi_dot - c.a2 * theta_dot * omega_r;
-        match channel {
-            Channel::Roll => (printed_roll_drift, corrected.1),
-            Channel::Pitch if self.law == Law::SmcBlf => (printed_roll_drift, corrected.1),
-            // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
-            Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
-            _ => corrected,
+    }
+}
+
+/// Two custom designs are equal when they are the same factory.
+impl PartialEq for Design {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Design::Sliding(a), Design::Sliding(b)) => a == b,
+            (Design::Custom(a), Design::Custom(b)) => Arc::ptr_eq(a, b),
+            _ => false,
         }
     }
 }

@@ -232,8 +232,11 @@ pub(super) fn check_closing(
     if spec.constraint.barrier != BarrierSpec::Corridor {
         return Ok(());
     }
-    for controller in controllers.iter().filter(|c| c.controller.law == Law::SmcBlf) {
-        let c1 = controller.controller.gains[cx.channel].c1;
+    let barrier_laws = controllers
+        .iter()
+        .filter_map(|c| c.design.sliding().filter(|s| s.law == Law::SmcBlf).map(|s| (c, s)));
+    for (controller, sliding) in barrier_laws {
+        let c1 = sliding.gains[cx.channel].c1;
         constraint::check(&spec.constraint, &spec.reference, cx.steps, cx.dt, Some(c1))
             .map_err(|failure| condition_error(checks, &spec.constraint, failure, Some((controller, c1)), cx))?;
     }

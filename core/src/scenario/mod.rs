@@ -6,6 +6,7 @@
 
 mod channels;
 mod checks;
+mod controllers;
 mod diagnostics;
 mod file;
 mod names;
@@ -25,7 +26,7 @@ use toml_edit::ImDocument;
 
 use crate::channel::PerChannel;
 use crate::constraint::Constraint;
-use crate::control::{Controller, Gains};
+use crate::control::{Design, Gains};
 use crate::disturbance::Disturbance;
 use crate::model::Vehicle;
 use crate::motors::Motors;
@@ -94,7 +95,8 @@ pub struct ControllerSpec {
     pub name: String,
     /// RGB, used for every series of this controller.
     pub color: [u8; 3],
-    pub controller: Controller,
+    /// The paper's sliding law as the file gives it, or a controller of your own.
+    pub design: Design,
     /// The vehicle the controller believes it flies: the plant's, unless the scenario gives it a
     /// mismatched `model`.
     pub model: Vehicle,

@@ -10,6 +10,14 @@ const MAX_NAME_CHARS: usize = 64;
 /// campaign (`controllers.NAME.gains…`, split at dots) and files (`--keep-worst`): so no dot, no
 /// separator, a bounded length, and unique ignoring case (file systems that ignore case).
 pub(super) fn check_name(checks: &Checks, path: FieldPath, name: &str, earlier: &[ControllerSpec]) -> Checked<()> {
+    match name_problem(name, earlier) {
+        Some(problem) => checks.fail(path, problem),
+        None => Ok(()),
+    }
+}
+
+/// What is wrong with `name` beside the `earlier` controllers, if anything.
+pub(super) fn name_problem(name: &str, earlier: &[ControllerSpec]) -> Option<String> {
     let rule = format!(
         "a controller name is 1 to {MAX_NAME_CHARS} characters of ASCII letters, digits, '-', '_' and '+' (it names the controller's entities in the recording and its fields in a campaign)"
     );
@@ -24,22 +32,18 @@ pub(super) fn check_name(checks: &Checks, path: FieldPath, name: &str, earlier: 
             .map(|bad| format!("contains {}", describe_char(bad)))
     };
     if let Some(problem) = problem {
-        return checks.fail(path, format!("name \"{}\" {problem}: {rule}", shown(name)));
+        return Some(format!("name \"{}\" {problem}: {rule}", shown(name)));
     }
-    match earlier.iter().find(|c| c.name.eq_ignore_ascii_case(name)) {
-        Some(c) if c.name == name => checks.fail(
-            path,
-            format!("two controllers are named \"{name}\": names must be unique"),
-        ),
-        Some(c) => checks.fail(
-            path,
+    earlier.iter().find(|c| c.name.eq_ignore_ascii_case(name)).map(|c| {
+        if c.name == name {
+            format!("two controllers are named \"{name}\": names must be unique")
+        } else {
             format!(
                 "controllers \"{}\" and \"{name}\" differ only in case: names must be unique ignoring case (they name files, and some file systems ignore case)",
                 c.name
-            ),
-        ),
-        None => Ok(()),
-    }
+            )
+        }
+    })
 }
 
 /// `name` for a message: its first 32 characters, escaped where not printable.

@@ -4,24 +4,15 @@
 
 use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::checks::{Checked, Checks, round6};
+use super::controllers::PALETTE;
 use super::diagnostics::Locator;
 use super::file::{GainOverride, RawController, RawScenario};
 use super::names::check_name;
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario};
 use crate::channel::PerChannel;
-use crate::control::{Controller, Gains, Law};
+use crate::control::{Design, Gains, Law, SlidingController};
 use crate::model::Vehicle;
 use crate::motors::Motors;
-
-/// Colours given to controllers that do not choose one (colour-blind-safe, high contrast).
-const PALETTE: [[u8; 3]; 6] = [
-    [230, 75, 53],
-    [55, 126, 220],
-    [60, 175, 80],
-    [170, 90, 200],
-    [250, 160, 30],
-    [30, 190, 190],
-];
 
 /// `v` to 12 significant digits, for suggested values (9.999000000000001 reads as 9.999, and a
 /// value of 1e-7 keeps its digits, unlike with [`round6`]).
@@ -269,12 +260,12 @@ fn validate_controller(
     Ok(ControllerSpec {
         name: rc.name,
         color: rc.color.map_or(PALETTE[i % PALETTE.len()], |c| c.0),
-        controller: Controller {
+        design: Design::Sliding(SlidingController {
             law: rc.law,
             disturbance_term: rc.disturbance_term.unwrap_or_default(),
             equations: rc.equations,
             gains,
-        },
+        }),
         model,
         ideal: rc.ideal,
     })

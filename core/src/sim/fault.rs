@@ -12,10 +12,12 @@ pub const DIVERGENCE_LIMIT: f64 = 1e6;
 pub const FLIP_TILT_COS: f64 = 0.017_452_406_437_283_5;
 
 /// Why a controller's run stopped before the end.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Fault {
     /// The error reached the barrier, where the SMC-BLF law is undefined.
     Barrier(BarrierFault),
+    /// The controller could not command, for the reason it gives.
+    Controller(String),
     /// A NaN or infinity appeared in the input or the state.
     NonFinite,
     /// The state grew beyond [`DIVERGENCE_LIMIT`].
@@ -37,6 +39,7 @@ impl fmt::Display for Fault {
                 (b.outside.barrier * 1e6).round() / 1e6,
                 b.channel.unit()
             ),
+            Fault::Controller(cause) => write!(f, "the controller stopped: {cause}"),
             Fault::NonFinite => write!(f, "non-finite value (NaN or ∞) in the input or state"),
             Fault::Diverged => write!(f, "the state diverged beyond {DIVERGENCE_LIMIT:e}"),
             Fault::Flipped { tilt_cos } => write!(

@@ -13,7 +13,7 @@ pub use thread::{Block, FrameStream, ThreadOutcome, spawn};
 
 use crate::channel::PerChannel;
 use crate::constraint::{Constraint, Corridor};
-use crate::control::Command;
+use crate::control::SignalValues;
 use crate::disturbance::DisturbanceSource;
 use crate::model::{Inputs, State};
 use crate::motors::MotorNoise;
@@ -27,8 +27,11 @@ use vehicle::{ControlSample, Plant, VehicleRun};
 pub struct VehicleFrame {
     /// Plant state at the frame's time.
     pub state: State,
-    /// What the controller commands (held until its next sample).
-    pub command: Command,
+    /// The input U1..U4 the controller commands (held until its next sample).
+    pub command: Inputs,
+    /// The values of the controller's signals per channel at its last sample (see
+    /// [`crate::control::Controller::signals`]).
+    pub signals: PerChannel<SignalValues>,
     /// (y, ẏ) per channel as the controller saw them at its last sample: the true values unless
     /// the scenario gives the sensors noise, bias or delay.
     pub measured: PerChannel<Reading>,
@@ -143,7 +146,8 @@ impl Simulation {
         let vehicles = vec![
             VehicleFrame {
                 state: x0,
-                command: Command::default(),
+                command: Inputs::zeros(),
+                signals: PerChannel::default(),
                 measured: PerChannel::default(),
                 rotor_speeds: [0.0; 4],
                 actual_rotor_speeds: [0.0; 4],
@@ -228,15 +232,15 @@ impl Simulation {
         self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
         let control_step = self.frame.step.is_multiple_of(self.control_every);
-        let barriers = self.frame.corridors.map(|c| c.barrier);
         let offsets = match &mut self.sensors {
             Some(sensors) if control_step => Some(sensors.draw()),
             _ => None,
         };
         let sensors = self.sensors.as_ref().zip(offsets.as_ref());
         let sample = ControlSample {
+            time: t,
             references: &self.frame.references,
-            barriers: &barriers,
+            corridors: &self.frame.corridors,
             sensors,
         };
         let control = control_step.then_some(&sample);

@@ -4,7 +4,7 @@
 
 use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
 use crate::channel::PerChannel;
-use crate::control::{Barrier, Command, Controller};
+use crate::control::{Command, ControlFault, Controller, Corridor, Decision, Observation};
 use crate::disturbance::StepDisturbance;
 use crate::integrate::{Stage, StagePoint, rk4_step};
 use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
@@ -24,13 +24,15 @@ pub(super) struct Plant {
 /// What a control sample gives every controller: the references and barriers now and, with
 /// imperfect sensors, the sensor model and this sample's noise and bias.
 pub(super) struct ControlSample<'a> {
+    /// s.
+    pub time: f64,
     pub references: &'a PerChannel<ReferenceSample>,
-    pub barriers: &'a PerChannel<Barrier>,
+    pub corridors: &'a PerChannel<Corridor>,
     pub sensors: Option<(&'a SensorModel, &'a PerChannel<Reading>)>,
 }
 
 pub(super) struct VehicleRun {
-    controller: Controller,
+    controller: Box<dyn Controller>,
     /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
     /// paper's ideal vehicle.
     motors: Motors,
@@ -64,7 +66,7 @@ impl VehicleRun {
         let motors = if spec.ideal { Motors::default() } else { plant.motors };
         let model = spec.model;
         Self {
-            controller: spec.controller.clone(),
+            controller: spec.design.build(),
             motors,
             sensed: !spec.ideal,
             model,
@@ -158,16 +160,12 @@ impl VehicleRun {
         if tilt_cos < FLIP_TILT_COS {
             return Err(Fault::Flipped { tilt_cos });
         }
-        if let Some(&ControlSample {
-            references,
-            barriers,
-            sensors,
-        }) = control
-        {
-            let command = match sensors.filter(|_| self.sensed) {
+        if let Some(sample) = control {
+            let decision = match sample.sensors.filter(|_| self.sensed) {
                 None => {
                     frame.measured = true_readings(x);
-                    self.command(x, &self.attitude, references, barriers)?
+                    let attitude = self.attitude;
+                    self.command(x, &attitude, sample)?
                 }
                 Some((model, offsets)) => {
                     frame.measured = model.measure(x, offsets, &mut self.history);
@@ -175,11 +173,13 @@ impl VehicleRun {
                     for (channel, [value, rate]) in frame.measured.iter() {
                         seen.set_output(channel, *value, *rate);
                     }
-                    self.command(&seen, &Attitude::of(&seen), references, barriers)?
+                    self.command(&seen, &Attitude::of(&seen), sample)?
                 }
             };
-            self.apply(plant, &command, frame);
-            frame.command = command;
+            let Command::Inputs(inputs) = decision.command;
+            self.apply(plant, &inputs, frame);
+            frame.command = inputs;
+            frame.signals = decision.signals;
         }
         frame.rotor_speeds = self.commanded;
         frame.actual_rotor_speeds = self.actual;
@@ -191,33 +191,31 @@ impl VehicleRun {
         Ok(())
     }
 
-    fn command(
-        &self,
-        seen: &State,
-        attitude: &Attitude,
-        references: &PerChannel<ReferenceSample>,
-        barriers: &PerChannel<Barrier>,
-    ) -> Result<Command, Fault> {
-        let command = self
-            .controller
-            .command(
-                &self.model_coefficients,
-                seen,
-                attitude,
-                references,
-                barriers,
-                self.controller_omega_r,
-            )
-            .map_err(Fault::Barrier)?;
-        if !command.inputs.is_finite() {
+    fn command(&mut self, seen: &State, attitude: &Attitude, sample: &ControlSample) -> Result<Decision, Fault> {
+        let observation = Observation {
+            time: sample.time,
+            state: seen,
+            attitude,
+            references: sample.references,
+            corridors: sample.corridors,
+            model: &self.model,
+            coefficients: &self.model_coefficients,
+            omega_r: self.controller_omega_r,
+        };
+        let decision = self.controller.command(&observation).map_err(|fault| match fault {
+            ControlFault::Barrier(barrier) => Fault::Barrier(barrier),
+            ControlFault::Other(cause) => Fault::Controller(cause),
+        })?;
+        let Command::Inputs(inputs) = decision.command;
+        if !inputs.is_finite() {
             return Err(Fault::NonFinite);
         }
-        Ok(command)
+        Ok(decision)
     }
 
-    /// The rotor speeds that realise `command`, within the limits, held until the next sample.
-    fn apply(&mut self, plant: &Plant, command: &Command, frame: &mut VehicleFrame) {
-        let rotors = self.model.rotor_speeds(&command.inputs);
+    /// The rotor speeds that realise `inputs`, within the limits, held until the next sample.
+    fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut VehicleFrame) {
+        let rotors = self.model.rotor_speeds(inputs);
         frame.clamped = rotors.clamped;
         let mut limited = rotors;
         for k in 0..4 {
@@ -233,7 +231,7 @@ impl VehicleRun {
         }
         if self.exact {
             self.applied = if rotors.clamped == 0 {
-                command.inputs
+                *inputs
             } else {
                 plant.vehicle.inputs_from_rotor_speeds(&rotors.speeds)
             };

@@ -32,10 +32,12 @@ pub struct ChannelSummary {
     pub max_abs_error: f64,
     /// A fixed barrier h_b, channel units; none for a corridor barrier k_a(t), k_b(t).
     pub barrier: Option<f64>,
-    /// First time σ reached or crossed 0, s; none if it never did.
+    /// First time σ reached or crossed 0, s; none if it never did, or if the controller has no
+    /// sliding surface.
     pub reaching_time: Option<f64>,
-    /// The law's bound on the reaching time (eq. 30 / eq. 46), s.
-    pub reaching_bound: f64,
+    /// The controller's own bound on the reaching time (eq. 30 / eq. 46 for the paper's laws), s;
+    /// none if it declares none.
+    pub reaching_bound: Option<f64>,
     /// Time after which |η1| stayed within the settling band, s; none if it ended outside.
     pub settling_time: Option<f64>,
     /// Settling band on |η1|, channel units.
@@ -53,7 +55,8 @@ pub struct ChannelSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControllerSummary {
     pub name: String,
-    pub law: &'static str,
+    /// The controller's law, in its own short name: `smc`, `smc-blf`, `pid`.
+    pub law: String,
     pub channels: PerChannel<ChannelSummary>,
     /// Steps in which at least one rotor had to be clamped at Ω = 0.
     pub clamped_steps: u64,
@@ -113,24 +116,26 @@ struct Accumulator {
 }
 
 /// A summary being accumulated, frame by frame.
-#[derive(Debug, Clone)]
 pub struct SummaryBuilder {
     /// The figures that are final as they are observed (maxima, times); the rest is derived
     /// from the accumulators by [`Self::finish`].
     summary: Summary,
     accumulators: Vec<PerChannel<Accumulator>>,
-    controllers: Vec<Controller>,
+    /// Each controller's declarations (its sliding surface and reaching bound).
+    controllers: Vec<Box<dyn Controller>>,
     dt: f64,
 }
 
 impl SummaryBuilder {
     pub fn new(scenario: &Scenario) -> Self {
+        let declared: Vec<Box<dyn Controller>> = scenario.controllers.iter().map(|c| c.design.build()).collect();
         let controllers = scenario
             .controllers
             .iter()
-            .map(|spec| ControllerSummary {
+            .zip(&declared)
+            .map(|(spec, controller)| ControllerSummary {
                 name: spec.name.clone(),
-                law: spec.controller.law.name(),
+                law: controller.law().to_owned(),
                 channels: PerChannel::from_fn(|channel| {
                     let c = &scenario.channels[channel];
                     ChannelSummary {
@@ -144,7 +149,7 @@ impl SummaryBuilder {
                         max_abs_error: 0.0,
                         barrier: c.constraint.fixed_barrier(),
                         reaching_time: None,
-                        reaching_bound: f64::NAN,
+                        reaching_bound: None,
                         settling_time: None,
                         settling_band: scenario.metrics.settling_band * c.narrowest_barrier,
                         rms_error: 0.0,
@@ -168,7 +173,7 @@ impl SummaryBuilder {
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
             accumulators: vec![PerChannel::default(); scenario.controllers.len()],
-            controllers: scenario.controllers.iter().map(|c| c.controller.clone()).collect(),
+            controllers: declared,
             dt: scenario.dt,
         }
     }
@@ -196,7 +201,7 @@ impl SummaryBuilder {
                     frame,
                     dt: self.dt,
                 };
-                sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
+                sample.observe(summary, &mut self.accumulators[*i], self.controllers[*i].as_ref());
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
@@ -218,10 +223,10 @@ impl SummaryBuilder {
                 frame,
                 dt: self.dt,
             };
-            sample.observe(summary, accumulators, controller);
+            sample.observe(summary, accumulators, controller.as_ref());
             for channel in Channel::ALL {
                 let acc = &mut accumulators[channel];
-                let input = vehicle.command.channels[channel].input;
+                let input = vehicle.command.channel(channel);
                 if let Some(previous) = acc.previous_input {
                     let variation = (input - previous).abs();
                     acc.total_variation += variation;
@@ -279,30 +284,27 @@ impl Sample<'_> {
         &self,
         summary: &mut ControllerSummary,
         accumulators: &mut PerChannel<Accumulator>,
-        controller: &Controller,
+        controller: &dyn Controller,
     ) {
         let (x, t) = (self.state, self.frame.time);
+        let surface = controller.sliding_surface();
         for channel in Channel::ALL {
             let m = &mut summary.channels[channel];
             let acc = &mut accumulators[channel];
             // The true errors: the controller's own may come from noisy or delayed sensors.
             let reference = &self.frame.references[channel];
-            let e = Errors::new(
-                x.output(channel),
-                x.rate(channel),
-                reference,
-                controller.gains[channel].c1,
-            );
+            let c1 = surface.map_or(0.0, |c1| c1[channel]);
+            let e = Errors::new(x.output(channel), x.rate(channel), reference, c1);
             let corridor = &self.frame.corridors[channel];
             if m.observe_output(x.output(channel), corridor) {
                 m.time_outside_constraint += self.dt;
             }
             if acc.samples == 0 {
                 acc.first_time = t;
-                m.reaching_bound = controller.sliding_law(channel).reaching_bound(&e, &corridor.barrier);
+                m.reaching_bound = controller.reaching_bound(channel, &e, &corridor.barrier);
             }
             m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
-            if m.reaching_time.is_none() {
+            if surface.is_some() && m.reaching_time.is_none() {
                 match acc.previous_sigma {
                     _ if e.sigma == 0.0 => m.reaching_time = Some(t),
                     Some(previous) if previous.signum() != e.sigma.signum() => m.reaching_time = Some(t),

@@ -50,8 +50,12 @@ impl Summary {
                     if m.constraint_held { "yes" } else { "NO" },
                     number(m.max_abs_error, 4),
                     fixed(m.barrier),
-                    opt(m.reaching_time),
-                    number(m.reaching_bound, 3),
+                    // A controller with no sliding surface or bound of its own has neither.
+                    match (m.reaching_time, m.reaching_bound) {
+                        (None, None) => "-".to_owned(),
+                        (time, _) => opt(time),
+                    },
+                    m.reaching_bound.map_or("-".to_owned(), |b| number(b, 3)),
                     opt(m.settling_time),
                     number(m.rms_error, 5),
                     number(m.chattering, 4),

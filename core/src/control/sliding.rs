@@ -1,0 +1,140 @@
+//! The paper's controllers, SMC and SMC-BLF: one sliding law per channel, closing the loop
+//! through each channel's f and g.
+
+use serde::Deserialize;
+
+use super::law::{DisturbanceTerm, Errors, Gains, Law, SlidingLaw};
+use super::{Barrier, BarrierFault, Command, ControlFault, Controller, Decision, Observation, Signal};
+use crate::channel::{Channel, PerChannel};
+use crate::model::{Attitude, Coefficients, Inputs, State};
+
+/// Which equations a controller implements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Equations {
+    /// docs/model.md's corrected laws. The default.
+    #[default]
+    Corrected,
+    /// The laws as printed, typos and all (docs/model.md items 1–4), to show what they cost. The plant
+    /// stays the corrected one.
+    Printed,
+}
+
+/// The paper's attitude-and-altitude controller: one sliding law, applied to four channels that
+/// differ only in their f, g and gains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlidingController {
+    pub law: Law,
+    /// How SMC-BLF dominates the disturbance (ignored by SMC).
+    pub disturbance_term: DisturbanceTerm,
+    pub equations: Equations,
+    pub gains: PerChannel<Gains>,
+}
+
+impl SlidingController {
+    /// The sliding law this controller applies to `channel`.
+    pub fn sliding_law(&self, channel: Channel) -> SlidingLaw {
+        SlidingLaw {
+            law: self.law,
+            gains: self.gains[channel],
+            disturbance_term: self.disturbance_term,
+            signed_barrier_term: self.equations == Equations::Printed,
+        }
+    }
+
+    /// The f and g this controller believes in: the plant's own, or the printed typos.
+    fn model_terms(
+        &self,
+        channel: Channel,
+        c: &Coefficients,
+        x: &State,
+        attitude: &Attitude,
+        omega_r: f64,
+    ) -> (f64, f64) {
+        let corrected = (c.drift(channel, x, omega_r), c.input_gain(channel, attitude));
+        if self.equations == Equations::Corrected {
+            return corrected;
+        }
+        let (theta_dot, psi_dot) = (x.rate(Channel::Pitch), x.rate(Channel::Yaw));
+        // Eqs. 47 and 52 print +a2 θ̇ Ωr; eq. 54 copies the roll terms into the pitch BLF law.
+        let printed_roll_drift = c.a1 * theta_dot * psi_dot - c.a2 * theta_dot * omega_r;
+        match channel {
+            Channel::Roll => (printed_roll_drift, corrected.1),
+            Channel::Pitch if self.law == Law::SmcBlf => (printed_roll_drift, corrected.1),
+            // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
+            Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
+            _ => corrected,
+        }
+    }
+}
+
+/// σ and V, with their units on roll, pitch, yaw and altitude.
+const SIGNALS: [Signal; 2] = [
+    Signal {
+        name: "sigma",
+        symbol: "σ",
+        units: PerChannel::new(["rad/s", "rad/s", "rad/s", "m/s"]),
+    },
+    Signal {
+        name: "lyapunov",
+        symbol: "V",
+        // σ²/2 for SMC, |σ| plus a dimensionless barrier term for SMC-BLF: the proof's units.
+        units: PerChannel::new(["(rad/s)²", "(rad/s)²", "(rad/s)²", "(m/s)²"]),
+    },
+];
+
+/// SMC-BLF's V = |σ| + ½ ln(k²/(k² − η1²)) has σ's units.
+const BLF_SIGNALS: [Signal; 2] = [
+    SIGNALS[0],
+    Signal {
+        name: "lyapunov",
+        symbol: "V",
+        units: PerChannel::new(["rad/s", "rad/s", "rad/s", "m/s"]),
+    },
+];
+
+impl Controller for SlidingController {
+    fn law(&self) -> &str {
+        self.law.name()
+    }
+
+    fn signals(&self) -> &[Signal] {
+        match self.law {
+            Law::Smc => &SIGNALS,
+            Law::SmcBlf => &BLF_SIGNALS,
+        }
+    }
+
+    fn sliding_surface(&self) -> Option<PerChannel<f64>> {
+        Some(self.gains.map(|g| g.c1))
+    }
+
+    fn reaching_bound(&self, channel: Channel, e0: &Errors, barrier: &Barrier) -> Option<f64> {
+        Some(self.sliding_law(channel).reaching_bound(e0, barrier))
+    }
+
+    /// The inputs for the state the controller sees, with its model's coefficients, the
+    /// references, the barriers and the previous sample's Ωr (rad/s; Ωr depends on U, so using the
+    /// current one would be an algebraic loop).
+    fn command(&mut self, o: &Observation) -> Result<Decision, ControlFault> {
+        let mut inputs = Inputs::zeros();
+        let mut signals = PerChannel::<[f64; super::MAX_SIGNALS]>::default();
+        for channel in Channel::ALL {
+            let law = self.sliding_law(channel);
+            let reference = &o.references[channel];
+            let x = o.state;
+            let errors = Errors::new(x.output(channel), x.rate(channel), reference, law.gains.c1);
+            let (f, g) = self.model_terms(channel, o.coefficients, x, o.attitude, o.omega_r);
+            let barrier = &o.corridors[channel].barrier;
+            let input = law
+                .input(&errors, f, g, reference.acceleration, barrier)
+                .map_err(|outside| ControlFault::Barrier(BarrierFault { channel, outside }))?;
+            inputs.set_channel(channel, input);
+            signals[channel] = [errors.sigma, law.lyapunov(&errors, barrier), 0.0, 0.0];
+        }
+        Ok(Decision {
+            command: Command::Inputs(inputs),
+            signals,
+        })
+    }
+}
