@@ -465,8 +465,8 @@ fn quiet_prints_no_table_and_without_it_the_table_is_printed() {
     }
 }
 
-/// Flags the README shows that belong to other programs: cargo, rerun, sbatch, kubectl,
-/// kubernetes-validate, valgrind, examples/figures.py.
+/// Flags the README and the docs show that belong to other programs: cargo, rerun, sbatch,
+/// kubectl, kubernetes-validate, valgrind, examples/figures.py.
 const OTHER_PROGRAMS_FLAGS: &[&str] = &[
     "--release",
     "--test",
@@ -489,19 +489,48 @@ const OTHER_PROGRAMS_FLAGS: &[&str] = &[
     "--campaign",
 ];
 
+/// What users read: README.md and every page under docs/.
+fn user_docs() -> Vec<(PathBuf, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    let mut pages: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| path.extension().is_some_and(|ext| ext == "md"))
+        .collect();
+    pages.sort();
+    files.extend(pages);
+    files
+        .into_iter()
+        .map(|file| {
+            let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            (file, text)
+        })
+        .collect()
+}
+
 #[test]
-fn every_flag_the_readme_shows_is_in_the_list() {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let mut unlisted: Vec<&str> = readme
-        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
-        .filter(|word| word.starts_with("--") && word.len() > 2 && word.as_bytes()[2].is_ascii_lowercase())
-        .filter(|flag| *flag != "--help") // end_to_end::help_explains_every_flag
-        .filter(|flag| !FLAGS.iter().any(|(_, f, _)| f == flag) && !OTHER_PROGRAMS_FLAGS.contains(flag))
+fn every_flag_the_readme_and_the_docs_show_is_in_the_list() {
+    let docs = user_docs();
+    let mut unlisted: Vec<String> = docs
+        .iter()
+        .flat_map(|(file, text)| {
+            let name = file
+                .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+                .unwrap_or(file)
+                .display()
+                .to_string();
+            text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+                .filter(|word| word.starts_with("--") && word.len() > 2 && word.as_bytes()[2].is_ascii_lowercase())
+                .filter(|flag| *flag != "--help") // end_to_end::help_explains_every_flag
+                .filter(|flag| !FLAGS.iter().any(|(_, f, _)| f == flag) && !OTHER_PROGRAMS_FLAGS.contains(flag))
+                .map(move |flag| format!("{flag} ({name})"))
+        })
         .collect();
     unlisted.sort_unstable();
     unlisted.dedup();
     assert!(
         unlisted.is_empty(),
-        "README flags with no entry in flags::FLAGS: {unlisted:?}"
+        "flags in README.md or docs/*.md with no entry in flags::FLAGS: {unlisted:?}"
     );
 }
