@@ -78,18 +78,18 @@ fn both_controllers_settle_within_half_a_second_of_each_other() {
     }
 }
 
-/// The README: "once η1 has decayed the BLF inputs are 1000–1600× smoother (steady TV/s)", and
-/// over the whole run "only ~25× less". The run is bit-identical, so the ratios are fixed numbers:
-/// these ranges are the README's figures, with room only for its rounding.
+/// docs/scenarios.md, under the summary table: "once η1 has decayed the BLF inputs are 1000–1600×
+/// smoother (steady TV/s)", and over the whole run "only ~25× less". The run is bit-identical, so
+/// the ratios are fixed numbers: these ranges are its figures, with room only for its rounding.
 #[test]
-fn smc_blf_input_chatters_as_much_less_as_the_readme_says() {
+fn smc_blf_input_chatters_as_much_less_as_the_docs_say() {
     let metrics = simulate(&paper());
     for (smc, blf) in pairs(&metrics) {
         // Once the transient is over (t ≥ 5 s) the BLF inputs are smooth.
         let steady = smc.steady_chattering / blf.steady_chattering;
         assert!(
             (1000.0..=1650.0).contains(&steady),
-            "{}: steady-state TV ratio {steady}, the README says 1000–1600×",
+            "{}: steady-state TV ratio {steady}, docs/scenarios.md says 1000–1600×",
             smc.channel
         );
         // Over the whole run the BLF law's κ|η1|/√(h_b² − η1²)·sgn σ term chatters while |η1| is
@@ -97,7 +97,7 @@ fn smc_blf_input_chatters_as_much_less_as_the_readme_says() {
         let whole = smc.chattering / blf.chattering;
         assert!(
             (24.0..=30.0).contains(&whole),
-            "{}: whole-run TV ratio {whole}, the README says ~25×",
+            "{}: whole-run TV ratio {whole}, docs/scenarios.md says ~25×",
             smc.channel
         );
     }

@@ -1,4 +1,4 @@
-//! Entity paths of a quadviz recording. They are a public interface (documented in the README):
+//! Entity paths of a quadviz recording. They are a public interface (documented in docs/watching.md):
 //! keep them stable.
 //!
 //! Series that are plotted together share one entity, one value per series per row (all

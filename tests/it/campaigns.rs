@@ -80,7 +80,7 @@ fn smc_blf_never_leaves_the_constraint_over_the_papers_feasibility_region_and_sm
     );
     assert!(blf.worst_margin.is_some_and(|m| m > 0.0));
     assert!(smc.violations > 0 && smc.violation_interval[0] > 0.0, "{smc:?}");
-    // The README's table, to its printed digits: SMC 5 of 1000 (0.21 %–1.17 %), worst margin
+    // docs/campaigns.md's table, to its printed digits: SMC 5 of 1000 (0.21 %–1.17 %), worst margin
     // −0.02462 in run 170; SMC-BLF 0 (0.00 %–0.38 %), worst 0.00220 in run 825.
     let printed = |x: f64, digits: i32| (x * 10f64.powi(digits)).round() / 10f64.powi(digits);
     assert_eq!(smc.violations, 5, "{smc:?}");

@@ -23,7 +23,7 @@ use crate::common::{
 
 /// What "pacing intact" means: the viewer does not stall the simulation. A stall behind the
 /// paused viewer would last the pause (seconds), so no step may be released 50 ms or more off its
-/// period, and at most 2 % of deadlines may be missed. Not the README's "0 missed, tens of µs":
+/// period, and at most 2 % of deadlines may be missed. Not docs/performance.md's "0 missed, tens of µs":
 /// on this shared 2-core machine even SCHED_FIFO (granted here, as root) leaves a few misses in
 /// thousands of steps, up to about 7 ms late (measured: 6–15 of 5001–8001, worst 6.8 ms), which
 /// the benchmarks report and no test can promise.

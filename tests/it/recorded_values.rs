@@ -35,7 +35,7 @@ fn simulated_frames(scenario: &Scenario) -> BTreeMap<u64, Frame> {
     frames
 }
 
-/// What each plot entity should hold at a frame, as the README's recording table says, built
+/// What each plot entity should hold at a frame, as docs/watching.md's recording table says, built
 /// from the frame's own fields (not through the recorder).
 fn expected_rows(frame: &Frame) -> Vec<(String, Vec<f64>)> {
     let per_vehicle =

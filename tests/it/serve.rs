@@ -120,7 +120,7 @@ fn a_served_run_shows_in_a_real_browser_and_ctrl_c_ends_it() {
     let browser = crate::common::run_within(&mut browser, Duration::from_secs(360));
     let result: serde_json::Value = serde_json::from_slice(&browser.stdout)
         .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&browser.stdout)));
-    // Refresh the README's picture with QUADVIZ_SERVE_SCREENSHOT=assets/serve.png.
+    // Refresh docs/watching.md's picture with QUADVIZ_SERVE_SCREENSHOT=assets/serve.png.
     if let Some(keep) = std::env::var_os("QUADVIZ_SERVE_SCREENSHOT") {
         std::fs::copy(&shot, keep).unwrap();
     }
