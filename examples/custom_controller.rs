@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use quadviz::channel::{Channel, PerChannel};
 use quadviz::control::{Command, ControlFault, Controller, Decision, Observation, Signal};
-use quadviz::model::Inputs;
+use quadviz::plant::Inputs;
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, Recordings, RunOptions};
 use quadviz::sim::Pacing;

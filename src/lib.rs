@@ -9,7 +9,7 @@
 //! [`summary::SummaryBuilder`], which finishes into the [`summary::Summary`] table. The command
 //! line is resolved into a plan in [`cli`]; the binary only maps its outcome to an exit code.
 //!
-//! The layers, each importing only those before it: `channel` → `model`, `integrate`,
+//! The layers, each importing only those before it: `channel` → `plant`, `integrate`,
 //! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary`, `record` → `session` → `campaign` → `cli`; `output` (how every file is
 //! written without destroying what was there) imports none of them. A [`campaign`] runs many
@@ -23,7 +23,7 @@ pub mod session;
 
 // The simulation core, under the names it always had here.
 pub use quadviz_core::{
-    channel, constraint, control, disturbance, integrate, model, motors, reference, scenario, sensors, sim, simulate,
+    channel, constraint, control, disturbance, integrate, motors, plant, reference, scenario, sensors, sim, simulate,
     summary,
 };
 

@@ -1,6 +1,6 @@
 //! The four controlled channels, and [`PerChannel`], a value for each of them. Each channel is
 //! the second-order system of eq. 13, ξ̈ = f(ξ) + g(ξ) u + δ; the plant's f and g are in
-//! [`crate::model`].
+//! [`crate::plant`].
 
 use std::ops::{Index, IndexMut};
 

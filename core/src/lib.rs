@@ -6,17 +6,45 @@
 //! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them; a
 //! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table.
 //!
-//! The layers, each importing only those before it: `channel` → `model`, `integrate`,
+//! The layers, each importing only those before it: `channel` → `plant`, `integrate`,
 //! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary`.
+
+//! # Glossary
+//!
+//! One word for one thing, here, in the recording and in the files:
+//!
+//! - **channel**: one controlled output, roll φ, pitch θ, yaw ψ (rad) or altitude z (m), with its
+//!   input (U2, U3, U4 in N·m, U1 in N) ([`channel::Channel`]).
+//! - **controller**: one entry of a scenario (`[[controllers]]`, or
+//!   [`scenario::Scenario::add_controller`]): a named [`control::Controller`] flying its own copy of
+//!   the plant. `Frame::controllers`, `Summary::controllers` and the campaign rows' `controller`
+//!   column each hold one per controller, in scenario order.
+//! - **law**: what a controller computes, by its short name (`smc`, `smc-blf`, `pid`):
+//!   [`control::Controller::law`].
+//! - **plant**: the simulated vehicle, the 12-state model of eq. 12 ([`plant`]).
+//! - **model**: only ever a controller's belief about the vehicle ([`control::Observation::model`],
+//!   a scenario's `model` override), which may differ from the plant.
+//! - **sensors**: what stands between the plant's state and what a controller sees
+//!   ([`sensors::Sensors`]).
+//! - **signal**: a per-channel value a controller declares and records, such as σ or V
+//!   ([`control::Signal`]).
+//! - **corridor**: a channel's bounds y_lo ≤ y ≤ y_hi and the barrier on its error at one instant
+//!   ([`control::Corridor`]).
+//! - **chattering**: the total variation of a channel's input per second of run, TV(u)/s. The
+//!   summary's JSON calls it `chattering` (and `steady_chattering` over the steady window), its
+//!   table `TV(u)/s`, a campaign's summary `tv_median` (its median over the runs). The keys stay
+//!   as they are, for the programs that read them.
+//! - **metrics**: the `--summary` JSON's name for the run's [`summary::Summary`] (a stable key).
+//! - **run**: one simulation of a scenario (every controller, lockstep); a campaign has many.
 
 pub mod channel;
 pub mod constraint;
 pub mod control;
 pub mod disturbance;
 pub mod integrate;
-pub mod model;
 pub mod motors;
+pub mod plant;
 pub mod reference;
 pub mod scenario;
 pub mod sensors;

@@ -10,7 +10,7 @@ use rand_distr::{Distribution, Normal};
 use serde::Deserialize;
 
 use crate::channel::{Channel, PerChannel};
-use crate::model::State;
+use crate::plant::State;
 
 /// One channel's sensor. In a scenario: `sensor = { noise = 0.002, rate_noise = 0.02 }` in a
 /// `[channels.*]` table.
@@ -42,7 +42,7 @@ pub type Reading = [f64; 2];
 /// controller's vehicle (so that they are compared under the same noise), and each channel's
 /// delay in control samples.
 #[derive(Debug, Clone)]
-pub struct SensorModel {
+pub struct Sensors {
     sensors: PerChannel<Sensor>,
     delays: PerChannel<usize>,
     generators: PerChannel<ChaCha8Rng>,
@@ -52,7 +52,7 @@ pub struct SensorModel {
 /// The first ChaCha stream of the sensor noise (the disturbance uses 0–3, the motors 32–35).
 const STREAM: u64 = 16;
 
-impl SensorModel {
+impl Sensors {
     /// `delays` are in control samples; validation made sure each sensor's delay is a whole
     /// number of them.
     pub fn new(sensors: PerChannel<Sensor>, delays: PerChannel<usize>, seed: u64) -> Self {
@@ -153,7 +153,7 @@ mod tests {
     fn a_delayed_sensor_reads_the_state_of_that_many_samples_ago() {
         let mut delays = PerChannel::default();
         delays[Channel::Pitch] = 2;
-        let model = SensorModel::new(PerChannel::default(), delays, 1);
+        let model = Sensors::new(PerChannel::default(), delays, 1);
         let mut history = DelayLine::new(model.longest_delay());
         let offsets = PerChannel::default();
         let read: Vec<PerChannel<Reading>> = (0..5)
@@ -179,7 +179,7 @@ mod tests {
             ..Default::default()
         };
         let draws = |seed| {
-            let mut model = SensorModel::new(sensors, PerChannel::default(), seed);
+            let mut model = Sensors::new(sensors, PerChannel::default(), seed);
             (0..3000).map(|_| model.draw()).collect::<Vec<_>>()
         };
         let a = draws(3);

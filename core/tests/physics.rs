@@ -1,10 +1,10 @@
 //! The plant and the integrator against closed forms (the mixer's tests are beside it, in
-//! `src/model/mixer.rs`).
+//! `core/src/plant/mixer.rs`).
 
 use nalgebra::{SVector, Vector1};
 use quadviz_core::channel::{Channel, PerChannel};
 use quadviz_core::integrate::rk4_step;
-use quadviz_core::model::{Inputs, State, Vehicle};
+use quadviz_core::plant::{Inputs, State, Vehicle};
 
 #[test]
 fn hover_is_an_equilibrium() {

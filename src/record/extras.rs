@@ -31,10 +31,10 @@ impl Extras {
 
     /// One row of each stream, NaN for a controller that has stopped.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let active = |v: &crate::sim::VehicleFrame, value: f64| if v.active { value } else { f64::NAN };
+        let active = |v: &crate::sim::ControllerFrame, value: f64| if v.active { value } else { f64::NAN };
         if let Some(column) = &mut self.actual_rotors {
             row.clear();
-            for v in &frame.vehicles {
+            for v in &frame.controllers {
                 row.extend(v.actual_rotor_speeds.map(|w| active(v, w)));
             }
             column.push(time, row);
@@ -42,14 +42,14 @@ impl Extras {
         if let Some(columns) = &mut self.realised {
             for (channel, column) in columns.iter_mut() {
                 row.clear();
-                row.extend(frame.vehicles.iter().map(|v| active(v, v.realised.channel(channel))));
+                row.extend(frame.controllers.iter().map(|v| active(v, v.realised.channel(channel))));
                 column.push(time, row);
             }
         }
         if let Some(columns) = &mut self.measured {
             for (channel, column) in columns.iter_mut() {
                 row.clear();
-                row.extend(frame.vehicles.iter().map(|v| active(v, v.measured[channel][0])));
+                row.extend(frame.controllers.iter().map(|v| active(v, v.measured[channel][0])));
                 column.push(time, row);
             }
         }

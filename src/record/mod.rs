@@ -39,7 +39,7 @@ const TRAIL_RATE: f64 = 10.0;
 type RecordResult<T> = Result<T, rerun::RecordingStreamError>;
 
 /// The 3D state of one controller.
-struct Vehicle3d {
+struct Body {
     name: String,
     color: Color,
     body: PoseColumn,
@@ -69,7 +69,7 @@ struct Cadence {
 /// Writes frames to a [`RecordingStream`].
 pub struct Recorder {
     rec: RecordingStream,
-    vehicles: Vec<Vehicle3d>,
+    bodies: Vec<Body>,
     /// Every channel's plots.
     plots: ChannelPlots,
     rotors: ScalarColumn,
@@ -103,13 +103,13 @@ impl Recorder {
     pub fn new(rec: RecordingStream, scenario: &Scenario, density: Density, flush_rows: usize) -> RecordResult<Self> {
         style::log_static(&rec, scenario)?;
         let count = scenario.controllers.len();
-        let vehicles = scenario
+        let bodies = scenario
             .controllers
             .iter()
             .zip(style::colors(scenario))
             .map(|(spec, color)| {
                 let lane = layout::lane(&spec.name);
-                Vehicle3d {
+                Body {
                     name: spec.name.clone(),
                     color,
                     body: PoseColumn::new(format!("{lane}/body")),
@@ -142,7 +142,7 @@ impl Recorder {
         }
         Ok(Self {
             rec,
-            vehicles,
+            bodies,
             plots,
             rotors: ScalarColumn::new(layout::ROTORS.to_owned(), 4 * count),
             horizontal: ScalarColumn::new(layout::HORIZONTAL.to_owned(), 2 * count),
@@ -193,7 +193,7 @@ impl Recorder {
             self.values_logged += column.send(&self.rec)?;
         }
         self.values_logged += self.extras.send(&self.rec)?;
-        for v in &mut self.vehicles {
+        for v in &mut self.bodies {
             self.values_logged += v.body.send(&self.rec)?;
             self.values_logged += v.reference.send(&self.rec)?;
         }
@@ -239,7 +239,7 @@ impl Recorder {
     fn record_frame(&mut self, frame: &Frame) -> RecordResult<()> {
         let time = nanos(frame.time);
         for (i, fault) in &frame.faults {
-            let text = format!("{} stopped: {fault}", self.vehicles[*i].name);
+            let text = format!("{} stopped: {fault}", self.bodies[*i].name);
             self.event(frame.time, "ERROR", &text)?;
         }
         if let Some(release) = frame.release {
@@ -262,7 +262,7 @@ impl Recorder {
             style::log_corridor_planes(&self.rec, half_width, c.lower, c.upper, false)?;
         }
         let mut events = Vec::new();
-        for (v, vehicle) in self.vehicles.iter_mut().zip(&frame.vehicles) {
+        for (v, vehicle) in self.bodies.iter_mut().zip(&frame.controllers) {
             if !vehicle.active {
                 continue;
             }
@@ -332,12 +332,12 @@ impl Recorder {
         let row = &mut self.row;
         self.plots.push(frame, time, row);
         row.clear();
-        for v in &frame.vehicles {
+        for v in &frame.controllers {
             row.extend(v.rotor_speeds.map(|w| if v.active { w } else { f64::NAN }));
         }
         self.rotors.push(time, row);
         row.clear();
-        for v in &frame.vehicles {
+        for v in &frame.controllers {
             let [x, y, _, _] = v.state.horizontal();
             row.extend([x, y].map(|p| if v.active { p } else { f64::NAN }));
         }

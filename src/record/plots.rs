@@ -5,7 +5,7 @@ use super::columns::ScalarColumn;
 use super::layout::{self, Quantity, SignalPlot};
 use crate::channel::PerChannel;
 use crate::scenario::Scenario;
-use crate::sim::{Frame, VehicleFrame};
+use crate::sim::{ControllerFrame, Frame};
 
 pub(super) struct ChannelPlots {
     /// Per channel, per [`Quantity`].
@@ -49,10 +49,10 @@ impl ChannelPlots {
     /// One row of every plot at `time` (`row` is scratch). A controller that has stopped logs
     /// NaN, which the viewer leaves out.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let per_controller = |row: &mut Vec<f64>, value: &dyn Fn(&VehicleFrame) -> f64| {
+        let per_controller = |row: &mut Vec<f64>, value: &dyn Fn(&ControllerFrame) -> f64| {
             row.extend(
                 frame
-                    .vehicles
+                    .controllers
                     .iter()
                     .map(|v| if v.active { value(v) } else { f64::NAN }),
             );
@@ -73,7 +73,7 @@ impl ChannelPlots {
             for (channel, column) in columns.iter_mut() {
                 row.clear();
                 row.extend(plot.series.iter().map(|&(i, slot)| {
-                    let v = &frame.vehicles[i];
+                    let v = &frame.controllers[i];
                     if v.active { v.signals[channel][slot] } else { f64::NAN }
                 }));
                 column.push(time, row);

@@ -91,7 +91,7 @@ fn a_controller_without_sigma_gets_no_sigma_plot_and_no_reaching_figures() {
             "hover"
         }
         fn command(&mut self, o: &Observation) -> Result<Decision, ControlFault> {
-            let mut inputs = quadviz::model::Inputs::zeros();
+            let mut inputs = quadviz::plant::Inputs::zeros();
             inputs.set_channel(Channel::Altitude, o.model.hover_thrust());
             Ok(Decision {
                 command: control::Command::Inputs(inputs),

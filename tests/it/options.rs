@@ -57,7 +57,7 @@ fn smc_blf_keeps_the_error_inside_a_moving_barrier_under_worst_case_disturbance(
             let mut checked = 0u64;
             frames(&scenario, |scenario, frame| {
                 assert!(frame.faults.is_empty(), "{lesson}, δ = {delta}: {:?}", frame.faults);
-                for (spec, vehicle) in scenario.controllers.iter().zip(&frame.vehicles) {
+                for (spec, vehicle) in scenario.controllers.iter().zip(&frame.controllers) {
                     if spec.design.sliding().is_none_or(|s| s.law != Law::SmcBlf) {
                         continue;
                     }
@@ -169,7 +169,7 @@ fn rotors_with_lag_follow_their_command_as_a_first_order_system() {
     let mut lagging = 0;
     frames(&scenario, |_, frame| {
         let now: Vec<_> = frame
-            .vehicles
+            .controllers
             .iter()
             .map(|v| (v.actual_rotor_speeds, v.rotor_speeds))
             .collect();
@@ -200,7 +200,7 @@ fn a_slower_control_rate_holds_the_command_between_samples() {
     assert_eq!(scenario.control_every, 4);
     let mut held = None;
     frames(&scenario, |_, frame| {
-        let inputs: Vec<_> = frame.vehicles.iter().map(|v| v.command).collect();
+        let inputs: Vec<_> = frame.controllers.iter().map(|v| v.command).collect();
         if frame.step % 4 != 0 {
             assert_eq!(Some(&inputs), held.as_ref(), "held at step {}", frame.step);
         } else if frame.step > 0 {
@@ -221,13 +221,13 @@ fn a_delayed_sensor_reads_the_state_of_that_many_samples_ago() {
     let mut history: Vec<Vec<(f64, f64)>> = Vec::new();
     frames(&scenario, |_, frame| {
         let truth: Vec<_> = frame
-            .vehicles
+            .controllers
             .iter()
             .map(|v| (v.state.output(Channel::Roll), v.state.output(Channel::Pitch)))
             .collect();
         history.push(truth.clone());
         let seen = &history[history.len().saturating_sub(4)];
-        for (v, ((roll, _), (_, pitch))) in frame.vehicles.iter().zip(seen.iter().zip(&truth)) {
+        for (v, ((roll, _), (_, pitch))) in frame.controllers.iter().zip(seen.iter().zip(&truth)) {
             assert_eq!(
                 v.measured[Channel::Roll][0],
                 *roll,

@@ -38,8 +38,9 @@ fn simulated_frames(scenario: &Scenario) -> BTreeMap<u64, Frame> {
 /// What each plot entity should hold at a frame, as docs/watching.md's recording table says, built
 /// from the frame's own fields (not through the recorder).
 fn expected_rows(frame: &Frame) -> Vec<(String, Vec<f64>)> {
-    let per_vehicle =
-        |value: &dyn Fn(&quadviz::sim::VehicleFrame) -> f64| -> Vec<f64> { frame.vehicles.iter().map(value).collect() };
+    let per_vehicle = |value: &dyn Fn(&quadviz::sim::ControllerFrame) -> f64| -> Vec<f64> {
+        frame.controllers.iter().map(value).collect()
+    };
     let mut rows = Vec::new();
     for channel in Channel::ALL {
         let name = format!("{channel:?}").to_lowercase();
@@ -62,12 +63,12 @@ fn expected_rows(frame: &Frame) -> Vec<(String, Vec<f64>)> {
     }
     rows.push((
         "/plots/rotors".into(),
-        frame.vehicles.iter().flat_map(|v| v.rotor_speeds).collect(),
+        frame.controllers.iter().flat_map(|v| v.rotor_speeds).collect(),
     ));
     rows.push((
         "/plots/horizontal".into(),
         frame
-            .vehicles
+            .controllers
             .iter()
             .flat_map(|v| {
                 let [x, y, _, _] = v.state.horizontal();
@@ -115,7 +116,7 @@ fn every_recorded_series_equals_the_simulation_at_several_instants() {
             *nonzero.entry(entity).or_default() |= expected.iter().any(|v| *v != 0.0);
         }
         // The 3D poses: the body at (lane 0, 0, z) with z the altitude, as f32.
-        for (v, name) in frame.vehicles.iter().zip(["SMC", "SMC-BLF"]) {
+        for (v, name) in frame.controllers.iter().zip(["SMC", "SMC-BLF"]) {
             let poses = recording.translations(&format!("/world/{name}/body"));
             let (time, translation) = &poses[*step as usize];
             assert_eq!(*time, *step as i64 * 1_000_000);
@@ -129,7 +130,7 @@ fn every_recorded_series_equals_the_simulation_at_several_instants() {
     // σ and V differ at the compared instants, so that swapping them cannot pass.
     let f = &frames[&137];
     for channel in Channel::ALL {
-        for v in &f.vehicles {
+        for v in &f.controllers {
             let [sigma, lyapunov, ..] = v.signals[channel];
             assert_ne!(sigma, lyapunov, "{channel:?} at step 137");
         }
@@ -165,7 +166,7 @@ fn thinned_files_log_every_nth_step_at_the_scenarios_own_rates() {
     let mut sigma_at_1s = None;
     Simulation::new(&scenario).run_to_end(|frame| {
         if frame.step == 1000 {
-            sigma_at_1s = Some(frame.vehicles[1].signals[Channel::Roll][0]);
+            sigma_at_1s = Some(frame.controllers[1].signals[Channel::Roll][0]);
         }
     });
     assert_eq!(recording.scalars("/plots/roll/sigma")[100].1[1], sigma_at_1s.unwrap());

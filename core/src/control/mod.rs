@@ -16,7 +16,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::channel::{Channel, PerChannel};
-use crate::model::{Attitude, Coefficients, Inputs, State, Vehicle};
+use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::reference::ReferenceSample;
 
 /// The most signals a controller records per channel.

@@ -6,7 +6,7 @@ use serde::Deserialize;
 use super::law::{DisturbanceTerm, Errors, Gains, Law, SlidingLaw};
 use super::{Barrier, BarrierFault, Command, ControlFault, Controller, Decision, Observation, Signal};
 use crate::channel::{Channel, PerChannel};
-use crate::model::{Attitude, Coefficients, Inputs, State};
+use crate::plant::{Attitude, Coefficients, Inputs, State};
 
 /// Which equations a controller implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]

@@ -10,8 +10,8 @@ use super::{MetricsSettings, RecordSettings, Start};
 use crate::channel::PerChannel;
 use crate::control::{DisturbanceTerm, Equations, Law};
 use crate::disturbance::Disturbance;
-use crate::model::Vehicle;
 use crate::motors::Motors;
+use crate::plant::Vehicle;
 use crate::reference::Reference;
 use crate::sensors::Sensor;
 

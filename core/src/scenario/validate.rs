@@ -11,8 +11,8 @@ use super::names::check_name;
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario};
 use crate::channel::PerChannel;
 use crate::control::{Design, Gains, Law, SlidingController};
-use crate::model::Vehicle;
 use crate::motors::Motors;
+use crate::plant::Vehicle;
 
 /// `v` to 12 significant digits, for suggested values (9.999000000000001 reads as 9.999, and a
 /// value of 1e-7 keeps its digits, unlike with [`round6`]).

@@ -2,10 +2,10 @@
 //! the same initial state, under the same disturbance, one step at a time. The simulation only
 //! produces [`Frame`]s; whoever drives it hands them to the consumers (recorder, summary).
 
+mod controller_run;
 mod fault;
 mod pacing;
 mod thread;
-mod vehicle;
 
 pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
@@ -15,16 +15,16 @@ use crate::channel::PerChannel;
 use crate::constraint::{Constraint, Corridor};
 use crate::control::SignalValues;
 use crate::disturbance::DisturbanceSource;
-use crate::model::{Inputs, State};
 use crate::motors::MotorNoise;
+use crate::plant::{Inputs, State};
 use crate::reference::{Reference, ReferenceSample};
 use crate::scenario::Scenario;
-use crate::sensors::{Reading, SensorModel};
-use vehicle::{ControlSample, Plant, VehicleRun};
+use crate::sensors::{Reading, Sensors};
+use controller_run::{ControlSample, ControllerRun, Plant};
 
 /// One controller's vehicle at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VehicleFrame {
+pub struct ControllerFrame {
     /// Plant state at the frame's time.
     pub state: State,
     /// The input U1..U4 the controller commands (held until its next sample).
@@ -62,7 +62,7 @@ pub struct Frame {
     /// δ per channel at this instant.
     pub disturbance: PerChannel<f64>,
     /// One per controller, in scenario order.
-    pub vehicles: Vec<VehicleFrame>,
+    pub controllers: Vec<ControllerFrame>,
     /// A controller that stopped at this instant, with the cause.
     pub faults: Vec<(usize, Fault)>,
     /// How the wall clock kept up with this step, in a real-time run.
@@ -77,7 +77,7 @@ impl Clone for Frame {
             references: self.references,
             corridors: self.corridors,
             disturbance: self.disturbance,
-            vehicles: Vec::new(),
+            controllers: Vec::new(),
             faults: Vec::new(),
             release: None,
         };
@@ -94,7 +94,7 @@ impl Clone for Frame {
         self.references = source.references;
         self.corridors = source.corridors;
         self.disturbance = source.disturbance;
-        self.vehicles.clone_from(&source.vehicles);
+        self.controllers.clone_from(&source.controllers);
         self.faults.clone_from(&source.faults);
         self.release = source.release;
     }
@@ -111,8 +111,8 @@ pub struct Simulation {
     disturbance: DisturbanceSource,
     /// None for ideal rotors and perfect sensors.
     motor_noise: Option<MotorNoise>,
-    sensors: Option<SensorModel>,
-    runs: Vec<VehicleRun>,
+    sensors: Option<Sensors>,
+    controllers: Vec<ControllerRun>,
     frame: Frame,
 }
 
@@ -131,20 +131,20 @@ impl Simulation {
             coefficients: scenario.vehicle.coefficients(),
             motors: scenario.motors,
         };
-        let sensors = SensorModel::new(
+        let sensors = Sensors::new(
             scenario.channels.map(|c| c.sensor),
             scenario.channels.map(|c| c.sensor_delay),
             scenario.seed,
         );
         let sensors = (!sensors.is_ideal()).then_some(sensors);
-        let longest_delay = sensors.as_ref().map_or(0, SensorModel::longest_delay);
-        let runs: Vec<VehicleRun> = scenario
+        let longest_delay = sensors.as_ref().map_or(0, Sensors::longest_delay);
+        let controllers: Vec<ControllerRun> = scenario
             .controllers
             .iter()
-            .map(|spec| VehicleRun::new(spec, &plant, &x0, longest_delay))
+            .map(|spec| ControllerRun::new(spec, &plant, &x0, longest_delay))
             .collect();
-        let vehicles = vec![
-            VehicleFrame {
+        let frames = vec![
+            ControllerFrame {
                 state: x0,
                 command: Inputs::zeros(),
                 signals: PerChannel::default(),
@@ -156,7 +156,7 @@ impl Simulation {
                 saturated: [false; 4],
                 active: true
             };
-            runs.len()
+            controllers.len()
         ];
         let motor_noise = (scenario.motors.noise > 0.0).then(|| MotorNoise::new(&scenario.motors, scenario.seed));
         let mut simulation = Simulation {
@@ -169,14 +169,14 @@ impl Simulation {
             disturbance: DisturbanceSource::new(scenario.channels.map(|c| c.disturbance), scenario.seed),
             motor_noise,
             sensors,
-            runs,
+            controllers,
             frame: Frame {
                 step: 0,
                 time: 0.0,
                 references: PerChannel::default(),
                 corridors: PerChannel::default(),
                 disturbance: PerChannel::default(),
-                vehicles,
+                controllers: frames,
                 faults: Vec::new(),
                 release: None,
             },
@@ -192,7 +192,7 @@ impl Simulation {
 
     /// True once the frame at the final time has been computed, or every controller stopped.
     pub fn is_done(&self) -> bool {
-        self.frame.step >= self.steps || self.runs.iter().all(|r| r.stopped)
+        self.frame.step >= self.steps || self.controllers.iter().all(|r| r.stopped)
     }
 
     /// Integrate every active plant over one step with its held input, then compute the next
@@ -204,7 +204,7 @@ impl Simulation {
         let (t, dt) = (self.frame.time, self.dt);
         let disturbance = self.disturbance.step(t, dt);
         let noise = self.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
-        for (run, vehicle) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()) {
+        for (run, vehicle) in self.controllers.iter_mut().zip(self.frame.controllers.iter_mut()) {
             if !run.stopped {
                 run.integrate(&mut vehicle.state, &self.plant, t, dt, &disturbance, &noise);
             }
@@ -244,7 +244,12 @@ impl Simulation {
             sensors,
         };
         let control = control_step.then_some(&sample);
-        for (i, (run, vehicle)) in self.runs.iter_mut().zip(self.frame.vehicles.iter_mut()).enumerate() {
+        for (i, (run, vehicle)) in self
+            .controllers
+            .iter_mut()
+            .zip(self.frame.controllers.iter_mut())
+            .enumerate()
+        {
             if run.stopped {
                 vehicle.active = false;
                 continue;

@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::channel::{Channel, PerChannel};
 use crate::constraint::Corridor;
 use crate::control::{Controller, Errors};
-use crate::model::State;
+use crate::plant::State;
 use crate::scenario::Scenario;
 use crate::sim::Frame;
 
@@ -184,7 +184,7 @@ impl SummaryBuilder {
         let steady_from = self.summary.steady_from;
         self.summary.simulated_time = t;
         for (i, fault) in &frame.faults {
-            let state = &frame.vehicles[*i].state;
+            let state = &frame.controllers[*i].state;
             // The state at which the fault was detected still happened: it counts like any other
             // sample, unless it is not a number (a NaN has no size to count).
             let counted = state.components().all(f64::is_finite);
@@ -206,7 +206,7 @@ impl SummaryBuilder {
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
         for ((summary, accumulators), (vehicle, controller)) in
-            controllers.zip(frame.vehicles.iter().zip(&self.controllers))
+            controllers.zip(frame.controllers.iter().zip(&self.controllers))
         {
             if !vehicle.active {
                 continue;

@@ -2,16 +2,16 @@
 //! commands. The paper's case (ideal rotors, perfect sensors, the controller's model the plant's)
 //! takes exactly the path it always took, so that its numbers stay bit-identical.
 
-use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
+use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 use crate::channel::PerChannel;
 use crate::control::{Command, ControlFault, Controller, Corridor, Decision, Observation};
 use crate::disturbance::StepDisturbance;
 use crate::integrate::{Stage, StagePoint, rk4_step};
-use crate::model::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::motors::Motors;
+use crate::plant::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::reference::ReferenceSample;
 use crate::scenario::ControllerSpec;
-use crate::sensors::{DelayLine, Reading, SensorModel};
+use crate::sensors::{DelayLine, Reading, Sensors};
 
 /// What every vehicle of a run shares.
 pub(super) struct Plant {
@@ -28,10 +28,10 @@ pub(super) struct ControlSample<'a> {
     pub time: f64,
     pub references: &'a PerChannel<ReferenceSample>,
     pub corridors: &'a PerChannel<Corridor>,
-    pub sensors: Option<(&'a SensorModel, &'a PerChannel<Reading>)>,
+    pub sensors: Option<(&'a Sensors, &'a PerChannel<Reading>)>,
 }
 
-pub(super) struct VehicleRun {
+pub(super) struct ControllerRun {
     controller: Box<dyn Controller>,
     /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
     /// paper's ideal vehicle.
@@ -60,7 +60,7 @@ pub(super) struct VehicleRun {
     pub stopped: bool,
 }
 
-impl VehicleRun {
+impl ControllerRun {
     /// `ideal`: this vehicle has ideal rotors and perfect sensors whatever the scenario's.
     pub fn new(spec: &ControllerSpec, plant: &Plant, x0: &State, longest_delay: usize) -> Self {
         let motors = if spec.ideal { Motors::default() } else { plant.motors };
@@ -143,7 +143,7 @@ impl VehicleRun {
     pub fn step(
         &mut self,
         plant: &Plant,
-        frame: &mut VehicleFrame,
+        frame: &mut ControllerFrame,
         control: Option<&ControlSample>,
     ) -> Result<(), Fault> {
         let x = &frame.state;
@@ -214,7 +214,7 @@ impl VehicleRun {
     }
 
     /// The rotor speeds that realise `inputs`, within the limits, held until the next sample.
-    fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut VehicleFrame) {
+    fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut ControllerFrame) {
         let rotors = self.model.rotor_speeds(inputs);
         frame.clamped = rotors.clamped;
         let mut limited = rotors;
