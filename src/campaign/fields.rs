@@ -121,7 +121,7 @@ impl<'a> FieldSet<'a> {
     fn outcome(&self, target: &Target, value: f64) -> Result<(), (Problem, String)> {
         let mut document = self.document.clone();
         set(&mut document, target, value).map_err(|e| (Problem::Format, e))?;
-        match Scenario::parse(&document.to_string(), Path::new("campaign run")) {
+        match Scenario::from_document(document, Path::new("campaign run")) {
             Ok(_) => Ok(()),
             Err(e) => match e.diagnostic() {
                 Some(d) if d.field == target.scenario_field || d.kind == Problem::Format => {

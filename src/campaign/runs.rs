@@ -69,24 +69,30 @@ impl Campaign {
         RunSpec { index, seed, values }
     }
 
-    /// The base scenario's text with the run's seed and values written in: an ordinary scenario.
-    pub fn scenario_text(&self, spec: &RunSpec) -> String {
+    /// The base scenario's document with the run's seed and values written in.
+    pub fn scenario_document(&self, spec: &RunSpec) -> DocumentMut {
         let mut document: DocumentMut = self.base_document.clone();
         document.insert("seed", toml_edit::value(spec.seed as i64));
         let targets = self.variations.iter().flat_map(|v| &v.targets);
         for (target, value) in targets.zip(&spec.values) {
-            // Each target was set into this same text when the campaign was validated.
+            // Each target was set into this same document when the campaign was validated.
             fields::set(&mut document, target, *value)
                 .unwrap_or_else(|e| unreachable!("a validated target has a place in the base: {e}"));
         }
-        document.to_string()
+        document
     }
 
-    /// Validate and simulate run `index`.
+    /// The run as an ordinary scenario file's text (what `--keep-worst` writes).
+    pub fn scenario_text(&self, spec: &RunSpec) -> String {
+        self.scenario_document(spec).to_string()
+    }
+
+    /// Validate and simulate run `index`: its document is validated as it is, never written out
+    /// as text and parsed again.
     pub fn simulate(&self, index: u64) -> RunResult {
         let spec = self.run_spec(index);
         let file = format!("{} run {index}", self.name);
-        let outcome = Scenario::parse(&self.scenario_text(&spec), Path::new(&file))
+        let outcome = Scenario::from_document(self.scenario_document(&spec), Path::new(&file))
             .map(|scenario| simulate(&scenario))
             .map_err(|e| match e.diagnostic() {
                 Some(d) => format!("`{}`: {}", d.field, d.message),

@@ -53,8 +53,8 @@ pub struct Campaign {
     pub name: String,
     /// The campaign file.
     pub path: PathBuf,
-    /// The base scenario's file, and its text as an editable document (parsed once; every run
-    /// is a copy with its values written in).
+    /// The base scenario's file, and its document (parsed once; every run is a copy with its
+    /// values written in, validated without being written out as text).
     pub base_path: PathBuf,
     pub base_document: toml_edit::DocumentMut,
     /// The base scenario, validated.
@@ -202,13 +202,7 @@ impl Campaign {
                     ),
                 )
             })?;
-        let base = Scenario::parse(&base_text, &base_path).map_err(invalid)?;
-        let base_document = base_text.parse().map_err(|e| {
-            fail(
-                root.clone().key("base"),
-                format!("the base scenario {}: {e}", base_path.display()),
-            )
-        })?;
+        let (base, base_document) = Scenario::parse_document(&base_text, &base_path).map_err(invalid)?;
         let fields = FieldSet::new(&base_document, &base);
         let mut variations = Vec::with_capacity(raw.vary.len());
         for (i, vary) in raw.vary.iter().enumerate() {

@@ -235,6 +235,31 @@ impl Scenario {
 
     /// Validate scenario text; `file` names it in errors and gives the default name.
     pub fn parse(text: &str, file: &Path) -> Result<Scenario, ScenarioError> {
+        Self::parse_text(text, file).map(|(scenario, _)| scenario)
+    }
+
+    /// [`Scenario::parse`], and the document it parsed: to edit in memory and validate again with
+    /// [`Scenario::from_document`] (a campaign's runs are its base with their values written in),
+    /// without writing text and parsing it again.
+    pub fn parse_document(text: &str, file: &Path) -> Result<(Scenario, toml_edit::DocumentMut), ScenarioError> {
+        Self::parse_text(text, file).map(|(scenario, document)| (scenario, document.into_mut()))
+    }
+
+    /// Validate a document edited in memory as [`Scenario::parse`] validates text: the same
+    /// checks, and errors that name the same field with the same message. An edited document has
+    /// no text to point into, so they are located at the start of `file`.
+    pub fn from_document(document: toml_edit::DocumentMut, file: &Path) -> Result<Scenario, ScenarioError> {
+        let locator = Locator {
+            file,
+            text: "",
+            document: None,
+        };
+        checks::check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
+        let raw: RawScenario = toml_edit::de::from_document(document).map_err(|e| locator.serde(&e))?;
+        validate::validate(raw, default_name(file), &locator)
+    }
+
+    fn parse_text(text: &str, file: &Path) -> Result<(Scenario, ImDocument<String>), ScenarioError> {
         let mut locator = Locator {
             file,
             text,
@@ -257,9 +282,13 @@ impl Scenario {
         }
         checks::check_finite(&locator, document.as_item(), &mut FieldPath::default())?;
         let raw: RawScenario = toml_edit::de::from_document(document.clone()).map_err(|e| locator.serde(&e))?;
-        let default_name = file
-            .file_stem()
-            .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
-        validate::validate(raw, default_name, &locator)
+        let scenario = validate::validate(raw, default_name(file), &locator)?;
+        Ok((scenario, document))
     }
+}
+
+/// A scenario's name when its file gives none: the file's stem.
+fn default_name(file: &Path) -> String {
+    file.file_stem()
+        .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
 }
