@@ -198,7 +198,16 @@ fn no_source_file_is_too_long_and_the_binary_is_thin() {
 fn the_core_depends_on_no_recorder_table_format_or_command_line() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let output = std::process::Command::new(cargo)
-        .args(["tree", "--offline", "-p", "quadviz-core", "-e", "normal", "--prefix", "none"])
+        .args([
+            "tree",
+            "--offline",
+            "-p",
+            "quadviz-core",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
@@ -208,7 +217,11 @@ fn the_core_depends_on_no_recorder_table_format_or_command_line() {
     assert!(crates.contains("nalgebra"), "the tree is read: {crates:?}");
     let forbidden: Vec<&&str> = crates
         .iter()
-        .filter(|c| ["rerun", "re_", "arrow", "parquet", "clap"].iter().any(|f| c.starts_with(f)))
+        .filter(|c| {
+            ["rerun", "re_", "arrow", "parquet", "clap"]
+                .iter()
+                .any(|f| c.starts_with(f))
+        })
         .collect();
     assert!(forbidden.is_empty(), "the core pulls in {forbidden:?}");
 }
