@@ -8,8 +8,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, Normal};
 use toml_edit::DocumentMut;
 
+use super::distribution::Distribution;
 use super::fields;
-use super::spec::{Campaign, Distribution};
+use super::spec::Campaign;
 use crate::scenario::Scenario;
 use crate::simulate;
 use crate::summary::Summary;

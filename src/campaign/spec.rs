@@ -4,38 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use toml_edit::ImDocument;
+use serde::de::IgnoredAny;
+use toml_edit::{ImDocument, Item};
 
+use super::distribution::{self, Distribution};
 use super::fields::{FieldSet, Target};
-use crate::scenario::{Exactly, FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
-
-/// How one field varies. In a campaign file: one `[[vary]]` entry with `field` and exactly one
-/// of these keys.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Distribution {
-    /// Uniform on [lo, hi].
-    Uniform { lo: f64, hi: f64 },
-    /// Log-uniform on [lo, hi], 0 < lo.
-    LogUniform { lo: f64, hi: f64 },
-    /// Normal (mean, std), truncated to [lo, hi] by redrawing.
-    Normal { mean: f64, std: f64, lo: f64, hi: f64 },
-    /// One of these values, each equally likely.
-    Choose(Vec<f64>),
-    /// Every one of these values: the campaign runs the cartesian product of its grids.
-    Grid(Vec<f64>),
-}
-
-impl Distribution {
-    /// The values that bound what it can give: what a campaign checks against the field's range.
-    pub fn support(&self) -> Vec<f64> {
-        match self {
-            Distribution::Uniform { lo, hi }
-            | Distribution::LogUniform { lo, hi }
-            | Distribution::Normal { lo, hi, .. } => vec![*lo, *hi],
-            Distribution::Choose(values) | Distribution::Grid(values) => values.clone(),
-        }
-    }
-}
+use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
 
 /// One varied field, `*` expanded: each target gets its own draw (or grid axis).
 #[derive(Debug, Clone, PartialEq)]
@@ -104,32 +78,18 @@ struct RawCampaign {
     vary: Vec<RawVary>,
 }
 
+/// A `[[vary]]` entry as serde checks it: its field, and no keys but the distributions' (whose
+/// values [`distribution::read`] reads from the document itself, to check them item by item).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
+#[allow(dead_code)] // the distribution keys are here for deny_unknown_fields only
 struct RawVary {
     field: String,
-    uniform: Option<Exactly<f64, 2>>,
-    log_uniform: Option<Exactly<f64, 2>>,
-    normal: Option<RawNormal>,
-    choose: Option<Vec<f64>>,
-    grid: Option<RawGrid>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawNormal {
-    mean: f64,
-    std: f64,
-    lo: f64,
-    hi: f64,
-}
-
-/// A grid: its values, or `{ from, to, count }` evenly spaced (linspace).
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawGrid {
-    Values(Vec<f64>),
-    Linspace { from: f64, to: f64, count: usize },
+    uniform: Option<IgnoredAny>,
+    log_uniform: Option<IgnoredAny>,
+    normal: Option<IgnoredAny>,
+    choose: Option<IgnoredAny>,
+    grid: Option<IgnoredAny>,
 }
 
 /// The most runs one campaign may have.
@@ -207,7 +167,19 @@ impl Campaign {
         let mut variations = Vec::with_capacity(raw.vary.len());
         for (i, vary) in raw.vary.iter().enumerate() {
             let at = |key: &str| root.clone().key("vary").index(i).key(key);
-            let distribution = distribution(vary).map_err(|(key, message)| fail(at(key), message))?;
+            let entry = document
+                .get("vary")
+                .and_then(|v| v.get(i))
+                .and_then(Item::as_table_like)
+                .ok_or_else(|| fail(at("field"), "a [[vary]] entry is a table".into()))?;
+            let distribution =
+                distribution::read(entry, &root.clone().key("vary").index(i), MAX_RUNS).map_err(|r| {
+                    let error = match r.key_offset {
+                        Some(offset) => locator.at(offset, r.at.to_string(), r.message),
+                        None => locator.field(&r.at, r.message),
+                    };
+                    invalid(error.of_kind(r.kind))
+                })?;
             let targets = fields
                 .targets(&vary.field)
                 .map_err(|message| invalid(locator.field(&at("field"), message).of_kind(Problem::Format)))?;
@@ -222,13 +194,7 @@ impl Campaign {
             for target in &targets {
                 for value in distribution.support() {
                     if let Err(e) = fields.check(target, value) {
-                        let path = at(match &distribution {
-                            Distribution::Grid(_) => "grid",
-                            Distribution::Choose(_) => "choose",
-                            Distribution::Uniform { .. } => "uniform",
-                            Distribution::LogUniform { .. } => "log_uniform",
-                            Distribution::Normal { .. } => "normal",
-                        });
+                        let path = at(distribution.key());
                         return Err(invalid(locator.field(&path, e).of_kind(Problem::Range)));
                     }
                 }
@@ -272,102 +238,5 @@ fn count_cells(variations: &[Variation]) -> Option<u64> {
             .checked_pow(u32::try_from(v.targets.len()).ok()?)
             .and_then(|n| cells.checked_mul(n)),
         _ => Some(cells),
-    })
-}
-
-/// The one distribution of a `[[vary]]` entry, checked; or the key at fault and why.
-fn distribution(vary: &RawVary) -> Result<Distribution, (&'static str, String)> {
-    let given: Vec<&str> = [
-        ("uniform", vary.uniform.is_some()),
-        ("log_uniform", vary.log_uniform.is_some()),
-        ("normal", vary.normal.is_some()),
-        ("choose", vary.choose.is_some()),
-        ("grid", vary.grid.is_some()),
-    ]
-    .into_iter()
-    .filter_map(|(k, on)| on.then_some(k))
-    .collect();
-    if given.len() != 1 {
-        return Err((
-            "field",
-            format!(
-                "a [[vary]] entry needs exactly one of uniform, log_uniform, normal, choose, grid; got {}",
-                if given.is_empty() {
-                    "none".to_owned()
-                } else {
-                    given.join(", ")
-                }
-            ),
-        ));
-    }
-    let interval = |key: &'static str, [lo, hi]: [f64; 2]| {
-        if lo < hi {
-            Ok((lo, hi))
-        } else {
-            Err((key, format!("{key} = [lo, hi] needs lo < hi, got [{lo}, {hi}]")))
-        }
-    };
-    Ok(if let Some(Exactly(range)) = vary.uniform {
-        let (lo, hi) = interval("uniform", range)?;
-        Distribution::Uniform { lo, hi }
-    } else if let Some(Exactly(range)) = vary.log_uniform {
-        let (lo, hi) = interval("log_uniform", range)?;
-        if lo <= 0.0 {
-            return Err(("log_uniform", format!("log_uniform needs 0 < lo, got lo = {lo}")));
-        }
-        Distribution::LogUniform { lo, hi }
-    } else if let Some(n) = &vary.normal {
-        let (lo, hi) = interval("normal", [n.lo, n.hi])?;
-        if n.std <= 0.0 {
-            return Err(("normal", format!("normal needs std > 0, got {}", n.std)));
-        }
-        if !(lo..=hi).contains(&n.mean) {
-            return Err((
-                "normal",
-                format!("normal's mean {} must lie in [lo, hi] = [{lo}, {hi}]", n.mean),
-            ));
-        }
-        Distribution::Normal {
-            mean: n.mean,
-            std: n.std,
-            lo,
-            hi,
-        }
-    } else if let Some(values) = &vary.choose {
-        if values.is_empty() {
-            return Err(("choose", "choose needs at least one value".into()));
-        }
-        Distribution::Choose(values.clone())
-    } else {
-        let values = match vary.grid.as_ref() {
-            Some(RawGrid::Values(values)) => values.clone(),
-            Some(RawGrid::Linspace { count, .. }) if *count as u64 > MAX_RUNS => {
-                return Err((
-                    "grid",
-                    format!("a grid of {count} values is more than the {MAX_RUNS} runs a campaign may have"),
-                ));
-            }
-            Some(RawGrid::Linspace { from, to, count }) => match count {
-                0 => return Err(("grid", "a grid needs count ≥ 1".into())),
-                // One value cannot span from..to: it would silently run `from` only.
-                1 if from != to => {
-                    return Err((
-                        "grid",
-                        format!(
-                            "grid = {{ from = {from}, to = {to}, count = 1 }} would run only from = {from}: give count ≥ 2 to span from to to, or a list of values such as grid = [{from}]"
-                        ),
-                    ));
-                }
-                1 => vec![*from],
-                n => (0..*n)
-                    .map(|k| from + (to - from) * k as f64 / (*n - 1) as f64)
-                    .collect(),
-            },
-            None => unreachable!("exactly one distribution key was given, and it is grid"),
-        };
-        if values.is_empty() {
-            return Err(("grid", "a grid needs at least one value".into()));
-        }
-        Distribution::Grid(values)
     })
 }

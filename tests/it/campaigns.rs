@@ -266,7 +266,7 @@ fn campaign_intervals_and_grids_that_would_be_cut_short_are_located_errors() {
             "uniform = [0.5, 0.8, \"x\"]",
             "\"x\"",
             "vary[0].uniform[2]",
-            "invalid type: string \"x\", expected f64",
+            "invalid type: string \"x\", expected a number",
         ),
         // It used to run `from` only.
         (

@@ -4,6 +4,7 @@ mod common;
 #[path = "../support/golden.rs"]
 mod golden;
 
+mod campaign_distributions;
 mod campaign_golden;
 mod campaigns;
 mod deploy;
