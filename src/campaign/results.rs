@@ -1,11 +1,11 @@
 //! The results file's rows: one per run × controller × channel, as Arrow batches for Parquet
-//! (`writer` writes them), and read back, batch by batch, to merge shards.
+//! (`writer` writes them), and read back, batch by batch, to merge shards. Its columns are
+//! defined once, in [`COLUMNS`]: the schema, the writer and the reader all go by that table.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arrow_array::builder::{BooleanBuilder, Float64Builder, StringBuilder, UInt64Builder};
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
@@ -31,7 +31,7 @@ pub struct Row {
 }
 
 /// A channel's summary figures in a row (units as in the run summary).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Metrics {
     pub max_abs_output: f64,
     pub constraint_held: bool,
@@ -88,90 +88,241 @@ pub fn rows(campaign: &Campaign, result: &RunResult) -> Vec<Row> {
     rows
 }
 
-/// The metric columns after the varied ones: (name, type).
-const METRICS: [(&str, DataType); 13] = [
-    ("max_abs_output", DataType::Float64),
-    ("constraint_held", DataType::Boolean),
-    ("margin", DataType::Float64),
-    ("time_outside_constraint", DataType::Float64),
-    ("max_abs_error", DataType::Float64),
-    ("reaching_time", DataType::Float64),
-    ("reaching_bound", DataType::Float64),
-    ("settling_time", DataType::Float64),
-    ("rms_error", DataType::Float64),
-    ("chattering", DataType::Float64),
-    ("steady_chattering", DataType::Float64),
-    ("fault", DataType::Utf8),
-    ("fault_time", DataType::Float64),
+/// How a results column holds its values and reaches them in a [`Row`]: how to get a row's value
+/// (none: a null), and how to set one back into a row (a null leaves the row as [`blank`] has it).
+#[derive(Clone, Copy)]
+enum Access {
+    U64(fn(&Row) -> u64, fn(&mut Row, u64)),
+    /// Varied column k: `values[k]`.
+    Varied(usize),
+    F64(fn(&Row) -> Option<f64>, fn(&mut Row, f64)),
+    Bool(fn(&Row) -> Option<bool>, fn(&mut Row, bool)),
+    /// Text; setting it fails for a text the row cannot hold.
+    Str(fn(&Row) -> Option<&str>, fn(&mut Row, &str) -> Result<(), String>),
+}
+
+/// One column of the results file.
+#[derive(Clone, Copy)]
+struct Column<'a> {
+    name: &'a str,
+    nullable: bool,
+    access: Access,
+}
+
+const fn column(name: &'static str, nullable: bool, access: Access) -> Column<'static> {
+    Column { name, nullable, access }
+}
+
+/// The row's metrics, to set one of them (a row with a metric has them all).
+fn metrics(row: &mut Row) -> &mut Metrics {
+    row.metrics.get_or_insert_with(Metrics::default)
+}
+
+/// A metric column, named as its [`Metrics`] field: a number, an optional number (`option`), a
+/// flag or a text; null for a rejected run.
+macro_rules! metric {
+    (f64 $field:ident) => {
+        column(
+            stringify!($field),
+            true,
+            Access::F64(|r| Some(r.metrics.as_ref()?.$field), |r, v| metrics(r).$field = v),
+        )
+    };
+    (option $field:ident) => {
+        column(
+            stringify!($field),
+            true,
+            Access::F64(|r| r.metrics.as_ref()?.$field, |r, v| metrics(r).$field = Some(v)),
+        )
+    };
+    (bool $field:ident) => {
+        column(
+            stringify!($field),
+            true,
+            Access::Bool(|r| Some(r.metrics.as_ref()?.$field), |r, v| metrics(r).$field = v),
+        )
+    };
+    (text $field:ident) => {
+        column(
+            stringify!($field),
+            true,
+            Access::Str(
+                |r| r.metrics.as_ref()?.$field.as_deref(),
+                |r, v| {
+                    metrics(r).$field = Some(v.to_owned());
+                    Ok(())
+                },
+            ),
+        )
+    };
+}
+
+/// Where the varied columns go in [`COLUMNS`]: after run and seed.
+const VARIED_AT: usize = 2;
+
+/// Every column of the results file but the varied ones, which go at [`VARIED_AT`], named by
+/// their field (`Campaign::columns`), one f64 each.
+static COLUMNS: [Column; 19] = [
+    column("run", false, Access::U64(|r| r.run, |r, v| r.run = v)),
+    column("seed", false, Access::U64(|r| r.seed, |r, v| r.seed = v)),
+    column(
+        "controller",
+        false,
+        Access::Str(
+            |r| Some(&r.controller),
+            |r, v| {
+                r.controller = v.to_owned();
+                Ok(())
+            },
+        ),
+    ),
+    column(
+        "law",
+        false,
+        Access::Str(
+            |r| Some(&r.law),
+            |r, v| {
+                r.law = v.to_owned();
+                Ok(())
+            },
+        ),
+    ),
+    column(
+        "channel",
+        false,
+        Access::Str(
+            |r| Some(&r.channel),
+            |r, v| {
+                r.channel = v.to_owned();
+                Ok(())
+            },
+        ),
+    ),
+    column(
+        "rejected",
+        true,
+        Access::Str(
+            |r| r.rejected.as_deref(),
+            |r, v| {
+                r.rejected = Some(v.to_owned());
+                Ok(())
+            },
+        ),
+    ),
+    metric!(f64 max_abs_output),
+    metric!(bool constraint_held),
+    metric!(f64 margin),
+    metric!(f64 time_outside_constraint),
+    metric!(f64 max_abs_error),
+    metric!(option reaching_time),
+    metric!(f64 reaching_bound),
+    metric!(option settling_time),
+    metric!(f64 rms_error),
+    metric!(f64 chattering),
+    metric!(f64 steady_chattering),
+    metric!(text fault),
+    metric!(option fault_time),
 ];
 
-/// The schema: run, seed, the varied columns, controller, law, channel, rejected, the metrics.
-pub fn schema(columns: &[String]) -> SchemaRef {
-    let mut fields = vec![
-        Field::new("run", DataType::UInt64, false),
-        Field::new("seed", DataType::UInt64, false),
-    ];
-    fields.extend(columns.iter().map(|c| Field::new(c, DataType::Float64, false)));
-    for name in ["controller", "law", "channel"] {
-        fields.push(Field::new(name, DataType::Utf8, false));
+/// The columns of a file with these varied columns, in order.
+fn layout(varied: &[String]) -> Vec<Column<'_>> {
+    let varied = varied.iter().enumerate().map(|(k, name)| Column {
+        name,
+        nullable: false,
+        access: Access::Varied(k),
+    });
+    let (before, after) = COLUMNS.split_at(VARIED_AT);
+    before
+        .iter()
+        .copied()
+        .chain(varied)
+        .chain(after.iter().copied())
+        .collect()
+}
+
+/// A row with `varied` values and nothing set: what the reader sets a file's values into.
+fn blank(varied: usize) -> Row {
+    Row {
+        run: 0,
+        seed: 0,
+        values: vec![0.0; varied],
+        controller: String::new(),
+        law: String::new(),
+        channel: String::new(),
+        rejected: None,
+        metrics: None,
     }
-    fields.push(Field::new("rejected", DataType::Utf8, true));
-    fields.extend(METRICS.iter().map(|(name, ty)| Field::new(*name, ty.clone(), true)));
+}
+
+impl Column<'_> {
+    fn data_type(&self) -> DataType {
+        match self.access {
+            Access::U64(..) => DataType::UInt64,
+            Access::Varied(_) | Access::F64(..) => DataType::Float64,
+            Access::Bool(..) => DataType::Boolean,
+            Access::Str(..) => DataType::Utf8,
+        }
+    }
+
+    /// This column of `rows`.
+    fn array(&self, rows: &[Row]) -> ArrayRef {
+        match self.access {
+            Access::U64(get, _) => Arc::new(UInt64Array::from_iter_values(rows.iter().map(get))),
+            Access::Varied(k) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.values[k]))),
+            Access::F64(get, _) => Arc::new(rows.iter().map(get).collect::<Float64Array>()),
+            Access::Bool(get, _) => Arc::new(rows.iter().map(get).collect::<BooleanArray>()),
+            Access::Str(get, _) => Arc::new(rows.iter().map(get).collect::<StringArray>()),
+        }
+    }
+
+    /// Set this column's values, from `array`, into `rows`; or say why it is not this column.
+    fn read(&self, array: &dyn Array, rows: &mut [Row]) -> Result<(), String> {
+        if !self.nullable && array.null_count() > 0 {
+            return Err(format!("its column {} has nulls", self.name));
+        }
+        let name = self.name;
+        match self.access {
+            Access::U64(_, set) => values::<UInt64Array, _>(array, rows, name)?.for_each(|(r, v)| set(r, v)),
+            Access::Varied(k) => values::<Float64Array, _>(array, rows, name)?.for_each(|(r, v)| r.values[k] = v),
+            Access::F64(_, set) => values::<Float64Array, _>(array, rows, name)?.for_each(|(r, v)| set(r, v)),
+            Access::Bool(_, set) => values::<BooleanArray, _>(array, rows, name)?.for_each(|(r, v)| set(r, v)),
+            Access::Str(_, set) => values::<StringArray, _>(array, rows, name)?.try_for_each(|(r, v)| set(r, v))?,
+        }
+        Ok(())
+    }
+}
+
+/// The values of `array`, a column `name` of type `A`, each with its row; the nulls left out.
+fn values<'a, 'r, A, V>(
+    array: &'a dyn Array,
+    rows: &'r mut [Row],
+    name: &str,
+) -> Result<impl Iterator<Item = (&'r mut Row, V)>, String>
+where
+    A: Array + 'static,
+    &'a A: IntoIterator<Item = Option<V>>,
+{
+    let typed = array
+        .as_any()
+        .downcast_ref::<A>()
+        .ok_or_else(|| format!("its column {name} is of type {}", array.data_type()))?;
+    Ok(rows
+        .iter_mut()
+        .zip(typed)
+        .filter_map(|(row, value)| Some((row, value?))))
+}
+
+/// The schema: run, seed, the varied columns, controller, law, channel, rejected, the metrics.
+pub fn schema(varied: &[String]) -> SchemaRef {
+    let fields: Vec<Field> = layout(varied)
+        .iter()
+        .map(|c| Field::new(c.name, c.data_type(), c.nullable))
+        .collect();
     Arc::new(Schema::new(fields))
 }
 
-pub(super) fn batch(schema: &SchemaRef, columns: usize, rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
-    let mut run = UInt64Builder::new();
-    let mut seed = UInt64Builder::new();
-    let mut values: Vec<Float64Builder> = (0..columns).map(|_| Float64Builder::new()).collect();
-    let [mut controller, mut law, mut channel, mut rejected, mut fault] = std::array::from_fn(|_| StringBuilder::new());
-    let mut held = BooleanBuilder::new();
-    let mut floats: Vec<Float64Builder> = (0..10).map(|_| Float64Builder::new()).collect();
-    let mut fault_time = Float64Builder::new();
-    for row in rows {
-        run.append_value(row.run);
-        seed.append_value(row.seed);
-        for (builder, value) in values.iter_mut().zip(&row.values) {
-            builder.append_value(*value);
-        }
-        controller.append_value(&row.controller);
-        law.append_value(&row.law);
-        channel.append_value(&row.channel);
-        rejected.append_option(row.rejected.as_deref());
-        let m = row.metrics.as_ref();
-        held.append_option(m.map(|m| m.constraint_held));
-        let numbers = m.map(|m| {
-            [
-                Some(m.max_abs_output),
-                Some(m.margin),
-                Some(m.time_outside_constraint),
-                Some(m.max_abs_error),
-                m.reaching_time,
-                Some(m.reaching_bound),
-                m.settling_time,
-                Some(m.rms_error),
-                Some(m.chattering),
-                Some(m.steady_chattering),
-            ]
-        });
-        for (k, builder) in floats.iter_mut().enumerate() {
-            builder.append_option(numbers.and_then(|n| n[k]));
-        }
-        fault.append_option(m.and_then(|m| m.fault.as_deref()));
-        fault_time.append_option(m.and_then(|m| m.fault_time));
-    }
-    let mut arrays: Vec<ArrayRef> = vec![Arc::new(run.finish()), Arc::new(seed.finish())];
-    arrays.extend(values.iter_mut().map(|b| Arc::new(b.finish()) as ArrayRef));
-    for b in [&mut controller, &mut law, &mut channel, &mut rejected] {
-        arrays.push(Arc::new(b.finish()));
-    }
-    let mut floats = floats.into_iter().map(|mut b| Arc::new(b.finish()) as ArrayRef);
-    let mut next = || floats.next().expect("ten float columns, in METRICS order");
-    arrays.push(next()); // max_abs_output
-    arrays.push(Arc::new(held.finish()));
-    arrays.extend((0..9).map(|_| next()));
-    arrays.push(Arc::new(fault.finish()));
-    arrays.push(Arc::new(fault_time.finish()));
+pub(super) fn batch(schema: &SchemaRef, varied: &[String], rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
+    let arrays = layout(varied).iter().map(|c| c.array(rows)).collect();
     Ok(RecordBatch::try_new(schema.clone(), arrays)?)
 }
 
@@ -184,20 +335,31 @@ pub struct ResultsReader {
     path: PathBuf,
 }
 
+/// Why `path` cannot be read as results.
+fn not_ours(path: &Path, why: &str) -> parquet::errors::ParquetError {
+    parquet::errors::ParquetError::General(format!("{}: not a quadviz results file ({why})", path.display()))
+}
+
 impl ResultsReader {
     pub fn open(path: &Path) -> parquet::errors::Result<Self> {
         let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?;
-        let not_ours =
-            || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
         let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
-        let varied = names.len().checked_sub(2 + 4 + METRICS.len()).ok_or_else(not_ours)?;
-        if names[..2] != ["run", "seed"] || names[2 + varied] != "controller" {
-            return Err(not_ours());
+        let varied = names
+            .len()
+            .checked_sub(COLUMNS.len())
+            .ok_or_else(|| not_ours(path, "too few columns"))?;
+        let columns = names[VARIED_AT..VARIED_AT + varied].to_vec();
+        if layout(&columns)
+            .iter()
+            .map(|c| c.name)
+            .ne(names.iter().map(String::as_str))
+        {
+            return Err(not_ours(path, "other columns"));
         }
         let provenance = Provenance::of(builder.metadata().file_metadata(), path)?;
         Ok(Self {
             provenance,
-            columns: names[2..2 + varied].to_vec(),
+            columns,
             batches: builder.build()?,
             path: path.to_owned(),
         })
@@ -205,10 +367,17 @@ impl ResultsReader {
 
     /// The next batch of rows; none at the end.
     pub fn next_rows(&mut self) -> parquet::errors::Result<Option<Vec<Row>>> {
-        match self.batches.next() {
-            Some(batch) => rows_of(&batch?, self.columns.len(), &self.path).map(Some),
-            None => Ok(None),
+        let Some(batch) = self.batches.next() else {
+            return Ok(None);
+        };
+        let batch = batch?;
+        let mut rows = vec![blank(self.columns.len()); batch.num_rows()];
+        for (column, array) in layout(&self.columns).iter().zip(batch.columns()) {
+            column
+                .read(array.as_ref(), &mut rows)
+                .map_err(|why| not_ours(&self.path, &why))?;
         }
+        Ok(Some(rows))
     }
 }
 
@@ -220,64 +389,4 @@ pub fn read(path: &Path) -> parquet::errors::Result<(Vec<String>, Vec<Row>)> {
         rows.extend(batch);
     }
     Ok((reader.columns, rows))
-}
-
-/// The rows of one record batch with `varied` varied columns.
-fn rows_of(batch: &RecordBatch, varied: usize, path: &Path) -> parquet::errors::Result<Vec<Row>> {
-    let mut rows = Vec::with_capacity(batch.num_rows());
-    let column = |i: usize| batch.column(i).clone();
-    let u64s = |i| column(i).as_any().downcast_ref::<UInt64Array>().cloned();
-    let f64s = |i| column(i).as_any().downcast_ref::<Float64Array>().cloned();
-    let strs = |i| column(i).as_any().downcast_ref::<StringArray>().cloned();
-    let bad = || parquet::errors::ParquetError::General(format!("{}: not a quadviz results file", path.display()));
-    let (run, seed) = (u64s(0).ok_or_else(bad)?, u64s(1).ok_or_else(bad)?);
-    let values: Vec<Float64Array> = (2..2 + varied).map(f64s).collect::<Option<_>>().ok_or_else(bad)?;
-    let base = 2 + varied;
-    let [controller, law, channel, rejected] = [0, 1, 2, 3].map(|k| strs(base + k));
-    let (controller, law, channel, rejected) = (
-        controller.ok_or_else(bad)?,
-        law.ok_or_else(bad)?,
-        channel.ok_or_else(bad)?,
-        rejected.ok_or_else(bad)?,
-    );
-    let m = base + 4;
-    let f = |k: usize| f64s(m + k).ok_or_else(bad);
-    let (max_abs_output, margin, outside, max_abs_error) = (f(0)?, f(2)?, f(3)?, f(4)?);
-    let (reaching_time, reaching_bound, settling_time, rms) = (f(5)?, f(6)?, f(7)?, f(8)?);
-    let (chattering, steady, fault_time) = (f(9)?, f(10)?, f(12)?);
-    let held = column(m + 1)
-        .as_any()
-        .downcast_ref::<BooleanArray>()
-        .cloned()
-        .ok_or_else(bad)?;
-    let fault = strs(m + 11).ok_or_else(bad)?;
-    let opt = |a: &Float64Array, i: usize| (!a.is_null(i)).then(|| a.value(i));
-    let text = |a: &StringArray, i: usize| (!a.is_null(i)).then(|| a.value(i).to_owned());
-    for i in 0..batch.num_rows() {
-        rows.push(Row {
-            run: run.value(i),
-            seed: seed.value(i),
-            values: values.iter().map(|a| a.value(i)).collect(),
-            controller: controller.value(i).to_owned(),
-            law: law.value(i).to_owned(),
-            channel: channel.value(i).to_owned(),
-            rejected: text(&rejected, i),
-            metrics: (!held.is_null(i)).then(|| Metrics {
-                max_abs_output: max_abs_output.value(i),
-                constraint_held: held.value(i),
-                margin: margin.value(i),
-                time_outside_constraint: outside.value(i),
-                max_abs_error: max_abs_error.value(i),
-                reaching_time: opt(&reaching_time, i),
-                reaching_bound: reaching_bound.value(i),
-                settling_time: opt(&settling_time, i),
-                rms_error: rms.value(i),
-                chattering: chattering.value(i),
-                steady_chattering: steady.value(i),
-                fault: text(&fault, i),
-                fault_time: opt(&fault_time, i),
-            }),
-        });
-    }
-    Ok(rows)
 }

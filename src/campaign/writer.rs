@@ -24,7 +24,8 @@ const ROW_GROUP_ROWS: usize = 65_536;
 pub struct ResultsWriter {
     open: Arc<Open>,
     schema: SchemaRef,
-    columns: usize,
+    /// The varied columns.
+    columns: Vec<String>,
     /// Until closed, a hard stop finishes the file through this.
     registration: Option<Registration>,
 }
@@ -63,14 +64,14 @@ impl ResultsWriter {
         Ok(Self {
             open,
             schema,
-            columns: columns.len(),
+            columns: columns.to_vec(),
             registration: Some(registration),
         })
     }
 
     /// Write the rows of `runs` whole runs.
     pub fn write(&mut self, rows: &[Row], runs: u64) -> anyhow::Result<()> {
-        let batch = batch(&self.schema, self.columns, rows)?;
+        let batch = batch(&self.schema, &self.columns, rows)?;
         let mut file = self.open.lock();
         let (writer, _) = file
             .as_mut()
