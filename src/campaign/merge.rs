@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::{Context as _, bail};
 
 use super::provenance::Provenance;
-use super::results::ResultsReader;
+use super::reader::ResultsReader;
 use super::stats::{CampaignSummary, StatsBuilder};
 use super::writer::ResultsWriter;
 use crate::output::Output;

@@ -1,19 +1,17 @@
 //! The results file's rows: one per run × controller × channel, as Arrow batches for Parquet
-//! (`writer` writes them), and read back, batch by batch, to merge shards. Its columns are
-//! defined once, in [`COLUMNS`]: the schema, the writer and the reader all go by that table.
+//! (`writer` writes them, `reader` reads them back). Its columns are defined once, in
+//! [`COLUMNS`]: the schema, the writer and the reader all go by that table.
 
-use std::fs::File;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-use super::provenance::Provenance;
 use super::runs::RunResult;
 use super::spec::Campaign;
 use crate::channel::Channel;
+use crate::control::Law;
+use crate::scenario::ControllerSpec;
 
 /// One run × controller × channel.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,8 +21,8 @@ pub struct Row {
     /// One per varied column, in the campaign's order.
     pub values: Vec<f64>,
     pub controller: String,
-    pub law: String,
-    pub channel: String,
+    pub law: Law,
+    pub channel: Channel,
     /// Why the run's scenario was rejected; then every metric is none.
     pub rejected: Option<String>,
     pub metrics: Option<Metrics>,
@@ -78,14 +76,34 @@ pub fn rows(campaign: &Campaign, result: &RunResult) -> Vec<Row> {
                 seed: spec.seed,
                 values: spec.values.clone(),
                 controller: controller.name.clone(),
-                law: controller.controller.law.name().to_owned(),
-                channel: channel.name().to_owned(),
+                law: law_of(controller),
+                channel,
                 rejected: result.outcome.as_ref().err().cloned(),
                 metrics,
             });
         }
     }
     rows
+}
+
+/// The law of a controller of a campaign's base scenario.
+fn law_of(controller: &ControllerSpec) -> Law {
+    controller.controller.law
+}
+
+/// A law by the name the file holds (the scenario file's own name for it).
+fn law_named(name: &str) -> Result<Law, String> {
+    use serde::de::value::{Error, StrDeserializer};
+    serde::Deserialize::deserialize(StrDeserializer::<Error>::new(name)).map_err(|e| format!("its law {name:?}: {e}"))
+}
+
+/// A channel by its name.
+fn channel_named(name: &str) -> Result<Channel, String> {
+    let names = Channel::ALL.map(Channel::name).join(", ");
+    Channel::ALL
+        .into_iter()
+        .find(|c| c.name() == name)
+        .ok_or_else(|| format!("its channel {name:?} is none of {names}"))
 }
 
 /// How a results column holds its values and reaches them in a [`Row`]: how to get a row's value
@@ -103,8 +121,8 @@ enum Access {
 
 /// One column of the results file.
 #[derive(Clone, Copy)]
-struct Column<'a> {
-    name: &'a str,
+pub(super) struct Column<'a> {
+    pub name: &'a str,
     nullable: bool,
     access: Access,
 }
@@ -158,11 +176,11 @@ macro_rules! metric {
 }
 
 /// Where the varied columns go in [`COLUMNS`]: after run and seed.
-const VARIED_AT: usize = 2;
+pub(super) const VARIED_AT: usize = 2;
 
 /// Every column of the results file but the varied ones, which go at [`VARIED_AT`], named by
 /// their field (`Campaign::columns`), one f64 each.
-static COLUMNS: [Column; 19] = [
+pub(super) static COLUMNS: [Column; 19] = [
     column("run", false, Access::U64(|r| r.run, |r, v| r.run = v)),
     column("seed", false, Access::U64(|r| r.seed, |r, v| r.seed = v)),
     column(
@@ -179,23 +197,14 @@ static COLUMNS: [Column; 19] = [
     column(
         "law",
         false,
-        Access::Str(
-            |r| Some(&r.law),
-            |r, v| {
-                r.law = v.to_owned();
-                Ok(())
-            },
-        ),
+        Access::Str(|r| Some(r.law.name()), |r, v| law_named(v).map(|law| r.law = law)),
     ),
     column(
         "channel",
         false,
         Access::Str(
-            |r| Some(&r.channel),
-            |r, v| {
-                r.channel = v.to_owned();
-                Ok(())
-            },
+            |r| Some(r.channel.name()),
+            |r, v| channel_named(v).map(|channel| r.channel = channel),
         ),
     ),
     column(
@@ -225,7 +234,7 @@ static COLUMNS: [Column; 19] = [
 ];
 
 /// The columns of a file with these varied columns, in order.
-fn layout(varied: &[String]) -> Vec<Column<'_>> {
+pub(super) fn layout(varied: &[String]) -> Vec<Column<'_>> {
     let varied = varied.iter().enumerate().map(|(k, name)| Column {
         name,
         nullable: false,
@@ -241,21 +250,22 @@ fn layout(varied: &[String]) -> Vec<Column<'_>> {
 }
 
 /// A row with `varied` values and nothing set: what the reader sets a file's values into.
-fn blank(varied: usize) -> Row {
+pub(super) fn blank(varied: usize) -> Row {
     Row {
         run: 0,
         seed: 0,
         values: vec![0.0; varied],
         controller: String::new(),
-        law: String::new(),
-        channel: String::new(),
+        // Both set from every row of a file (they may not be null).
+        law: Law::Smc,
+        channel: Channel::Roll,
         rejected: None,
         metrics: None,
     }
 }
 
 impl Column<'_> {
-    fn data_type(&self) -> DataType {
+    pub(super) fn data_type(&self) -> DataType {
         match self.access {
             Access::U64(..) => DataType::UInt64,
             Access::Varied(_) | Access::F64(..) => DataType::Float64,
@@ -276,7 +286,7 @@ impl Column<'_> {
     }
 
     /// Set this column's values, from `array`, into `rows`; or say why it is not this column.
-    fn read(&self, array: &dyn Array, rows: &mut [Row]) -> Result<(), String> {
+    pub(super) fn read(&self, array: &dyn Array, rows: &mut [Row]) -> Result<(), String> {
         if !self.nullable && array.null_count() > 0 {
             return Err(format!("its column {} has nulls", self.name));
         }
@@ -324,69 +334,4 @@ pub fn schema(varied: &[String]) -> SchemaRef {
 pub(super) fn batch(schema: &SchemaRef, varied: &[String], rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
     let arrays = layout(varied).iter().map(|c| c.array(rows)).collect();
     Ok(RecordBatch::try_new(schema.clone(), arrays)?)
-}
-
-/// A results file opened for reading: what it holds, and its rows batch by batch.
-pub struct ResultsReader {
-    pub provenance: Option<Provenance>,
-    /// The names of the varied columns.
-    pub columns: Vec<String>,
-    batches: parquet::arrow::arrow_reader::ParquetRecordBatchReader,
-    path: PathBuf,
-}
-
-/// Why `path` cannot be read as results.
-fn not_ours(path: &Path, why: &str) -> parquet::errors::ParquetError {
-    parquet::errors::ParquetError::General(format!("{}: not a quadviz results file ({why})", path.display()))
-}
-
-impl ResultsReader {
-    pub fn open(path: &Path) -> parquet::errors::Result<Self> {
-        let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path)?)?;
-        let names: Vec<String> = builder.schema().fields().iter().map(|f| f.name().clone()).collect();
-        let varied = names
-            .len()
-            .checked_sub(COLUMNS.len())
-            .ok_or_else(|| not_ours(path, "too few columns"))?;
-        let columns = names[VARIED_AT..VARIED_AT + varied].to_vec();
-        if layout(&columns)
-            .iter()
-            .map(|c| c.name)
-            .ne(names.iter().map(String::as_str))
-        {
-            return Err(not_ours(path, "other columns"));
-        }
-        let provenance = Provenance::of(builder.metadata().file_metadata(), path)?;
-        Ok(Self {
-            provenance,
-            columns,
-            batches: builder.build()?,
-            path: path.to_owned(),
-        })
-    }
-
-    /// The next batch of rows; none at the end.
-    pub fn next_rows(&mut self) -> parquet::errors::Result<Option<Vec<Row>>> {
-        let Some(batch) = self.batches.next() else {
-            return Ok(None);
-        };
-        let batch = batch?;
-        let mut rows = vec![blank(self.columns.len()); batch.num_rows()];
-        for (column, array) in layout(&self.columns).iter().zip(batch.columns()) {
-            column
-                .read(array.as_ref(), &mut rows)
-                .map_err(|why| not_ours(&self.path, &why))?;
-        }
-        Ok(Some(rows))
-    }
-}
-
-/// Every row of a results file, and the names of its varied columns.
-pub fn read(path: &Path) -> parquet::errors::Result<(Vec<String>, Vec<Row>)> {
-    let mut reader = ResultsReader::open(path)?;
-    let mut rows = Vec::new();
-    while let Some(batch) = reader.next_rows()? {
-        rows.extend(batch);
-    }
-    Ok((reader.columns, rows))
 }

@@ -6,11 +6,12 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
 use super::results::Row;
 use super::sample::{SAMPLE, Sample};
 use crate::channel::Channel;
+use crate::control::Law;
 
 /// z of a two-sided 95 % interval.
 const Z95: f64 = 1.959_963_984_540_054;
@@ -35,7 +36,8 @@ pub struct CampaignSummary {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControllerStats {
     pub name: String,
-    pub law: String,
+    #[serde(serialize_with = "law_name")]
+    pub law: Law,
     /// Runs simulated (not rejected).
     pub runs: u64,
     /// Runs in which some channel left its bounds, or the controller stopped on a fault (its
@@ -49,13 +51,15 @@ pub struct ControllerStats {
     /// The least margin over every run and channel, channel units, and where.
     pub worst_margin: Option<f64>,
     pub worst_run: Option<u64>,
-    pub worst_channel: Option<String>,
+    #[serde(serialize_with = "maybe_channel_name")]
+    pub worst_channel: Option<Channel>,
     pub channels: Vec<ChannelStats>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChannelStats {
-    pub channel: String,
+    #[serde(serialize_with = "channel_name")]
+    pub channel: Channel,
     /// s; none when more than that share of the runs never settled.
     pub settling_median: Option<f64>,
     pub settling_p95: Option<f64>,
@@ -75,28 +79,39 @@ struct RunSoFar {
     run: u64,
     violated: bool,
     faulted: bool,
-    /// The least margin, and its channel's index.
+    /// The least margin, and its channel.
     margin: f64,
-    channel: usize,
+    channel: Channel,
 }
 
 /// What the summary keeps of one controller's rows: counters, the worst run, and the settling
 /// times and TVs for their quantiles (16 bytes per run and channel, up to [`SAMPLE`] runs), so
 /// that a campaign's memory is bounded whatever its runs. A run's rows come together (one process writes them so, and a
 /// merge sorts by run).
-#[derive(Default)]
 struct Gathered {
-    law: String,
+    law: Law,
     runs: u64,
     violations: u64,
     faults: u64,
     current: Option<RunSoFar>,
     worst: Option<RunSoFar>,
     /// Per channel, in [`Channel::ALL`] order.
-    channels: BTreeMap<usize, ChannelGathered>,
+    channels: BTreeMap<Channel, ChannelGathered>,
 }
 
 impl Gathered {
+    fn new(law: Law) -> Self {
+        Self {
+            law,
+            runs: 0,
+            violations: 0,
+            faults: 0,
+            current: None,
+            worst: None,
+            channels: BTreeMap::new(),
+        }
+    }
+
     /// Count the run in progress.
     fn close_run(&mut self) {
         if let Some(done) = self.current.take() {
@@ -116,7 +131,6 @@ impl Gathered {
 /// One channel's rows: each run's settling time (∞ for never) and TV, sampled beyond
 /// [`SAMPLE`] runs, and the exact count of runs that never settled.
 struct ChannelGathered {
-    name: String,
     runs: Sample<(f64, f64)>,
     never_settled: u64,
 }
@@ -143,8 +157,10 @@ impl StatsBuilder {
         if !self.order.contains(&row.controller) {
             self.order.push(row.controller.clone());
         }
-        let g = self.gathered.entry(row.controller.clone()).or_default();
-        g.law.clone_from(&row.law);
+        let g = self
+            .gathered
+            .entry(row.controller.clone())
+            .or_insert_with(|| Gathered::new(row.law));
         let Some(m) = &row.metrics else {
             if let Some(reason) = &row.rejected
                 && first_row_of_run
@@ -156,10 +172,6 @@ impl StatsBuilder {
             }
             return;
         };
-        let index = Channel::ALL
-            .iter()
-            .position(|c| c.name() == row.channel)
-            .unwrap_or(Channel::ALL.len());
         if g.current.is_some_and(|c| c.run != row.run) {
             g.close_run();
         }
@@ -168,15 +180,14 @@ impl StatsBuilder {
             violated: false,
             faulted: false,
             margin: f64::INFINITY,
-            channel: index,
+            channel: row.channel,
         });
         current.violated |= !m.constraint_held || m.fault.is_some();
         current.faulted |= m.fault.is_some();
         if m.margin < current.margin {
-            (current.margin, current.channel) = (m.margin, index);
+            (current.margin, current.channel) = (m.margin, row.channel);
         }
-        let channel = g.channels.entry(index).or_insert_with(|| ChannelGathered {
-            name: row.channel.clone(),
+        let channel = g.channels.entry(row.channel).or_insert_with(|| ChannelGathered {
             runs: Sample::default(),
             never_settled: 0,
         });
@@ -200,13 +211,10 @@ impl StatsBuilder {
             .map(|name| {
                 let g = &self.gathered[name];
                 let (n, violations) = (g.runs, g.violations);
-                let worst = g.worst.map(|w| {
-                    let channel = g.channels.get(&w.channel).map_or(String::new(), |c| c.name.clone());
-                    (w.run, w.margin, channel)
-                });
+                let worst = g.worst.map(|w| (w.run, w.margin, w.channel));
                 ControllerStats {
                     name: name.clone(),
-                    law: g.law.clone(),
+                    law: g.law,
                     runs: n,
                     violations,
                     faults: g.faults,
@@ -217,13 +225,13 @@ impl StatsBuilder {
                     worst_channel: worst.map(|w| w.2),
                     channels: g
                         .channels
-                        .values()
-                        .map(|channel| {
+                        .iter()
+                        .map(|(&name, channel)| {
                             let finite = |v: f64| v.is_finite().then_some(v);
                             let settling: Vec<f64> = channel.runs.values().map(|v| v.0).collect();
                             let tv: Vec<f64> = channel.runs.values().map(|v| v.1).collect();
                             ChannelStats {
-                                channel: channel.name.clone(),
+                                channel: name,
                                 settling_median: finite(quantile(&settling, 0.5)),
                                 settling_p95: finite(quantile(&settling, 0.95)),
                                 never_settled: channel.never_settled,
@@ -246,6 +254,19 @@ impl StatsBuilder {
             partial,
         }
     }
+}
+
+/// The summary writes a law, and a channel, by its name.
+fn law_name<S: Serializer>(law: &Law, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(law.name())
+}
+
+fn channel_name<S: Serializer>(channel: &Channel, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(channel.name())
+}
+
+fn maybe_channel_name<S: Serializer>(channel: &Option<Channel>, s: S) -> Result<S::Ok, S::Error> {
+    channel.map(Channel::name).serialize(s)
 }
 
 /// The 95 % Wilson score interval of k successes in n trials ([0, 1] for none).
@@ -326,7 +347,7 @@ impl CampaignSummary {
                     out,
                     "{:<16} {:<8} {:>11} {:>11} {:>7} {:>12.4} {:>12.4}",
                     c.name,
-                    ch.channel,
+                    ch.channel.name(),
                     opt(ch.settling_median),
                     opt(ch.settling_p95),
                     ch.never_settled,

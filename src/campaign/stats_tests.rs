@@ -21,8 +21,8 @@ fn memory_is_bounded_whatever_the_runs() {
             seed: 0,
             values: vec![],
             controller: "SMC".into(),
-            law: "smc".into(),
-            channel: "roll".into(),
+            law: Law::Smc,
+            channel: Channel::Roll,
             rejected: None,
             metrics: Some(crate::campaign::Metrics {
                 max_abs_output: 0.1,
@@ -41,7 +41,7 @@ fn memory_is_bounded_whatever_the_runs() {
             }),
         });
     }
-    let channel = &builder.gathered["SMC"].channels[&0];
+    let channel = &builder.gathered["SMC"].channels[&Channel::Roll];
     assert_eq!(
         channel.runs.values().count(),
         SAMPLE,

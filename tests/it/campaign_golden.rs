@@ -48,8 +48,8 @@ fn row_json(columns: &[String], row: &Row) -> Value {
         "seed": row.seed,
         "values": values,
         "controller": row.controller,
-        "law": row.law,
-        "channel": row.channel,
+        "law": row.law.name(),
+        "channel": row.channel.name(),
         "rejected": row.rejected,
         "metrics": metrics,
     })

@@ -275,7 +275,7 @@ fn each_kept_worst_run_alone_gives_its_rows_figures_exactly() {
             for (j, row) in run_rows.iter().enumerate() {
                 let block = channel_block(&alone, 4 * c + j);
                 assert!(
-                    block.starts_with(&format!("\"channel\": \"{}\"", row.channel)),
+                    block.starts_with(&format!("\"channel\": \"{}\"", row.channel.name())),
                     "{block}"
                 );
                 let m = row.metrics.as_ref().unwrap();
@@ -295,7 +295,7 @@ fn each_kept_worst_run_alone_gives_its_rows_figures_exactly() {
                     assert!(
                         block.contains(&format!("{line},")) || block.contains(&format!("{line}\n")),
                         "{controller} {k}, {}: the row's {line} is not in the run alone:\n{block}",
-                        row.channel
+                        row.channel.name()
                     );
                 }
                 least = least.min(m.margin);
