@@ -5,6 +5,7 @@ mod common;
 mod golden;
 
 mod campaign_distributions;
+mod campaign_fuzz;
 mod campaign_golden;
 mod campaigns;
 mod deploy;
