@@ -4,9 +4,10 @@
 //! A campaign file (`spec`) names the fields that vary (`fields`) and how (`distribution`); each
 //! run's values come from (campaign seed, run index) only (`runs`), so that the rows (`results`)
 //! and the summary (`stats`, computed from the rows alone) are the same whatever the thread
-//! count, the shard count or the order in which the runs go (`execute`). Each results file says which campaign and
-//! which shard it holds (`provenance`), so that `merge` takes only a whole set of shards; a
-//! hard stop finishes the file with the runs already done (`writer`).
+//! count, the shard count or the order in which the runs go (`execute`). Each results file says
+//! which campaign and which shard it holds (`provenance`), so that `merge` takes only a whole set
+//! of shards (read back by `reader`); a hard stop finishes the file with the runs already done
+//! (`writer`).
 
 mod distribution;
 mod execute;

@@ -166,20 +166,21 @@ impl Campaign {
         let fields = FieldSet::new(&base_document, &base);
         let mut variations = Vec::with_capacity(raw.vary.len());
         for (i, vary) in raw.vary.iter().enumerate() {
-            let at = |key: &str| root.clone().key("vary").index(i).key(key);
+            let entry_at = root.clone().key("vary").index(i);
+            let at = |key: &str| entry_at.clone().key(key);
+            // serde read this entry as a table.
             let entry = document
                 .get("vary")
                 .and_then(|v| v.get(i))
                 .and_then(Item::as_table_like)
-                .ok_or_else(|| fail(at("field"), "a [[vary]] entry is a table".into()))?;
-            let distribution =
-                distribution::read(entry, &root.clone().key("vary").index(i), MAX_RUNS).map_err(|r| {
-                    let error = match r.key_offset {
-                        Some(offset) => locator.at(offset, r.at.to_string(), r.message),
-                        None => locator.field(&r.at, r.message),
-                    };
-                    invalid(error.of_kind(r.kind))
-                })?;
+                .ok_or_else(|| fail(entry_at.clone(), "a [[vary]] entry is a table".into()))?;
+            let distribution = distribution::read(entry, &entry_at, MAX_RUNS).map_err(|r| {
+                let error = match r.key_offset {
+                    Some(offset) => locator.at(offset, r.at.to_string(), r.message),
+                    None => locator.field(&r.at, r.message),
+                };
+                invalid(error.of_kind(r.kind))
+            })?;
             let targets = fields
                 .targets(&vary.field)
                 .map_err(|message| invalid(locator.field(&at("field"), message).of_kind(Problem::Format)))?;
