@@ -54,6 +54,14 @@ const BATCH: u64 = 256;
 
 /// Run this shard of `campaign`, writing its rows to `options.out`.
 pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result<CampaignReport> {
+    // Each run is made from the campaign's scenario document, which can hold only the file's
+    // own controllers: one added in code would have rows but never fly.
+    if let Some(added) = campaign.base.controllers.iter().find(|c| c.design.sliding().is_none()) {
+        anyhow::bail!(
+            "controller \"{}\" was added in code: a campaign flies the controllers its scenario file gives",
+            added.name
+        );
+    }
     let started = Instant::now();
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = options.threads {

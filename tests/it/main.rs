@@ -4,6 +4,8 @@ mod common;
 #[path = "../support/golden.rs"]
 mod golden;
 
+mod campaign_distributions;
+mod campaign_fuzz;
 mod campaign_golden;
 mod campaigns;
 mod custom_controller;
