@@ -21,8 +21,8 @@ pub(super) struct Plant {
     pub motors: Motors,
 }
 
-/// What a control sample gives every controller: the references and barriers now and, with
-/// imperfect sensors, the sensor model and this sample's noise and bias.
+/// What a control sample gives every controller: the time, the references and corridors now and,
+/// with imperfect sensors, the sensors and this sample's noise and bias.
 pub(super) struct ControlSample<'a> {
     /// s.
     pub time: f64,
