@@ -59,6 +59,15 @@ impl Disturbance {
     pub fn bound(&self) -> f64 {
         self.constant.abs() + self.amplitude.abs() + self.noise.abs() + self.gust.map_or(0.0, |g| g.magnitude.abs())
     }
+
+    /// A bound on |δ̇|: |amplitude · omega|, or infinite when δ jumps (noise, a gust).
+    pub fn rate_bound(&self) -> f64 {
+        if self.noise != 0.0 || self.gust.is_some_and(|g| g.magnitude != 0.0) {
+            f64::INFINITY
+        } else {
+            (self.amplitude * self.omega).abs()
+        }
+    }
 }
 
 /// δ for all four channels: the deterministic parts are evaluated at the RK4 stage points, the

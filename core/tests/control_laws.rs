@@ -18,13 +18,10 @@ const SUBSTEPS: usize = 10;
 fn law(law: Law, disturbance_term: DisturbanceTerm) -> SlidingLaw {
     SlidingLaw {
         law,
-        gains: Gains {
-            c1: 2.0,
-            kappa: 5.0,
-            l_delta: 1.0,
-        },
+        gains: Gains::paper(2.0, 5.0, 1.0),
         disturbance_term,
         signed_barrier_term: false,
+        twisting: 0.0,
     }
 }
 

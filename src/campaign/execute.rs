@@ -56,7 +56,7 @@ const BATCH: u64 = 256;
 pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result<CampaignReport> {
     // Each run is made from the campaign's scenario document, which can hold only the file's
     // own controllers: one added in code would have rows but never fly.
-    if let Some(added) = campaign.base.controllers.iter().find(|c| c.design.sliding().is_none()) {
+    if let Some(added) = campaign.base.controllers.iter().find(|c| c.design.law().is_none()) {
         anyhow::bail!(
             "controller \"{}\" was added in code: a campaign flies the controllers its scenario file gives",
             added.name

@@ -112,7 +112,7 @@ mod tests {
             error.contains("not a quadviz results file (its channel \"rol\" is none of roll, pitch, yaw, altitude)"),
             "{error}"
         );
-        let error = rows(&file_with("law", "pid")).unwrap_err().to_string();
-        assert!(error.contains("its law \"pid\": unknown variant `pid`"), "{error}");
+        let error = rows(&file_with("law", "lqr")).unwrap_err().to_string();
+        assert!(error.contains("its law \"lqr\": unknown variant `lqr`"), "{error}");
     }
 }

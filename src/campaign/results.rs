@@ -86,14 +86,13 @@ pub fn rows(campaign: &Campaign, result: &RunResult) -> Vec<Row> {
     rows
 }
 
-/// The law of a controller of a campaign's base scenario: a scenario file's, so one of the
-/// sliding laws ([`super::execute`] refuses a base with a controller of a library user's own).
+/// The law of a controller of a campaign's base scenario: a scenario file's ([`super::execute`]
+/// refuses a base with a controller of a library user's own).
 fn law_of(controller: &ControllerSpec) -> Law {
     controller
         .design
-        .sliding()
+        .law()
         .expect("execute refuses bases with custom controllers")
-        .law
 }
 
 /// A law by the name the file holds (the scenario file's own name for it).

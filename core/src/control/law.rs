@@ -12,6 +12,12 @@ pub enum Law {
     Smc,
     /// SMC with a barrier Lyapunov function, eq. 31.
     SmcBlf,
+    /// Boundary-layer SMC: v = κ sat(σ/φ), continuous, ultimately |σ| ≤ φ L_δ/κ.
+    SmcSat,
+    /// The super-twisting algorithm: v = k1 |σ|^½ sgn σ − w, ẇ = −k2 sgn σ (w is state).
+    SuperTwisting,
+    /// A PID on each channel's error, through the model's f and g (not a sliding law).
+    Pid,
 }
 
 impl Law {
@@ -19,7 +25,15 @@ impl Law {
         match self {
             Law::Smc => "smc",
             Law::SmcBlf => "smc-blf",
+            Law::SmcSat => "smc-sat",
+            Law::SuperTwisting => "super-twisting",
+            Law::Pid => "pid",
         }
+    }
+
+    /// Whether this is one of the sliding laws [`SlidingLaw`] implements (all but `pid`).
+    pub fn is_sliding(self) -> bool {
+        self != Law::Pid
     }
 }
 
@@ -34,7 +48,8 @@ pub enum DisturbanceTerm {
     Sign,
 }
 
-/// Gains of one channel's law.
+/// Gains of one channel's sliding law: the paper's c1, κ, L_δ, and the parameters of the laws
+/// that extend it (each law reads the ones it needs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
     /// Sliding-surface slope c1 of σ = c1 η1 + η2, 1/s.
@@ -43,6 +58,44 @@ pub struct Gains {
     pub kappa: f64,
     /// Disturbance bound L_δ ≥ |δ|, channel acceleration units.
     pub l_delta: f64,
+    /// smc-sat's boundary-layer width φ on σ, channel rate units (rad/s or m/s).
+    pub phi: f64,
+    /// super-twisting's k1 on |σ|^½ sgn σ, (channel rate units)^½/s.
+    pub k1: f64,
+    /// super-twisting's k2 on sgn σ in ẇ, channel acceleration units per s (rad/s³ or m/s³).
+    pub k2: f64,
+    /// super-twisting's bound L ≥ |δ̇| on the disturbance's rate, rad/s³ or m/s³.
+    pub l_rate: f64,
+}
+
+impl Gains {
+    /// φ, rad/s or m/s: with κ = 5 and L_δ = 1, |σ| ends within 0.02 and |η1| within 0.01.
+    pub const DEFAULT_PHI: f64 = 0.1;
+    /// L, rad/s³ or m/s³: the paper's δ = sin t has |δ̇| ≤ 1.
+    pub const DEFAULT_L_RATE: f64 = 1.0;
+    /// k2 = 4 L: above L with room for sampling (Levant 1998: k2 > L).
+    pub const DEFAULT_K2: f64 = 4.0;
+    /// k1 = 3: k1² = 9 ≥ 4 L (k2 + L)/(k2 − L) = 20/3 (Levant 1998).
+    pub const DEFAULT_K1: f64 = 3.0;
+
+    /// The paper's three gains, with the other laws' parameters at their defaults.
+    pub const fn paper(c1: f64, kappa: f64, l_delta: f64) -> Self {
+        Self {
+            c1,
+            kappa,
+            l_delta,
+            phi: Self::DEFAULT_PHI,
+            k1: Self::DEFAULT_K1,
+            k2: Self::DEFAULT_K2,
+            l_rate: Self::DEFAULT_L_RATE,
+        }
+    }
+
+    /// The least k1 the super-twisting condition allows for k2 and L (k2 > L):
+    /// √(4 L (k2 + L)/(k2 − L)) (Levant 1998, the sufficient condition for |δ̇| ≤ L).
+    pub fn least_k1(&self) -> f64 {
+        (4.0 * self.l_rate * (self.k2 + self.l_rate) / (self.k2 - self.l_rate)).sqrt()
+    }
 }
 
 /// Tracking errors of one channel at one instant: η1 = y − y_d, η2 = ẏ − ẏ_d, σ = c1 η1 + η2.
@@ -106,8 +159,14 @@ pub fn sgn(v: f64) -> f64 {
     }
 }
 
+/// sat(x): x clamped to [−1, 1].
+pub fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
 /// One channel's sliding law: u = (−c1 η2 − f + ÿ_d − v) / g, which makes σ̇ = −v + δ. The
-/// barrier (SMC-BLF only) is given with each sample, as it may move.
+/// barrier (SMC-BLF only) is given with each sample, as it may move; so is super-twisting's
+/// integral term w, which the controller keeps as state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlidingLaw {
     pub law: Law,
@@ -115,16 +174,29 @@ pub struct SlidingLaw {
     pub disturbance_term: DisturbanceTerm,
     /// Reproduce the printed eq. 31's signed η1 in the barrier term (docs/model.md, item 4).
     pub signed_barrier_term: bool,
+    /// Super-twisting's w at this sample, channel acceleration units (unused by the others).
+    pub twisting: f64,
 }
 
 impl SlidingLaw {
-    /// The robust term v: κ sgn σ for SMC; for SMC-BLF, with k the barrier on η1's side,
-    /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ.
+    /// The robust term v: κ sgn σ for SMC; κ sat(σ/φ) for smc-sat; k1 |σ|^½ sgn σ − w for
+    /// super-twisting (σ̇ = −k1 |σ|^½ sgn σ + w + δ); for SMC-BLF, with k the barrier on η1's side,
+    /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ. `pid` has
+    /// none (it is not a sliding law): 0.
     pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
-        let Gains { kappa, l_delta, .. } = self.gains;
+        let Gains {
+            kappa,
+            l_delta,
+            phi,
+            k1,
+            ..
+        } = self.gains;
         let s = sgn(e.sigma);
         match self.law {
             Law::Smc => Ok(kappa * s),
+            Law::SmcSat => Ok(kappa * sat(e.sigma / phi)),
+            Law::SuperTwisting => Ok(k1 * e.sigma.abs().sqrt() * s - self.twisting),
+            Law::Pid => Ok(0.0),
             Law::SmcBlf => {
                 let k = barrier.for_error(e.eta1);
                 let room = k * k - e.eta1 * e.eta1;
@@ -151,25 +223,49 @@ impl SlidingLaw {
         Ok((-self.gains.c1 * e.eta2 - f + ddy_d - self.robust_term(e, barrier)?) / g)
     }
 
-    /// The Lyapunov function of the law's proof: σ²/2 for SMC (eq. 26), eq. 33–35 for SMC-BLF.
-    /// Infinite outside the barrier.
+    /// The rate of super-twisting's w at this sample: −k2 sgn σ, channel acceleration units per s.
+    pub fn twisting_rate(&self, e: &Errors) -> f64 {
+        -self.gains.k2 * sgn(e.sigma)
+    }
+
+    /// The Lyapunov function of the law's proof: σ²/2 for SMC and smc-sat (eq. 26; and, for the
+    /// others, σ²/2 all the same), eq. 33–35 for SMC-BLF. Infinite outside the barrier.
     pub fn lyapunov(&self, e: &Errors, barrier: &Barrier) -> f64 {
         match self.law {
-            Law::Smc => 0.5 * e.sigma * e.sigma,
+            Law::Smc | Law::SmcSat | Law::SuperTwisting | Law::Pid => 0.5 * e.sigma * e.sigma,
             Law::SmcBlf => e.sigma.abs() + barrier_potential(e.eta1, barrier),
         }
     }
 
     /// The theorem's bound on the time to reach σ = 0 from `e0`, s: eq. 30 as docs/model.md states it
     /// for SMC, √2|σ0|/(κ − L_δ); eq. 46 for SMC-BLF, (√2/κ) √(|σ0| + ½ ln(k²/(k² − η10²))).
-    pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> f64 {
+    /// None for the others: smc-sat need never reach σ = 0 (it reaches the layer |σ| ≤ φ within
+    /// (|σ0| − φ)⁺/(κ − L_δ), see [`Self::layer_reaching_bound`]), and super-twisting's
+    /// finite-time bound depends on constants its sufficient condition does not give.
+    pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> Option<f64> {
         let Gains { kappa, l_delta, .. } = self.gains;
         match self.law {
-            Law::Smc => std::f64::consts::SQRT_2 * e0.sigma.abs() / (kappa - l_delta),
+            Law::Smc => Some(std::f64::consts::SQRT_2 * e0.sigma.abs() / (kappa - l_delta)),
             Law::SmcBlf => {
-                std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt()
+                Some(std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt())
             }
+            Law::SmcSat | Law::SuperTwisting | Law::Pid => None,
         }
+    }
+
+    /// smc-sat: outside the layer σ̇ = −κ sgn σ + δ, so d|σ|/dt ≤ −(κ − L_δ) and |σ| ≤ φ within
+    /// (|σ0| − φ)⁺/(κ − L_δ), s. Inside it σ̇ = −(κ/φ) σ + δ, so |σ| ends within φ L_δ/κ
+    /// ([`Self::layer_bound`]).
+    pub fn layer_reaching_bound(&self, e0: &Errors) -> f64 {
+        let Gains {
+            kappa, l_delta, phi, ..
+        } = self.gains;
+        (e0.sigma.abs() - phi).max(0.0) / (kappa - l_delta)
+    }
+
+    /// smc-sat's ultimate bound on |σ| for |δ| ≤ L_δ < κ: φ L_δ/κ, channel rate units.
+    pub fn layer_bound(&self) -> f64 {
+        self.gains.phi * self.gains.l_delta / self.gains.kappa
     }
 }
 

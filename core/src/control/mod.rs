@@ -1,15 +1,18 @@
 //! Controllers: anything that turns an [`Observation`] into a [`Decision`] at the control rate,
-//! behind one trait. The paper's SMC and SMC-BLF are one implementation of it
-//! ([`SlidingController`]); yours is another (see `examples/custom_controller.rs`).
+//! behind one trait. The sliding laws (the paper's SMC and SMC-BLF, smc-sat, super-twisting) are
+//! one implementation of it ([`SlidingController`]), the PID another ([`PidController`]); yours
+//! is another still (see `examples/custom_controller.rs`).
 //!
 //! A controller declares what the recorder and the summary show of it: the [`Signal`]s it
 //! records per channel (σ and V for the sliding laws) and, if it drives a sliding surface to zero,
 //! its slope and the law's own bound on the reaching time. Nothing downstream names a law.
 
 mod law;
+mod pid;
 mod sliding;
 
-pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, sgn};
+pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, sat, sgn};
+pub use pid::{PidController, PidGains};
 pub use sliding::{Equations, SlidingController};
 
 use std::fmt;
@@ -141,11 +144,13 @@ pub trait Controller: Send {
 /// Makes a fresh controller for each run.
 pub type Factory = Arc<dyn Fn() -> Box<dyn Controller> + Send + Sync>;
 
-/// What a scenario's controller is: one of the paper's sliding laws, given as data in the
-/// scenario file, or one brought by a library user.
+/// What a scenario's controller is: one of the laws a scenario file names (a sliding law, or the
+/// PID), given as data, or one brought by a library user. The designs hold fresh controllers
+/// (no state yet): each run flies a clone.
 #[derive(Clone)]
 pub enum Design {
     Sliding(SlidingController),
+    Pid(PidController),
     Custom(Factory),
 }
 
@@ -154,14 +159,24 @@ impl Design {
     pub fn build(&self) -> Box<dyn Controller> {
         match self {
             Design::Sliding(sliding) => Box::new(sliding.clone()),
+            Design::Pid(pid) => Box::new(pid.clone()),
             Design::Custom(make) => make(),
         }
     }
 
-    /// The paper's controller, if this is one.
+    /// The sliding controller, if this is one.
     pub fn sliding(&self) -> Option<&SlidingController> {
         match self {
             Design::Sliding(sliding) => Some(sliding),
+            Design::Pid(_) | Design::Custom(_) => None,
+        }
+    }
+
+    /// The scenario file's law, if this design is a file's (none for a library user's own).
+    pub fn law(&self) -> Option<Law> {
+        match self {
+            Design::Sliding(sliding) => Some(sliding.law),
+            Design::Pid(_) => Some(Law::Pid),
             Design::Custom(_) => None,
         }
     }
@@ -171,6 +186,7 @@ impl fmt::Debug for Design {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Design::Sliding(sliding) => f.debug_tuple("Sliding").field(sliding).finish(),
+            Design::Pid(pid) => f.debug_tuple("Pid").field(pid).finish(),
             Design::Custom(make) => write!(f, "Custom({})", make().law()),
         }
     }
@@ -181,6 +197,7 @@ impl PartialEq for Design {
     fn eq(&self, other: &Self) -> bool {
         match (self, other) {
             (Design::Sliding(a), Design::Sliding(b)) => a == b,
+            (Design::Pid(a), Design::Pid(b)) => a == b,
             (Design::Custom(a), Design::Custom(b)) => Arc::ptr_eq(a, b),
             _ => false,
         }

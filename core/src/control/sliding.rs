@@ -1,5 +1,6 @@
-//! The paper's controllers, SMC and SMC-BLF: one sliding law per channel, closing the loop
-//! through each channel's f and g.
+//! The sliding controllers: the paper's SMC and SMC-BLF, and the boundary-layer and
+//! super-twisting laws that extend them. One sliding law per channel, closing the loop through
+//! each channel's f and g.
 
 use serde::Deserialize;
 
@@ -24,21 +25,45 @@ pub enum Equations {
 /// differ only in their f, g and gains.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlidingController {
+    /// One of the sliding laws ([`Law::is_sliding`]).
     pub law: Law,
-    /// How SMC-BLF dominates the disturbance (ignored by SMC).
+    /// How SMC-BLF dominates the disturbance (ignored by the others).
     pub disturbance_term: DisturbanceTerm,
     pub equations: Equations,
     pub gains: PerChannel<Gains>,
+    /// Super-twisting's state: fresh (w = 0) in every new controller.
+    twisting: Twisting,
+}
+
+/// Super-twisting's integral term w per channel, integrated at the control period: at each
+/// sample w += −k2 sgn σ (t − t_prev) with the previous sample's σ (explicit Euler).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Twisting {
+    w: PerChannel<f64>,
+    /// The previous sample's time (s) and ẇ per channel.
+    previous: Option<(f64, PerChannel<f64>)>,
 }
 
 impl SlidingController {
-    /// The sliding law this controller applies to `channel`.
+    /// A fresh controller (super-twisting's w = 0) of sliding law `law`.
+    pub fn new(law: Law, disturbance_term: DisturbanceTerm, equations: Equations, gains: PerChannel<Gains>) -> Self {
+        Self {
+            law,
+            disturbance_term,
+            equations,
+            gains,
+            twisting: Twisting::default(),
+        }
+    }
+
+    /// The sliding law this controller applies to `channel`, with its current w.
     pub fn sliding_law(&self, channel: Channel) -> SlidingLaw {
         SlidingLaw {
             law: self.law,
             gains: self.gains[channel],
             disturbance_term: self.disturbance_term,
             signed_barrier_term: self.equations == Equations::Printed,
+            twisting: self.twisting.w[channel],
         }
     }
 
@@ -93,6 +118,16 @@ const BLF_SIGNALS: [Signal; 2] = [
     },
 ];
 
+/// Super-twisting's σ and its integral term w, in channel acceleration units.
+const TWISTING_SIGNALS: [Signal; 2] = [
+    SIGNALS[0],
+    Signal {
+        name: "twisting",
+        symbol: "w",
+        units: PerChannel::new(["rad/s²", "rad/s²", "rad/s²", "m/s²"]),
+    },
+];
+
 impl Controller for SlidingController {
     fn law(&self) -> &str {
         self.law.name()
@@ -100,8 +135,9 @@ impl Controller for SlidingController {
 
     fn signals(&self) -> &[Signal] {
         match self.law {
-            Law::Smc => &SIGNALS,
             Law::SmcBlf => &BLF_SIGNALS,
+            Law::SuperTwisting => &TWISTING_SIGNALS,
+            Law::Smc | Law::SmcSat | Law::Pid => &SIGNALS,
         }
     }
 
@@ -110,13 +146,19 @@ impl Controller for SlidingController {
     }
 
     fn reaching_bound(&self, channel: Channel, e0: &Errors, barrier: &Barrier) -> Option<f64> {
-        Some(self.sliding_law(channel).reaching_bound(e0, barrier))
+        self.sliding_law(channel).reaching_bound(e0, barrier)
     }
 
     /// The inputs for the state the controller sees, with its model's coefficients, the
     /// references, the barriers and the previous sample's Ωr (rad/s; Ωr depends on U, so using the
     /// current one would be an algebraic loop).
     fn command(&mut self, o: &Observation) -> Result<Decision, ControlFault> {
+        if let Some((time, rates)) = self.twisting.previous {
+            for channel in Channel::ALL {
+                self.twisting.w[channel] += rates[channel] * (o.time - time);
+            }
+        }
+        let mut rates = PerChannel::default();
         let mut inputs = Inputs::zeros();
         let mut signals = PerChannel::<[f64; super::MAX_SIGNALS]>::default();
         for channel in Channel::ALL {
@@ -130,7 +172,14 @@ impl Controller for SlidingController {
                 .input(&errors, f, g, reference.acceleration, barrier)
                 .map_err(|outside| ControlFault::Barrier(BarrierFault { channel, outside }))?;
             inputs.set_channel(channel, input);
-            signals[channel] = [errors.sigma, law.lyapunov(&errors, barrier), 0.0, 0.0];
+            signals[channel] = match self.law {
+                Law::SuperTwisting => [errors.sigma, law.twisting, 0.0, 0.0],
+                _ => [errors.sigma, law.lyapunov(&errors, barrier), 0.0, 0.0],
+            };
+            rates[channel] = law.twisting_rate(&errors);
+        }
+        if self.law == Law::SuperTwisting {
+            self.twisting.previous = Some((o.time, rates));
         }
         Ok(Decision {
             command: Command::Inputs(inputs),

@@ -103,11 +103,7 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         initial,
         constraint,
         narrowest_barrier,
-        gains: Gains {
-            c1: raw.gains.c1,
-            kappa: raw.gains.kappa,
-            l_delta: raw.gains.l_delta,
-        },
+        gains: Gains::paper(raw.gains.c1, raw.gains.kappa, raw.gains.l_delta),
         disturbance: raw.disturbance,
         sensor: raw.sensor,
         sensor_delay,

@@ -167,13 +167,46 @@ pub(super) struct RawGains {
     pub l_delta: f64,
 }
 
-/// A controller's own value for some of a channel's gains.
+/// A controller's own value for some of a channel's gains, and the parameters of the laws beyond
+/// the paper's (which only a controller gives: see `scenarios/reference.toml`).
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub(super) struct GainOverride {
     pub c1: Option<f64>,
     pub kappa: Option<f64>,
     pub l_delta: Option<f64>,
+    /// smc-sat.
+    pub phi: Option<f64>,
+    /// super-twisting.
+    pub k1: Option<f64>,
+    pub k2: Option<f64>,
+    pub l_rate: Option<f64>,
+    /// pid.
+    pub kp: Option<f64>,
+    pub ki: Option<f64>,
+    pub kd: Option<f64>,
+    pub i_limit: Option<f64>,
+}
+
+impl GainOverride {
+    /// The fields given, by name.
+    pub fn given(&self) -> impl Iterator<Item = &'static str> {
+        [
+            ("c1", self.c1),
+            ("kappa", self.kappa),
+            ("l_delta", self.l_delta),
+            ("phi", self.phi),
+            ("k1", self.k1),
+            ("k2", self.k2),
+            ("l_rate", self.l_rate),
+            ("kp", self.kp),
+            ("ki", self.ki),
+            ("kd", self.kd),
+            ("i_limit", self.i_limit),
+        ]
+        .into_iter()
+        .filter_map(|(name, value)| value.map(|_| name))
+    }
 }
 
 #[derive(Deserialize, Default)]

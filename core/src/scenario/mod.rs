@@ -9,6 +9,7 @@ mod checks;
 mod controllers;
 mod diagnostics;
 mod file;
+mod gains;
 mod names;
 mod read;
 mod validate;

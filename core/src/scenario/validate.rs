@@ -6,11 +6,12 @@ use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::checks::{Checked, Checks, round6};
 use super::controllers::PALETTE;
 use super::diagnostics::Locator;
-use super::file::{GainOverride, RawController, RawScenario};
+use super::file::{RawController, RawScenario};
+use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
 use super::names::check_name;
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario};
 use crate::channel::PerChannel;
-use crate::control::{Design, Gains, Law, SlidingController};
+use crate::control::{Design, Equations, Law, PidController, SlidingController};
 use crate::motors::Motors;
 use crate::plant::Vehicle;
 
@@ -229,66 +230,47 @@ fn validate_controller(
         path.clone().key("disturbance_term"),
         || "disturbance_term applies to law = \"smc-blf\" only".into(),
     )?;
+    checks.ensure(
+        rc.equations == Equations::Corrected || rc.law.is_sliding(),
+        path.clone().key("equations"),
+        || "equations = \"printed\" reproduces the paper's typos in its sliding laws: it does not apply to law = \"pid\"".into(),
+    )?;
     let model = rc.model.over(*plant);
     check_vehicle(checks, &model, path.clone().key("model"))?;
     let overrides = rc.gains.into_per_channel();
-    let gains = PerChannel::try_from_fn(|channel| {
-        let spec = &channels[channel];
-        let over: Option<&GainOverride> = overrides[channel].as_ref();
-        let base = spec.gains;
-        let gains = Gains {
-            c1: over.and_then(|o| o.c1).unwrap_or(base.c1),
-            kappa: over.and_then(|o| o.kappa).unwrap_or(base.kappa),
-            l_delta: over.and_then(|o| o.l_delta).unwrap_or(base.l_delta),
-        };
-        let gains_path = match over {
-            Some(_) => path.clone().key("gains").key(channel.name()),
-            None => FieldPath::default().key("channels").key(channel.name()).key("gains"),
-        };
-        check_gains(checks, &gains, rc.law, &gains_path)?;
-        let bound = spec.disturbance.bound();
-        if bound > gains.l_delta {
-            warnings.push(format!(
-                "{}: {} disturbance reaches {bound} but l_delta = {}: the finite-time guarantees assume |δ| ≤ L_δ",
-                rc.name,
-                channel.name(),
-                gains.l_delta
-            ));
+    for (channel, over) in overrides.iter() {
+        if let Some(over) = over {
+            check_fields(checks, rc.law, over, &path.clone().key("gains").key(channel.name()))?;
         }
-        Ok(gains)
-    })?;
+    }
+    let design = if rc.law.is_sliding() {
+        let gains = PerChannel::try_from_fn(|channel| {
+            let over = overrides[channel].as_ref();
+            let gains = sliding_gains(&channels[channel], over);
+            check_sliding(checks, &gains, rc.law, &gains_path(&path, channel, over))?;
+            warnings.extend(sliding_warnings(&rc.name, rc.law, &channels[channel], &gains, channel));
+            Ok(gains)
+        })?;
+        Design::Sliding(SlidingController::new(
+            rc.law,
+            rc.disturbance_term.unwrap_or_default(),
+            rc.equations,
+            gains,
+        ))
+    } else {
+        let gains = PerChannel::try_from_fn(|channel| {
+            let over = overrides[channel].as_ref();
+            let gains = pid_gains(over);
+            check_pid(checks, &gains, &gains_path(&path, channel, over))?;
+            Ok(gains)
+        })?;
+        Design::Pid(PidController::new(gains))
+    };
     Ok(ControllerSpec {
         name: rc.name,
         color: rc.color.map_or(PALETTE[i % PALETTE.len()], |c| c.0),
-        design: Design::Sliding(SlidingController {
-            law: rc.law,
-            disturbance_term: rc.disturbance_term.unwrap_or_default(),
-            equations: rc.equations,
-            gains,
-        }),
+        design,
         model,
         ideal: rc.ideal,
-    })
-}
-
-fn check_gains(checks: &Checks, gains: &Gains, law: Law, path: &FieldPath) -> Checked<()> {
-    let at = |field: &str| path.clone().key(field);
-    checks.ensure(gains.c1 > 0.0, at("c1"), || {
-        format!(
-            "c1 must be > 0 1/s (it sets the sliding surface's decay), got {}",
-            gains.c1
-        )
-    })?;
-    checks.ensure(gains.l_delta >= 0.0, at("l_delta"), || {
-        format!("l_delta is a bound on |δ| and must be ≥ 0, got {}", gains.l_delta)
-    })?;
-    checks.positive(at("kappa"), gains.kappa, "kappa")?;
-    checks.ensure_jointly(law != Law::Smc || gains.kappa > gains.l_delta, at("kappa"), || {
-        format!(
-            "for law = \"smc\", kappa = {} must exceed l_delta = {} (eq. 28: κ > L_δ), e.g. kappa = {}",
-            gains.kappa,
-            gains.l_delta,
-            gains.l_delta + 1.0
-        )
     })
 }

@@ -1,0 +1,121 @@
+//! `law = "pid"`: a PID on each channel's error, through the controller's model of f and g. Not a
+//! sliding law: it has no surface, and its own state (the integrators).
+
+use super::{Command, ControlFault, Controller, Decision, Observation, Signal};
+use crate::channel::{Channel, PerChannel};
+use crate::plant::Inputs;
+
+/// One channel's PID gains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains {
+    /// On η1, 1/s².
+    pub kp: f64,
+    /// On ∫η1 dt, 1/s³.
+    pub ki: f64,
+    /// On η2 = ẏ − ẏ_d, 1/s.
+    pub kd: f64,
+    /// The anti-windup clamp: ∫η1 dt stays within ±i_limit, channel units·s (rad·s or m·s).
+    pub i_limit: f64,
+}
+
+impl PidGains {
+    /// The closed-loop error's triple pole at −ω, rad/s: fast against the paper's 1 rad/s
+    /// references, slow against the 1 kHz control rate (ω T = 0.008).
+    pub const OMEGA: f64 = 8.0;
+    /// 3ω² = 192 1/s².
+    pub const DEFAULT_KP: f64 = 3.0 * Self::OMEGA * Self::OMEGA;
+    /// ω³ = 512 1/s³.
+    pub const DEFAULT_KI: f64 = Self::OMEGA * Self::OMEGA * Self::OMEGA;
+    /// 3ω = 24 1/s.
+    pub const DEFAULT_KD: f64 = 3.0 * Self::OMEGA;
+    /// 0.01 channel units·s: ki i_limit = 5.12, five times the paper's |δ| ≤ 1, so the integrator
+    /// can take out the disturbance but not wind up further.
+    pub const DEFAULT_I_LIMIT: f64 = 0.01;
+}
+
+impl Default for PidGains {
+    fn default() -> Self {
+        Self {
+            kp: Self::DEFAULT_KP,
+            ki: Self::DEFAULT_KI,
+            kd: Self::DEFAULT_KD,
+            i_limit: Self::DEFAULT_I_LIMIT,
+        }
+    }
+}
+
+/// The PID controller: on every channel,
+/// u = (ÿ_d − f − kp η1 − ki I − kd (ẏ − ẏ_d)) / g, I = ∫η1 dt clamped to ±i_limit.
+///
+/// - Feed-forward of ÿ_d through the model's f and g, so that without disturbance and away from
+///   the clamp the error obeys η̈1 = −kp η1 − ki I − kd η̇1.
+/// - Derivative on the measurement: the D term is −kd ẏ with the measured rate ẏ, plus the
+///   reference's own ẏ_d fed forward (kd ẏ_d); no numerical derivative of the error, so a step in
+///   y_d gives no derivative kick.
+/// - Anti-windup by clamping: I is integrated (explicit Euler at the control period, I +=
+///   η1 (t − t_prev)) and clamped to [−i_limit, i_limit], so the integral action never exceeds
+///   ki i_limit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PidController {
+    pub gains: PerChannel<PidGains>,
+    /// I per channel, and the previous sample's time (s).
+    integral: PerChannel<f64>,
+    last_time: Option<f64>,
+}
+
+impl PidController {
+    /// A fresh controller (I = 0).
+    pub fn new(gains: PerChannel<PidGains>) -> Self {
+        Self {
+            gains,
+            integral: PerChannel::default(),
+            last_time: None,
+        }
+    }
+
+    /// The wanted acceleration ÿ of one channel, updating its integrator: feed-forward ÿ_d minus
+    /// the PID terms.
+    fn wanted(&mut self, channel: Channel, o: &Observation, dt: f64) -> f64 {
+        let PidGains { kp, ki, kd, i_limit } = self.gains[channel];
+        let reference = &o.references[channel];
+        let eta1 = o.state.output(channel) - reference.value;
+        let i = &mut self.integral[channel];
+        *i = (*i + eta1 * dt).clamp(-i_limit, i_limit);
+        reference.acceleration - kp * eta1 - ki * *i - kd * o.state.rate(channel) + kd * reference.rate
+    }
+}
+
+/// The integrator I = ∫η1 dt, so that windup and the clamp show.
+const SIGNALS: [Signal; 1] = [Signal {
+    name: "integral",
+    symbol: "∫η1",
+    units: PerChannel::new(["rad·s", "rad·s", "rad·s", "m·s"]),
+}];
+
+impl Controller for PidController {
+    fn law(&self) -> &str {
+        "pid"
+    }
+
+    fn signals(&self) -> &[Signal] {
+        &SIGNALS
+    }
+
+    fn command(&mut self, o: &Observation) -> Result<Decision, ControlFault> {
+        let dt = o.time - self.last_time.unwrap_or(o.time);
+        self.last_time = Some(o.time);
+        let mut inputs = Inputs::zeros();
+        let mut signals = PerChannel::default();
+        for channel in Channel::ALL {
+            let wanted = self.wanted(channel, o, dt);
+            let f = o.coefficients.drift(channel, o.state, o.omega_r);
+            let g = o.coefficients.input_gain(channel, o.attitude);
+            inputs.set_channel(channel, (wanted - f) / g);
+            signals[channel] = [self.integral[channel], 0.0, 0.0, 0.0];
+        }
+        Ok(Decision {
+            command: Command::Inputs(inputs),
+            signals,
+        })
+    }
+}

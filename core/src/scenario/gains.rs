@@ -1,0 +1,193 @@
+//! A controller's gains: the channel's, with the controller's overrides and the defaults of its
+//! law's own parameters, checked against the conditions of that law. Each failure names its field
+//! and says what would be valid.
+
+use super::checks::{Checked, Checks, round6};
+use super::file::GainOverride;
+use super::{ChannelSpec, FieldPath};
+use crate::channel::Channel;
+use crate::control::{Gains, Law, PidGains};
+
+/// The parameters each law reads (beside `pid`'s, the sliding laws all read c1, κ and L_δ).
+fn fields_of(law: Law) -> &'static [&'static str] {
+    match law {
+        Law::Smc | Law::SmcBlf => &["c1", "kappa", "l_delta"],
+        Law::SmcSat => &["c1", "kappa", "l_delta", "phi"],
+        Law::SuperTwisting => &["c1", "kappa", "l_delta", "k1", "k2", "l_rate"],
+        Law::Pid => &["kp", "ki", "kd", "i_limit"],
+    }
+}
+
+/// Where a channel's gains are reported: the controller's override, or the channel's table.
+pub(super) fn gains_path(controller: &FieldPath, channel: Channel, over: Option<&GainOverride>) -> FieldPath {
+    match over {
+        Some(_) => controller.clone().key("gains").key(channel.name()),
+        None => FieldPath::default().key("channels").key(channel.name()).key("gains"),
+    }
+}
+
+/// An override gives only the parameters of its controller's law.
+pub(super) fn check_fields(checks: &Checks, law: Law, over: &GainOverride, path: &FieldPath) -> Checked<()> {
+    let own = fields_of(law);
+    match over.given().find(|field| !own.contains(field)) {
+        None => Ok(()),
+        Some(field) => {
+            let owners: Vec<&str> = [Law::Smc, Law::SmcBlf, Law::SmcSat, Law::SuperTwisting, Law::Pid]
+                .into_iter()
+                .filter(|l| fields_of(*l).contains(&field))
+                .map(Law::name)
+                .collect();
+            checks.fail(
+                path.clone().key(field),
+                format!(
+                    "{field} is a gain of law = \"{}\", not of law = \"{}\", whose gains are {}",
+                    owners.join("\" or \""),
+                    law.name(),
+                    own.join(", ")
+                ),
+            )
+        }
+    }
+}
+
+/// A sliding law's gains on one channel: the channel's c1, κ, L_δ unless overridden, the other
+/// laws' parameters at their defaults unless given.
+pub(super) fn sliding_gains(spec: &ChannelSpec, over: Option<&GainOverride>) -> Gains {
+    let base = spec.gains;
+    let pick = |get: fn(&GainOverride) -> Option<f64>, default: f64| over.and_then(get).unwrap_or(default);
+    Gains {
+        c1: pick(|o| o.c1, base.c1),
+        kappa: pick(|o| o.kappa, base.kappa),
+        l_delta: pick(|o| o.l_delta, base.l_delta),
+        phi: pick(|o| o.phi, base.phi),
+        k1: pick(|o| o.k1, base.k1),
+        k2: pick(|o| o.k2, base.k2),
+        l_rate: pick(|o| o.l_rate, base.l_rate),
+    }
+}
+
+/// The PID's gains on one channel: the defaults unless given.
+pub(super) fn pid_gains(over: Option<&GainOverride>) -> PidGains {
+    let d = PidGains::default();
+    let pick = |get: fn(&GainOverride) -> Option<f64>, default: f64| over.and_then(get).unwrap_or(default);
+    PidGains {
+        kp: pick(|o| o.kp, d.kp),
+        ki: pick(|o| o.ki, d.ki),
+        kd: pick(|o| o.kd, d.kd),
+        i_limit: pick(|o| o.i_limit, d.i_limit),
+    }
+}
+
+/// A sliding law's conditions: c1 > 0, L_δ ≥ 0, κ > 0, and κ > L_δ for smc and smc-sat; φ > 0 for
+/// smc-sat; for super-twisting, Levant's (1998) sufficient condition for |δ̇| ≤ L.
+pub(super) fn check_sliding(checks: &Checks, gains: &Gains, law: Law, path: &FieldPath) -> Checked<()> {
+    let at = |field: &str| path.clone().key(field);
+    checks.ensure(gains.c1 > 0.0, at("c1"), || {
+        format!(
+            "c1 must be > 0 1/s (it sets the sliding surface's decay), got {}",
+            gains.c1
+        )
+    })?;
+    checks.ensure(gains.l_delta >= 0.0, at("l_delta"), || {
+        format!("l_delta is a bound on |δ| and must be ≥ 0, got {}", gains.l_delta)
+    })?;
+    checks.positive(at("kappa"), gains.kappa, "kappa")?;
+    let why = match law {
+        Law::Smc => Some("eq. 28: κ > L_δ"),
+        Law::SmcSat => Some("κ > L_δ brings σ into the layer and keeps it within φ L_δ/κ"),
+        _ => None,
+    };
+    if let Some(why) = why {
+        checks.ensure_jointly(gains.kappa > gains.l_delta, at("kappa"), || {
+            format!(
+                "for law = \"{}\", kappa = {} must exceed l_delta = {} ({why}), e.g. kappa = {}",
+                law.name(),
+                gains.kappa,
+                gains.l_delta,
+                gains.l_delta + 1.0
+            )
+        })?;
+    }
+    match law {
+        Law::SmcSat => checks.ensure(gains.phi > 0.0, at("phi"), || {
+            format!(
+                "phi is the boundary layer's width on σ and must be > 0 (rad/s or m/s), got {}",
+                gains.phi
+            )
+        }),
+        Law::SuperTwisting => check_twisting(checks, gains, path),
+        _ => Ok(()),
+    }
+}
+
+/// Super-twisting, for |δ̇| ≤ L (Levant 1998, Automatica 34(3), the differentiator's condition):
+/// k2 > L and k1² ≥ 4 L (k2 + L)/(k2 − L).
+fn check_twisting(checks: &Checks, gains: &Gains, path: &FieldPath) -> Checked<()> {
+    let at = |field: &str| path.clone().key(field);
+    let Gains { k1, k2, l_rate, .. } = *gains;
+    checks.ensure(l_rate >= 0.0, at("l_rate"), || {
+        format!("l_rate is a bound on |δ̇| and must be ≥ 0 (rad/s³ or m/s³), got {l_rate}")
+    })?;
+    checks.positive(at("k1"), k1, "k1")?;
+    checks.ensure_jointly(k2 > l_rate, at("k2"), || {
+        format!(
+            "for law = \"super-twisting\", k2 = {k2} must exceed l_rate = {l_rate} (Levant 1998: k2 > L for |δ̇| ≤ L), e.g. k2 = {}",
+            4.0 * l_rate.max(0.25)
+        )
+    })?;
+    let least = gains.least_k1();
+    checks.ensure_jointly(k1 >= least, at("k1"), || {
+        format!(
+            "for law = \"super-twisting\", k1 = {k1} is below √(4 L (k2 + L)/(k2 − L)) = {} for k2 = {k2}, L = l_rate = {l_rate} (Levant 1998: k1² ≥ 4 L (k2 + L)/(k2 − L)): use k1 ≥ {}, or a larger k2",
+            round6(least),
+            (least * 1000.0).ceil() / 1000.0
+        )
+    })
+}
+
+/// The PID's conditions: kp, kd > 0, ki ≥ 0, i_limit ≥ 0, and kd kp > ki, so that the error's
+/// s³ + kd s² + kp s + ki is Hurwitz (Routh).
+pub(super) fn check_pid(checks: &Checks, gains: &PidGains, path: &FieldPath) -> Checked<()> {
+    let at = |field: &str| path.clone().key(field);
+    let PidGains { kp, ki, kd, i_limit } = *gains;
+    checks.positive(at("kp"), kp, "kp (1/s²)")?;
+    checks.positive(at("kd"), kd, "kd (1/s)")?;
+    checks.ensure(ki >= 0.0, at("ki"), || format!("ki must be ≥ 0 1/s³, got {ki}"))?;
+    checks.ensure(i_limit >= 0.0, at("i_limit"), || {
+        format!("i_limit bounds |∫η1 dt| and must be ≥ 0 (rad·s or m·s), got {i_limit}")
+    })?;
+    checks.ensure_jointly(kd * kp > ki, at("ki"), || {
+        format!(
+            "ki = {ki} must be below kd kp = {kd} × {kp} = {} for the error's s³ + kd s² + kp s + ki to be stable (Routh–Hurwitz)",
+            round6(kd * kp)
+        )
+    })
+}
+
+/// Warnings for a disturbance beyond the bound a sliding law assumes.
+pub(super) fn sliding_warnings(
+    name: &str,
+    law: Law,
+    spec: &ChannelSpec,
+    gains: &Gains,
+    channel: Channel,
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let bound = spec.disturbance.bound();
+    if law != Law::SuperTwisting && bound > gains.l_delta {
+        warnings.push(format!(
+            "{name}: {} disturbance reaches {bound} but l_delta = {}: the finite-time guarantees assume |δ| ≤ L_δ",
+            channel.name(),
+            gains.l_delta
+        ));
+    }
+    let rate = spec.disturbance.rate_bound();
+    if law == Law::SuperTwisting && rate > gains.l_rate {
+        warnings.push(format!(
+            "{name}: {} disturbance's rate reaches {rate} but l_rate = {}: super-twisting's exact convergence assumes |δ̇| ≤ L",
+            channel.name(),
+            gains.l_rate
+        ));
+    }
+    warnings
+}
