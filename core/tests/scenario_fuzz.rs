@@ -9,6 +9,10 @@ use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 use quadviz_core::scenario::{Scenario, ScenarioError};
 
+#[path = "../../tests/support/toml_spans.rs"]
+mod toml_spans;
+use toml_spans::number_spans;
+
 const BASE: &str = include_str!("../../scenarios/paper.toml");
 const CASES: u32 = 5000;
 
@@ -98,30 +102,6 @@ fn check(text: &str) -> Result<(), TestCaseError> {
 
 // ---- Mutations of the valid base scenario. ----
 
-/// Byte ranges of the number-like tokens of `text` (digits, signs, dots, exponents; nan and inf).
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let bytes = text.as_bytes();
-    let mut spans = Vec::new();
-    let mut i = 0;
-    while i < bytes.len() {
-        let starts = bytes[i].is_ascii_digit()
-            || (matches!(bytes[i], b'-' | b'+') && bytes.get(i + 1).is_some_and(u8::is_ascii_digit));
-        let after_word = i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
-        if starts && !after_word {
-            let start = i;
-            i += 1;
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || matches!(bytes[i], b'.' | b'_' | b'-' | b'+'))
-            {
-                i += 1;
-            }
-            spans.push((start, i));
-        } else {
-            i += 1;
-        }
-    }
-    spans
-}
-
 /// Byte ranges of the keys of `text`: a bare word followed by ` =`.
 fn keys(text: &str) -> Vec<(usize, usize)> {
     let bytes = text.as_bytes();
@@ -178,7 +158,7 @@ fn apply(text: &str, mutation: &Mutation) -> String {
         Mutation::SwapLines(i, j) => lines.swap(i.index(n), j.index(n)),
         Mutation::ReplaceLine(i, line) => lines[i.index(n)] = line,
         Mutation::InsertLine(i, line) => lines.insert(i.index(n + 1), line),
-        Mutation::ReplaceNumber(i, value) => return replace_span(text, &numbers(text), i, value),
+        Mutation::ReplaceNumber(i, value) => return replace_span(text, &number_spans(text), i, value),
         Mutation::ReplaceKey(i, key) => return replace_span(text, &keys(text), i, key),
         Mutation::Truncate(i) => {
             let boundaries: Vec<usize> = (0..=text.len()).filter(|&b| text.is_char_boundary(b)).collect();
@@ -415,7 +395,7 @@ proptest! {
 
 #[test]
 fn the_mutation_helpers_find_what_they_mutate() {
-    let numbers = numbers(BASE);
+    let numbers = number_spans(BASE);
     let values: Vec<&str> = numbers.iter().map(|&(s, e)| &BASE[s..e]).collect();
     for expected in ["10.0", "0.001", "0.1", "-0.1", "-0.25", "-1.5", "1.40"] {
         assert!(values.contains(&expected), "{expected} not in {values:?}");

@@ -15,6 +15,8 @@ use toml_edit::{DocumentMut, Item, TableLike, Value};
 use quadviz::campaign::{Campaign, CampaignError, Distribution};
 use quadviz::scenario::{Scenario, ScenarioError};
 
+use crate::toml_spans::number_spans;
+
 /// Every distribution form, and the header form of a table.
 const BASE: &str = r#"base = "../scenarios/paper.toml"
 runs = 3
@@ -300,30 +302,6 @@ fn apply(text: &str, mutation: &Mutation) -> String {
         }
     }
     lines.join("\n")
-}
-
-/// Byte ranges of the number-like tokens of `text` outside comments' words.
-fn number_spans(text: &str) -> Vec<(usize, usize)> {
-    let bytes = text.as_bytes();
-    let mut spans = Vec::new();
-    let mut i = 0;
-    while i < bytes.len() {
-        let starts = bytes[i].is_ascii_digit()
-            || (matches!(bytes[i], b'-' | b'+') && bytes.get(i + 1).is_some_and(u8::is_ascii_digit));
-        let after_word = i > 0 && (bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_');
-        if starts && !after_word {
-            let start = i;
-            i += 1;
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || matches!(bytes[i], b'.' | b'_' | b'-' | b'+'))
-            {
-                i += 1;
-            }
-            spans.push((start, i));
-        } else {
-            i += 1;
-        }
-    }
-    spans
 }
 
 fn scalar() -> impl Strategy<Value = String> {

@@ -3,6 +3,8 @@
 mod common;
 #[path = "../support/golden.rs"]
 mod golden;
+#[path = "../support/toml_spans.rs"]
+mod toml_spans;
 
 mod campaign_distributions;
 mod campaign_fuzz;
