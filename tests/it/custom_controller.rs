@@ -161,3 +161,32 @@ fn a_controller_s_name_follows_the_file_s_rules() {
     assert!(dotted.contains("contains '.'"), "{dotted}");
     assert_eq!(scenario.controllers.len(), 2, "nothing was added");
 }
+
+#[test]
+fn a_campaign_refuses_a_controller_added_in_code_which_its_runs_could_not_fly() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = crate::common::write_campaign(
+        dir.path(),
+        "c.toml",
+        &format!(
+            "base = {:?}\nruns = 2\nseed = 1\n[[vary]]\nfield = \"vehicle.mass\"\nuniform = [1.0, 1.2]\n",
+            scenario("paper.toml")
+        ),
+    );
+    let mut campaign = quadviz::campaign::Campaign::load(&file).unwrap();
+    let make = blf_as_custom(&campaign.base);
+    campaign.base.add_controller("mine", make).unwrap();
+    let out = dir.path().join("c.parquet");
+    let options = quadviz::campaign::CampaignOptions {
+        out: quadviz::output::Output::resolve(&out, "the results").unwrap(),
+        shard: quadviz::campaign::Shard::WHOLE,
+        threads: Some(1),
+        keep_worst: 0,
+        stop: Default::default(),
+        progress: false,
+        save: None,
+    };
+    let refused = quadviz::campaign::execute(&campaign, &options).unwrap_err().to_string();
+    assert!(refused.contains("\"mine\" was added in code"), "{refused}");
+    assert!(!out.exists(), "no results file");
+}
