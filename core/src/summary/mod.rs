@@ -121,9 +121,17 @@ pub struct SummaryBuilder {
     /// from the accumulators by [`Self::finish`].
     summary: Summary,
     accumulators: Vec<PerChannel<Accumulator>>,
-    /// Each controller's declarations (its sliding surface and reaching bound).
-    controllers: Vec<Box<dyn Controller>>,
+    /// Each controller's declarations.
+    controllers: Vec<Declared>,
     dt: f64,
+}
+
+/// What a controller declares of itself that the summary's figures need, read once.
+struct Declared {
+    /// For its reaching bound, asked at its first sample.
+    controller: Box<dyn Controller>,
+    /// c1 per channel, for σ of the true state and the reaching time.
+    surface: Option<PerChannel<f64>>,
 }
 
 impl SummaryBuilder {
@@ -173,7 +181,13 @@ impl SummaryBuilder {
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
             accumulators: vec![PerChannel::default(); scenario.controllers.len()],
-            controllers: declared,
+            controllers: declared
+                .into_iter()
+                .map(|controller| Declared {
+                    surface: controller.sliding_surface(),
+                    controller,
+                })
+                .collect(),
             dt: scenario.dt,
         }
     }
@@ -201,7 +215,7 @@ impl SummaryBuilder {
                     frame,
                     dt: self.dt,
                 };
-                sample.observe(summary, &mut self.accumulators[*i], self.controllers[*i].as_ref());
+                sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
@@ -223,7 +237,7 @@ impl SummaryBuilder {
                 frame,
                 dt: self.dt,
             };
-            sample.observe(summary, accumulators, controller.as_ref());
+            sample.observe(summary, accumulators, controller);
             for channel in Channel::ALL {
                 let acc = &mut accumulators[channel];
                 let input = vehicle.command.channel(channel);
@@ -284,10 +298,10 @@ impl Sample<'_> {
         &self,
         summary: &mut ControllerSummary,
         accumulators: &mut PerChannel<Accumulator>,
-        controller: &dyn Controller,
+        declared: &Declared,
     ) {
         let (x, t) = (self.state, self.frame.time);
-        let surface = controller.sliding_surface();
+        let surface = declared.surface;
         for channel in Channel::ALL {
             let m = &mut summary.channels[channel];
             let acc = &mut accumulators[channel];
@@ -301,7 +315,7 @@ impl Sample<'_> {
             }
             if acc.samples == 0 {
                 acc.first_time = t;
-                m.reaching_bound = controller.reaching_bound(channel, &e, &corridor.barrier);
+                m.reaching_bound = declared.controller.reaching_bound(channel, &e, &corridor.barrier);
             }
             m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
             if surface.is_some() && m.reaching_time.is_none() {
