@@ -5,33 +5,15 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 use quadviz_core::scenario::{Scenario, ScenarioError};
 
-#[path = "../../tests/support/toml_spans.rs"]
-mod toml_spans;
-use toml_spans::number_spans;
+#[path = "../../tests/support/fuzz.rs"]
+mod fuzz;
+use fuzz::number_spans;
 
 const BASE: &str = include_str!("../../scenarios/paper.toml");
 const CASES: u32 = 5000;
-
-/// The same cases on every run (another seed explores others: `QUADVIZ_FUZZ_SEED=N`), and any
-/// failure found is kept in a committed file and tried first from then on.
-fn config() -> ProptestConfig {
-    let seed = std::env::var("QUADVIZ_FUZZ_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(9_273_006);
-    ProptestConfig {
-        cases: CASES,
-        rng_seed: RngSeed::Fixed(seed),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "tests/scenario_fuzz.proptest-regressions",
-        ))),
-        ..ProptestConfig::default()
-    }
-}
 
 /// Parse `text` and check the outcome: `Ok`, or a well-formed located diagnostic.
 fn check(text: &str) -> Result<(), TestCaseError> {
@@ -364,7 +346,8 @@ fn tomlish() -> impl Strategy<Value = String> {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    // The same cases on every run (`QUADVIZ_FUZZ_SEED=N` explores others); failures are kept.
+    #![proptest_config(fuzz::config(CASES, 9_273_006, "tests/scenario_fuzz.proptest-regressions"))]
 
     #[test]
     fn mutated_base_scenarios_are_ok_or_located_errors(mutations in prop::collection::vec(mutation(), 1..5)) {

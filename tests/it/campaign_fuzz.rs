@@ -9,13 +9,12 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use proptest::sample::Index;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use toml_edit::{DocumentMut, Item, TableLike, Value};
 
 use quadviz::campaign::{Campaign, CampaignError, Distribution};
 use quadviz::scenario::{Scenario, ScenarioError};
 
-use crate::toml_spans::number_spans;
+use crate::fuzz::{self, number_spans};
 
 /// Every distribution form, and the header form of a table.
 const BASE: &str = r#"base = "../scenarios/paper.toml"
@@ -58,23 +57,6 @@ const REFERENCE: &str = include_str!("../../campaigns/reference.toml");
 /// Cases per property: parsing a campaign reads and validates its base scenario and checks each
 /// varied field, half a millisecond or so, so the properties take a second or two each.
 const CASES: u32 = 2000;
-
-/// The same cases on every run (another seed explores others: `QUADVIZ_FUZZ_SEED=N`), and any
-/// failure found is kept in a committed file and tried first from then on.
-fn config() -> ProptestConfig {
-    let seed = std::env::var("QUADVIZ_FUZZ_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5_250_731);
-    ProptestConfig {
-        cases: CASES,
-        rng_seed: RngSeed::Fixed(seed),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "tests/it/campaign_fuzz.proptest-regressions",
-        ))),
-        ..ProptestConfig::default()
-    }
-}
 
 /// Beside the repository's campaigns, so that the base's relative path resolves.
 fn fuzz_path() -> PathBuf {
@@ -425,7 +407,8 @@ fn mutation() -> impl Strategy<Value = Mutation> {
 }
 
 proptest! {
-    #![proptest_config(config())]
+    // The same cases on every run (`QUADVIZ_FUZZ_SEED=N` explores others); failures are kept.
+    #![proptest_config(fuzz::config(CASES, 5_250_731, "tests/it/campaign_fuzz.proptest-regressions"))]
 
     #[test]
     fn mutated_campaigns_are_what_they_say_or_located_errors(

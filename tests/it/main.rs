@@ -1,10 +1,10 @@
 //! quadviz's integration tests, in one binary so that the suite links Rerun once.
 
 mod common;
+#[path = "../support/fuzz.rs"]
+mod fuzz;
 #[path = "../support/golden.rs"]
 mod golden;
-#[path = "../support/toml_spans.rs"]
-mod toml_spans;
 
 mod campaign_distributions;
 mod campaign_fuzz;
