@@ -101,7 +101,8 @@ pub struct Recorder {
 impl Recorder {
     /// Log the static parts (axes, airframes, styling) and get ready for frames.
     pub fn new(rec: RecordingStream, scenario: &Scenario, density: Density, flush_rows: usize) -> RecordResult<Self> {
-        style::log_static(&rec, scenario)?;
+        let signals = layout::signal_plots(scenario);
+        style::log_static(&rec, scenario, &signals)?;
         let count = scenario.controllers.len();
         let bodies = scenario
             .controllers
@@ -120,7 +121,7 @@ impl Recorder {
                 }
             })
             .collect();
-        let plots = ChannelPlots::new(scenario);
+        let plots = ChannelPlots::new(scenario, signals);
         let dt = scenario.dt;
         let record = &scenario.record;
         let (scalar_rate, pose_rate) = match density {

@@ -15,7 +15,7 @@ pub(super) struct ChannelPlots {
 }
 
 impl ChannelPlots {
-    pub fn new(scenario: &Scenario) -> Self {
+    pub fn new(scenario: &Scenario, signals: Vec<SignalPlot>) -> Self {
         let count = scenario.controllers.len();
         let quantities = PerChannel::from_fn(|channel| {
             Quantity::ALL.map(|quantity| {
@@ -27,7 +27,7 @@ impl ChannelPlots {
                 ScalarColumn::new(layout::plot(channel, quantity), width)
             })
         });
-        let signals = layout::signal_plots(scenario)
+        let signals = signals
             .into_iter()
             .map(|plot| {
                 let columns =

@@ -3,7 +3,7 @@
 
 use rerun::{Color, LineStrips3D, RecordingStream, SeriesLines, Transform3D, ViewCoordinates};
 
-use super::layout::{self, Quantity};
+use super::layout::{self, Quantity, SignalPlot};
 use super::{RecordResult, airframe};
 use crate::channel::Channel;
 use crate::constraint::Bounds;
@@ -26,10 +26,11 @@ pub(super) fn colors(scenario: &Scenario) -> Vec<Color> {
 }
 
 /// Log every static part of the recording.
-pub(super) fn log_static(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
+/// The static parts; `signals` are the scenario's signal plots.
+pub(super) fn log_static(rec: &RecordingStream, scenario: &Scenario, signals: &[SignalPlot]) -> RecordResult<()> {
     rec.log_static(layout::WORLD, &ViewCoordinates::FRD())?;
     log_lanes(rec, scenario)?;
-    log_series_styles(rec, scenario)?;
+    log_series_styles(rec, scenario, signals)?;
     log_constraint_planes(rec, scenario)
 }
 
@@ -59,7 +60,7 @@ fn log_lanes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
 }
 
 /// Names, colours and widths of every plotted series.
-fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
+fn log_series_styles(rec: &RecordingStream, scenario: &Scenario, signals: &[SignalPlot]) -> RecordResult<()> {
     let count = scenario.controllers.len();
     let colors = colors(scenario);
     let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
@@ -96,7 +97,7 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario) -> RecordResult
             };
             rec.log_static(layout::plot(channel, quantity), &style)?;
         }
-        for plot in layout::signal_plots(scenario) {
+        for plot in signals {
             let style = SeriesLines::new()
                 .with_colors(plot.series.iter().map(|&(i, _)| colors[i]))
                 .with_names(plot.series.iter().map(|&(i, _)| names[i]))
