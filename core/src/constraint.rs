@@ -137,7 +137,7 @@ const MAX_CHECKS: u64 = 1_000_000;
 /// closing no faster than e^(−c1 t). Also returns the narrowest barrier seen, channel units.
 pub fn check(
     constraint: &Constraint,
-    reference: &Reference,
+    reference: &dyn Fn(f64) -> ReferenceSample,
     steps: u64,
     dt: f64,
     c1: Option<f64>,
@@ -149,7 +149,7 @@ pub fn check(
     let mut fastest = (0.0, 0.0, Side::Above);
     for j in 0..=samples {
         let time = j as f64 * spacing;
-        let r = reference.sample(time);
+        let r = reference(time);
         let c = constraint.at(time, &r);
         let room = Barrier {
             below: r.value - c.lower,
@@ -271,14 +271,14 @@ mod tests {
     fn a_funnel_closing_faster_than_c1_allows_is_caught_where_it_is_fastest() {
         // k_b = 0.4 e^(−3t) + 0.1 around y_d = 0: k̇/k = −1.2/0.5 = −2.4 at t = 0, its fastest.
         let c = between(funnel(-0.5, -0.1, 3.0), funnel(0.5, 0.1, 3.0));
-        match check(&c, &ZERO, 1000, 1e-3, Some(2.0)) {
+        match check(&c, &|t| ZERO.sample(t), 1000, 1e-3, Some(2.0)) {
             Err(ConditionFailure::ClosesTooFast { time, rate, .. }) => {
                 assert_eq!(time, 0.0);
                 assert!((rate + 2.4).abs() < 1e-12, "{rate}");
             }
             other => panic!("{other:?}"),
         }
-        let narrowest = check(&c, &ZERO, 1000, 1e-3, Some(2.5)).expect("c1 = 2.5 > 2.4 holds");
+        let narrowest = check(&c, &|t| ZERO.sample(t), 1000, 1e-3, Some(2.5)).expect("c1 = 2.5 > 2.4 holds");
         assert!((narrowest - (0.4 * (-3.0_f64).exp() + 0.1)).abs() < 1e-12);
     }
 
@@ -287,7 +287,7 @@ mod tests {
         // The upper bound comes down through y_d = 0 at t = ln 2.
         let c = between(Reference::Constant { value: -1.0 }, funnel(0.5, -0.5, 1.0));
         assert!(matches!(
-            check(&c, &ZERO, 5000, 1e-3, None),
+            check(&c, &|t| ZERO.sample(t), 5000, 1e-3, None),
             Err(ConditionFailure::ReferenceOutside { side: Side::Above, .. })
         ));
     }
@@ -302,7 +302,7 @@ mod tests {
             barrier: BarrierSpec::Fixed(0.2),
         };
         assert!(matches!(
-            check(&c, &ZERO, 10, 1e-3, None),
+            check(&c, &|t| ZERO.sample(t), 10, 1e-3, None),
             Err(ConditionFailure::BarrierWider { side: Side::Below, .. })
         ));
     }

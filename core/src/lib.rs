@@ -7,7 +7,7 @@
 //! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table.
 //!
 //! The layers, each importing only those before it: `channel` → `plant`, `integrate`,
-//! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
+//! `reference`, `trajectory`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary`.
 
 //! # Glossary
@@ -50,6 +50,7 @@ pub mod scenario;
 pub mod sensors;
 pub mod sim;
 pub mod summary;
+pub mod trajectory;
 
 /// Simulate `scenario` to its end on this thread, unpaced and unrecorded, and summarise it.
 pub fn simulate(scenario: &scenario::Scenario) -> summary::Summary {

@@ -10,12 +10,14 @@
 mod law;
 mod levels;
 mod pid;
+mod position;
 mod safety;
 mod sliding;
 
 pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, Slope, Surface, sat, sgn};
 pub use levels::{AttitudeLoop, InnerLoop, InnerLoops, LoopState, RateLoop};
 pub use pid::{PidController, PidGains};
+pub use position::{CommandFilter, PositionLoop};
 pub use safety::{Cbf, FilterTotals, Filtering, SafetyFilter, band};
 pub use sliding::{Equations, SlidingController};
 

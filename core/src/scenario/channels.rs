@@ -4,16 +4,19 @@
 use super::checks::{Checked, Checks, number, round6};
 use super::file::{RawBarrier, RawBound, RawChannel};
 use super::gains::channel_gains;
-use super::{ChannelSpec, ControllerSpec, FieldPath, Problem};
+use super::{ChannelReference, ChannelSpec, ControllerSpec, FieldPath, PositionSpec, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
 use crate::control::Law;
-use crate::reference::Reference;
+use crate::reference::{Reference, ReferenceSample};
+use crate::trajectory::Trajectory;
 
 /// Where the channel is in the file, and what the run is.
 pub(super) struct ChannelContext<'a> {
     pub channel: Channel,
     pub path: &'a FieldPath,
+    /// `[position]`, which sets roll, pitch and altitude's references.
+    pub position: Option<&'a PositionSpec>,
     /// Whether a controller has a barrier law (smc-blf, smc-blf-rate): |η1(0)| must be inside.
     pub any_blf: bool,
     pub steps: u64,
@@ -31,7 +34,20 @@ impl ChannelContext<'_> {
 pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<ChannelSpec> {
     let unit = cx.channel.unit();
     let reference_path = cx.at("reference");
-    check_signal(checks, &raw.reference, &reference_path)?;
+    let source = match (&raw.reference, cx.position) {
+        (Some(reference), _) => {
+            check_signal(checks, reference, &reference_path)?;
+            Source::Signal(reference)
+        }
+        (None, Some(position)) if cx.channel == Channel::Altitude => Source::Trajectory(&position.trajectory),
+        (None, Some(position)) => Source::Tilt(position.outer_loop.max_tilt),
+        (None, None) => {
+            return checks.fail(
+                cx.path.clone(),
+                format!("missing field `reference` in {}", cx.channel.name()),
+            );
+        }
+    };
     if let Some(gust) = raw.disturbance.gust {
         checks.ensure(
             gust.duration > 0.0,
@@ -44,8 +60,11 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
     })?;
     let sensor_delay = check_sensor(checks, raw, cx)?;
     let bounds = bounds(checks, raw, cx)?;
-    let reference0 = raw.reference.sample(0.0);
-    let sup = raw.reference.sup_abs();
+    if let Source::Tilt(max_tilt) = source {
+        check_tilt(checks, raw, bounds, max_tilt, cx)?;
+    }
+    let reference0 = source.initial(raw);
+    let sup = source.sup_abs();
     let barrier = match (bounds, &raw.barrier) {
         (Bounds::Symmetric(h_c), None | Some(RawBarrier::Fixed(_))) => {
             let given = match raw.barrier {
@@ -77,7 +96,7 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
     let constraint = Constraint { bounds, barrier };
     let narrowest_barrier = match constraint.fixed_barrier() {
         Some(h_b) if !constraint.varies() => h_b,
-        _ => constraint::check(&constraint, &raw.reference, cx.steps, cx.dt, None)
+        _ => constraint::check(&constraint, &|t| source.sample(t), cx.steps, cx.dt, None)
             .map_err(|failure| condition_error(checks, &constraint, failure, None, cx))?,
     };
     let (gains, pid) = channel_gains(checks, &raw.gains, &cx.at("gains"))?;
@@ -102,7 +121,10 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         )
     })?;
     Ok(ChannelSpec {
-        reference: raw.reference,
+        reference: match source {
+            Source::Signal(reference) => ChannelReference::Signal(*reference),
+            Source::Trajectory(_) | Source::Tilt(_) => ChannelReference::Position,
+        },
         initial,
         constraint,
         narrowest_barrier,
@@ -111,6 +133,67 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         disturbance: raw.disturbance,
         sensor: raw.sensor,
         sensor_delay,
+    })
+}
+
+/// Where a channel's reference comes from, as validation samples it.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// The channel's own `reference`.
+    Signal(&'a Reference),
+    /// The trajectory's z (altitude under `[position]`).
+    Trajectory(&'a Trajectory),
+    /// The outer loop's tilt (roll and pitch under `[position]`), within ±max_tilt (rad). It is
+    /// known only as the run flies, but its command filter starts at rest at the vehicle's
+    /// initial angle and averages commands within ±max_tilt, so it stays within them.
+    Tilt(f64),
+}
+
+impl Source<'_> {
+    fn sample(&self, t: f64) -> ReferenceSample {
+        match self {
+            Source::Signal(reference) => reference.sample(t),
+            Source::Trajectory(trajectory) => trajectory.sample(t)[2],
+            // Only a varying constraint samples it, and a tilt's is constant (`check_tilt`).
+            Source::Tilt(_) => ReferenceSample::default(),
+        }
+    }
+
+    /// y_d, ẏ_d and ÿ_d at t = 0: a tilt's starts at rest at the initial angle.
+    fn initial(&self, raw: &RawChannel) -> ReferenceSample {
+        match self {
+            Source::Tilt(_) => ReferenceSample {
+                value: raw.initial.as_ref().map_or(0.0, |i| i.value),
+                ..Default::default()
+            },
+            _ => self.sample(0.0),
+        }
+    }
+
+    fn sup_abs(&self) -> f64 {
+        match self {
+            Source::Signal(reference) => reference.sup_abs(),
+            Source::Trajectory(trajectory) => trajectory.sup_abs(2),
+            Source::Tilt(max_tilt) => *max_tilt,
+        }
+    }
+}
+
+/// Under `[position]`, roll and pitch have the paper's constraint |y| ≤ h_c with a fixed barrier
+/// (the tilt reference is not known before the run), and start within ±max_tilt.
+fn check_tilt(checks: &Checks, raw: &RawChannel, bounds: Bounds, max_tilt: f64, cx: &ChannelContext) -> Checked<()> {
+    let name = cx.channel.name();
+    checks.ensure_jointly(matches!(bounds, Bounds::Symmetric(_)), cx.at("lower"), || {
+        format!("under [position], {name} is constrained by `constraint = h_c` (|y| ≤ h_c) only: its reference is the outer loop's tilt, known only as the run flies")
+    })?;
+    checks.ensure_jointly(!matches!(raw.barrier, Some(RawBarrier::Corridor)), cx.at("barrier"), || {
+        format!("under [position], {name}'s barrier is fixed (h_b = h_c − max_tilt by default): a corridor barrier would move with a tilt known only as the run flies")
+    })?;
+    let initial = raw.initial.as_ref().map_or(0.0, |i| i.value);
+    checks.ensure_jointly(initial.abs() <= max_tilt, cx.at("initial").key("value"), || {
+        format!(
+            "under [position], {name} must start within ±max_tilt = ±{max_tilt} rad, where its reference starts (got {initial}): raise [position] max_tilt or start closer to level"
+        )
     })
 }
 
@@ -240,7 +323,13 @@ pub(super) fn check_closing(
         .filter_map(|c| c.design.sliding().filter(|s| s.law == Law::SmcBlf).map(|s| (c, s)));
     for (controller, sliding) in barrier_laws {
         let c1 = sliding.gains[cx.channel].c1;
-        constraint::check(&spec.constraint, &spec.reference, cx.steps, cx.dt, Some(c1))
+        let sample = |t| match (&spec.reference, cx.position) {
+            (ChannelReference::Signal(reference), _) => reference.sample(t),
+            (ChannelReference::Position, Some(position)) => position.trajectory.sample(t)[2],
+            // A tilt's barrier is fixed (`check_tilt`): it never reaches here.
+            (ChannelReference::Position, None) => ReferenceSample::default(),
+        };
+        constraint::check(&spec.constraint, &sample, cx.steps, cx.dt, Some(c1))
             .map_err(|failure| condition_error(checks, &spec.constraint, failure, Some((controller, c1)), cx))?;
     }
     Ok(())

@@ -38,6 +38,7 @@ pub(super) struct RawScenario {
     #[serde(default)]
     pub metrics: MetricsSettings,
     pub channels: RawChannels,
+    pub position: Option<RawPosition>,
     pub controllers: Vec<RawController>,
 }
 
@@ -63,7 +64,8 @@ impl RawChannels {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawChannel {
-    pub reference: Reference,
+    /// Required, but for the channels `[position]` sets.
+    pub reference: Option<Reference>,
     pub initial: Option<Initial>,
     pub constraint: Option<f64>,
     pub lower: Option<RawBound>,
@@ -74,6 +76,68 @@ pub(super) struct RawChannel {
     pub disturbance: Disturbance,
     #[serde(default)]
     pub sensor: Sensor,
+}
+
+/// `[position]`: a trajectory and its outer loop's parameters.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawPosition {
+    pub reference: RawTrajectory,
+    #[serde(default)]
+    pub gains: RawPositionGains,
+    pub max_tilt: Option<f64>,
+    pub command_filter: Option<f64>,
+    #[serde(rename = "box")]
+    pub bounds: Option<RawBox>,
+}
+
+/// `[position] reference = { kind = "…", … }`: points are (x, y, z), m.
+#[derive(Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub(super) enum RawTrajectory {
+    Constant {
+        position: Exactly<f64, 3>,
+    },
+    Waypoints {
+        points: Vec<Exactly<f64, 3>>,
+        times: Vec<f64>,
+        #[serde(default)]
+        smoothness: RawSmoothness,
+    },
+    Circle {
+        center: Exactly<f64, 3>,
+        radius: f64,
+        period: f64,
+    },
+    Lemniscate {
+        center: Exactly<f64, 3>,
+        amplitude: f64,
+        period: f64,
+    },
+}
+
+/// How waypoints are joined: `"snap"` (the default) or `"jerk"`.
+#[derive(Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum RawSmoothness {
+    #[default]
+    Snap,
+    Jerk,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawPositionGains {
+    pub kp: Option<f64>,
+    pub kd: Option<f64>,
+}
+
+/// `box = { lower = [x, y, z], upper = [x, y, z] }`, m.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawBox {
+    pub lower: Exactly<f64, 3>,
+    pub upper: Exactly<f64, 3>,
 }
 
 /// A bound on an output: a number (constant), or a signal in the forms of a reference.

@@ -3,7 +3,8 @@
 
 use super::checks::{Checked, Checks, round6};
 use super::file::RawSafetyFilter;
-use super::{ChannelSpec, FieldPath};
+use super::position::initial_reference;
+use super::{ChannelSpec, FieldPath, PositionSpec};
 use crate::channel::PerChannel;
 use crate::control::{Cbf, band};
 
@@ -14,6 +15,7 @@ pub(super) fn validate_filter(
     checks: &Checks,
     raw: RawSafetyFilter,
     channels: &PerChannel<ChannelSpec>,
+    position: Option<&PositionSpec>,
     barrier: bool,
     path: FieldPath,
 ) -> Checked<Cbf> {
@@ -26,7 +28,7 @@ pub(super) fn validate_filter(
     checks.positive(path.clone().key("alpha1"), cbf.alpha1, "alpha1 (1/s)")?;
     checks.positive(path.clone().key("alpha2"), cbf.alpha2, "alpha2 (1/s)")?;
     for (channel, spec) in channels.iter() {
-        let reference = spec.reference.sample(0.0);
+        let reference = initial_reference(spec, channel, position);
         let [lower, upper] = band(&reference, &spec.constraint.at(0.0, &reference), barrier);
         let (y, rate) = spec.initial;
         let (upper_name, lower_name) = if barrier {

@@ -12,6 +12,7 @@ mod file;
 mod filter;
 mod gains;
 mod names;
+mod position;
 mod read;
 mod validate;
 
@@ -28,12 +29,13 @@ use toml_edit::ImDocument;
 
 use crate::channel::PerChannel;
 use crate::constraint::Constraint;
-use crate::control::{Cbf, Design, Gains, PidGains};
+use crate::control::{Cbf, Design, Gains, PidGains, PositionLoop};
 use crate::disturbance::Disturbance;
 use crate::motors::Motors;
 use crate::plant::Vehicle;
 use crate::reference::Reference;
 use crate::sensors::Sensor;
+use crate::trajectory::Trajectory;
 use file::RawScenario;
 
 /// The longest run quadviz accepts, s (one day of simulated time).
@@ -63,6 +65,8 @@ pub struct Scenario {
     pub motors: Motors,
     pub start: Start,
     pub channels: PerChannel<ChannelSpec>,
+    /// A position reference and the outer loop that flies it, if the scenario has `[position]`.
+    pub position: Option<PositionSpec>,
     pub controllers: Vec<ControllerSpec>,
     pub record: RecordSettings,
     pub metrics: MetricsSettings,
@@ -73,7 +77,7 @@ pub struct Scenario {
 /// One channel's task: track `reference` within `constraint`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChannelSpec {
-    pub reference: Reference,
+    pub reference: ChannelReference,
     /// (y(0), ẏ(0)), channel units and per second.
     pub initial: (f64, f64),
     /// The output constraint and the barrier SMC-BLF puts on the error.
@@ -90,6 +94,52 @@ pub struct ChannelSpec {
     pub sensor: Sensor,
     /// The sensor's delay in control samples.
     pub sensor_delay: usize,
+}
+
+/// Where a channel's reference y_d(t) comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChannelReference {
+    /// The channel's own `reference`, a signal of time.
+    Signal(Reference),
+    /// The position loop's (`[position]`): the trajectory's z for altitude; for roll and pitch,
+    /// each vehicle's own tilt towards it, within ±max_tilt.
+    Position,
+}
+
+impl ChannelReference {
+    /// The channel's own signal, if it has one.
+    pub fn signal(&self) -> Option<&Reference> {
+        match self {
+            ChannelReference::Signal(reference) => Some(reference),
+            ChannelReference::Position => None,
+        }
+    }
+}
+
+/// `[position]`: a trajectory p_d(t) for x, y and z, and the outer loop that turns the error from it
+/// into roll and pitch references (docs/trajectories.md).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositionSpec {
+    pub trajectory: Trajectory,
+    pub outer_loop: PositionLoop,
+    /// A box the position is reported against in the summary (held, margin), if given.
+    pub bounds: Option<PositionBox>,
+}
+
+/// lower ≤ (x, y, z) ≤ upper, m (NED: z down).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionBox {
+    pub lower: [f64; 3],
+    pub upper: [f64; 3],
+}
+
+impl PositionBox {
+    /// The smallest distance from `p` to a face, m: negative outside.
+    pub fn margin(&self, p: [f64; 3]) -> f64 {
+        (0..3)
+            .map(|k| (p[k] - self.lower[k]).min(self.upper[k] - p[k]))
+            .fold(f64::INFINITY, f64::min)
+    }
 }
 
 /// One controller to run, on its own copy of the plant.

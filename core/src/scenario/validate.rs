@@ -10,7 +10,8 @@ use super::file::{RawController, RawScenario};
 use super::filter::validate_filter;
 use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
 use super::names::check_name;
-use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, Scenario};
+use super::position::{check_references, validate_position};
+use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, PositionSpec, Scenario};
 use crate::channel::PerChannel;
 use crate::control::{Design, Equations, PidController, SlidingController};
 use crate::motors::Motors;
@@ -140,9 +141,15 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
 
     let raw_channels = raw.channels.into_per_channel();
     let paths = PerChannel::from_fn(|channel| at("channels").key(channel.name()));
+    check_references(&checks, &raw_channels, raw.position.is_some(), &paths)?;
+    let position = raw
+        .position
+        .map(|p| validate_position(&checks, p, at("position")))
+        .transpose()?;
     let context = |channel| ChannelContext {
         channel,
         path: &paths[channel],
+        position: position.as_ref(),
         any_blf,
         steps: steps as u64,
         dt: raw.dt,
@@ -154,7 +161,15 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     let mut warnings = Vec::new();
     let mut controllers: Vec<ControllerSpec> = Vec::with_capacity(raw.controllers.len());
     for (i, rc) in raw.controllers.into_iter().enumerate() {
-        let spec = validate_controller(&checks, i, rc, &controllers, &channels, &vehicle, &mut warnings)?;
+        let spec = validate_controller(
+            &checks,
+            i,
+            rc,
+            &controllers,
+            (&channels, position.as_ref()),
+            &vehicle,
+            &mut warnings,
+        )?;
         controllers.push(spec);
     }
     for (channel, spec) in channels.iter() {
@@ -172,6 +187,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         motors,
         start: raw.start,
         channels,
+        position,
         controllers,
         record: raw.record,
         metrics: raw.metrics,
@@ -228,7 +244,7 @@ fn validate_controller(
     i: usize,
     rc: RawController,
     earlier: &[ControllerSpec],
-    channels: &PerChannel<ChannelSpec>,
+    (channels, position): (&PerChannel<ChannelSpec>, Option<&PositionSpec>),
     plant: &Vehicle,
     warnings: &mut Vec<String>,
 ) -> Checked<ControllerSpec> {
@@ -279,7 +295,14 @@ fn validate_controller(
         .safety_filter
         .map(|raw| {
             let barrier = design.build().needs_barrier();
-            validate_filter(checks, raw, channels, barrier, path.clone().key("safety_filter"))
+            validate_filter(
+                checks,
+                raw,
+                channels,
+                position,
+                barrier,
+                path.clone().key("safety_filter"),
+            )
         })
         .transpose()?;
     Ok(ControllerSpec {

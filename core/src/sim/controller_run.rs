@@ -2,8 +2,9 @@
 //! commands. The paper's case (ideal rotors, perfect sensors, the controller's model the plant's)
 //! takes exactly the path it always took, so that its numbers stay bit-identical.
 
+use super::guidance::Guidance;
 use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
-use crate::channel::PerChannel;
+use crate::channel::{Channel, PerChannel};
 use crate::control::{
     Command, ControlFault, Controller, Corridor, Decision, InnerLoops, LoopState, Observation, SafetyFilter,
 };
@@ -12,7 +13,7 @@ use crate::integrate::{Stage, StagePoint, rk4_step};
 use crate::motors::Motors;
 use crate::plant::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
 use crate::reference::ReferenceSample;
-use crate::scenario::ControllerSpec;
+use crate::scenario::{ControllerSpec, PositionSpec};
 use crate::sensors::{DelayLine, Reading, Sensors};
 
 /// What every vehicle of a run shares.
@@ -31,6 +32,8 @@ pub(super) struct ControlSample<'a> {
     pub references: &'a PerChannel<ReferenceSample>,
     pub corridors: &'a PerChannel<Corridor>,
     pub sensors: Option<(&'a Sensors, &'a PerChannel<Reading>)>,
+    /// The trajectory's (x, y, z) references now, under `[position]`.
+    pub trajectory: Option<&'a [ReferenceSample; 3]>,
 }
 
 pub(super) struct ControllerRun {
@@ -52,6 +55,8 @@ pub(super) struct ControllerRun {
     held: Command,
     /// What flies a rates or attitude command at every step.
     loops: InnerLoops,
+    /// The position loop that sets this vehicle's roll and pitch references, under `[position]`.
+    guidance: Option<Guidance>,
     /// The input held over the current step, and its Ωr (exact runs).
     applied: Inputs,
     omega_r: f64,
@@ -70,7 +75,13 @@ pub(super) struct ControllerRun {
 
 impl ControllerRun {
     /// `ideal`: this vehicle has ideal rotors and perfect sensors whatever the scenario's.
-    pub fn new(spec: &ControllerSpec, plant: &Plant, x0: &State, longest_delay: usize) -> Self {
+    pub fn new(
+        spec: &ControllerSpec,
+        plant: &Plant,
+        x0: &State,
+        longest_delay: usize,
+        position: Option<&PositionSpec>,
+    ) -> Self {
         let motors = if spec.ideal { Motors::default() } else { plant.motors };
         let model = spec.model;
         let controller = spec.design.build();
@@ -86,6 +97,7 @@ impl ControllerRun {
             exact: model == plant.vehicle && motors.is_ideal(),
             held: Command::Inputs(Inputs::zeros()),
             loops: InnerLoops::default(),
+            guidance: position.map(|p| Guidance::new(p.outer_loop, x0)),
             applied: Inputs::zeros(),
             omega_r: 0.0,
             commanded: [0.0; 4],
@@ -100,6 +112,9 @@ impl ControllerRun {
     /// Integrate the plant over the step from `t` by `dt`; `noise` is the rotor-speed noise held
     /// over it (felt only by a vehicle whose rotors are noisy).
     pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
+        if let Some(guidance) = &mut self.guidance {
+            guidance.advance(dt);
+        }
         // The input and its Ωr at the step's start, middle and end.
         let held = if self.exact {
             [(self.applied, self.omega_r); 3]
@@ -173,6 +188,12 @@ impl ControllerRun {
         let tilt_cos = self.attitude.tilt_cos();
         if tilt_cos < FLIP_TILT_COS {
             return Err(Fault::Flipped { tilt_cos });
+        }
+        if let Some(guidance) = &mut self.guidance {
+            if let Some(trajectory) = control.and_then(|sample| sample.trajectory) {
+                guidance.steer(x, trajectory, self.model.gravity);
+            }
+            frame.tilt = Some(guidance.references());
         }
         if let Some(sample) = control {
             let (command, decision) = match sample.sensors.filter(|_| self.sensed) {
@@ -248,11 +269,21 @@ impl ControllerRun {
         sample: &ControlSample,
         frame: &mut ControllerFrame,
     ) -> Result<(Command, Decision), Fault> {
+        // Under `[position]`, roll and pitch follow this vehicle's own tilt references.
+        let mut guided = *sample.references;
+        if let Some([roll, pitch]) = frame.tilt {
+            guided[Channel::Roll] = roll;
+            guided[Channel::Pitch] = pitch;
+        }
         let observation = Observation {
             time: sample.time,
             state: seen,
             attitude,
-            references: sample.references,
+            references: if frame.tilt.is_some() {
+                &guided
+            } else {
+                sample.references
+            },
             corridors: sample.corridors,
             model: &self.model,
             coefficients: &self.model_coefficients,

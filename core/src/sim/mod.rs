@@ -4,6 +4,7 @@
 
 mod controller_run;
 mod fault;
+mod guidance;
 mod pacing;
 mod thread;
 
@@ -11,15 +12,16 @@ pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
 pub use thread::{Block, FrameStream, ThreadOutcome, spawn};
 
-use crate::channel::PerChannel;
+use crate::channel::{Channel, PerChannel};
 use crate::constraint::{Constraint, Corridor};
 use crate::control::{Command, Filtering, SignalValues};
 use crate::disturbance::DisturbanceSource;
 use crate::motors::MotorNoise;
 use crate::plant::{Inputs, State};
-use crate::reference::{Reference, ReferenceSample};
-use crate::scenario::Scenario;
+use crate::reference::ReferenceSample;
+use crate::scenario::{ChannelReference, Scenario};
 use crate::sensors::{Reading, Sensors};
+use crate::trajectory::Trajectory;
 use controller_run::{ControlSample, ControllerRun, Plant};
 
 /// One controller's vehicle at one instant.
@@ -51,6 +53,9 @@ pub struct ControllerFrame {
     pub saturated: [bool; 4],
     /// What the controller's safety filter did at its last sample, if it has one.
     pub filter: Option<Filtering>,
+    /// This vehicle's own roll and pitch references now, under `[position]` (its position loop's
+    /// tilt): they stand for the frame's.
+    pub tilt: Option<[ReferenceSample; 2]>,
     /// False once the controller has stopped on a fault: the frame is stale and not recorded.
     pub active: bool,
 }
@@ -62,7 +67,11 @@ pub struct Frame {
     pub step: u64,
     /// s.
     pub time: f64,
+    /// Per channel; under `[position]`, roll's and pitch's are each vehicle's own (see
+    /// [`Frame::reference`]).
     pub references: PerChannel<ReferenceSample>,
+    /// The trajectory's (x, y, z) references, under `[position]`.
+    pub trajectory: Option<[ReferenceSample; 3]>,
     /// Each channel's bounds and barrier at this instant.
     pub corridors: PerChannel<Corridor>,
     /// δ per channel at this instant.
@@ -81,6 +90,7 @@ impl Clone for Frame {
             step: 0,
             time: 0.0,
             references: self.references,
+            trajectory: self.trajectory,
             corridors: self.corridors,
             disturbance: self.disturbance,
             controllers: Vec::new(),
@@ -98,11 +108,24 @@ impl Clone for Frame {
         self.step = source.step;
         self.time = source.time;
         self.references = source.references;
+        self.trajectory = source.trajectory;
         self.corridors = source.corridors;
         self.disturbance = source.disturbance;
         self.controllers.clone_from(&source.controllers);
         self.faults.clone_from(&source.faults);
         self.release = source.release;
+    }
+}
+
+impl Frame {
+    /// y_d, ẏ_d and ÿ_d of `channel` for vehicle `i`: the frame's, or under `[position]` the
+    /// vehicle's own roll and pitch references.
+    pub fn reference(&self, i: usize, channel: Channel) -> &ReferenceSample {
+        match (&self.controllers[i].tilt, channel) {
+            (Some([roll, _]), Channel::Roll) => roll,
+            (Some([_, pitch]), Channel::Pitch) => pitch,
+            _ => &self.references[channel],
+        }
     }
 }
 
@@ -112,7 +135,8 @@ pub struct Simulation {
     dt: f64,
     steps: u64,
     control_every: u64,
-    references: PerChannel<Reference>,
+    references: PerChannel<ChannelReference>,
+    trajectory: Option<Trajectory>,
     constraints: PerChannel<Constraint>,
     disturbance: DisturbanceSource,
     /// None for ideal rotors and perfect sensors.
@@ -147,7 +171,7 @@ impl Simulation {
         let controllers: Vec<ControllerRun> = scenario
             .controllers
             .iter()
-            .map(|spec| ControllerRun::new(spec, &plant, &x0, longest_delay))
+            .map(|spec| ControllerRun::new(spec, &plant, &x0, longest_delay, scenario.position.as_ref()))
             .collect();
         let frames = vec![
             ControllerFrame {
@@ -162,6 +186,7 @@ impl Simulation {
                 clamped: 0,
                 saturated: [false; 4],
                 filter: None,
+                tilt: None,
                 active: true
             };
             controllers.len()
@@ -173,6 +198,7 @@ impl Simulation {
             steps: scenario.steps,
             control_every: scenario.control_every,
             references: scenario.channels.map(|c| c.reference),
+            trajectory: scenario.position.as_ref().map(|p| p.trajectory.clone()),
             constraints: scenario.channels.map(|c| c.constraint),
             disturbance: DisturbanceSource::new(scenario.channels.map(|c| c.disturbance), scenario.seed),
             motor_noise,
@@ -182,6 +208,7 @@ impl Simulation {
                 step: 0,
                 time: 0.0,
                 references: PerChannel::default(),
+                trajectory: None,
                 corridors: PerChannel::default(),
                 disturbance: PerChannel::default(),
                 controllers: frames,
@@ -234,7 +261,15 @@ impl Simulation {
     /// References, corridors, disturbance and every controller's command at the current step.
     fn compute_frame(&mut self) {
         let t = self.frame.time;
-        self.frame.references = self.references.map(|r| r.sample(t));
+        self.frame.trajectory = self.trajectory.as_ref().map(|p| p.sample(t));
+        let altitude = self.frame.trajectory.map_or_else(ReferenceSample::default, |p| p[2]);
+        // Under `[position]`, roll's and pitch's are each vehicle's (`Frame::reference`): the
+        // frame's are zero, and their corridors do not depend on them (a fixed barrier).
+        self.frame.references = PerChannel::from_fn(|c| match &self.references[c] {
+            ChannelReference::Signal(reference) => reference.sample(t),
+            ChannelReference::Position if c == Channel::Altitude => altitude,
+            ChannelReference::Position => ReferenceSample::default(),
+        });
         let references = &self.frame.references;
         self.frame.corridors = PerChannel::from_fn(|c| self.constraints[c].at(t, &references[c]));
         self.frame.disturbance = self.disturbance.now();
@@ -250,6 +285,7 @@ impl Simulation {
             references: &self.frame.references,
             corridors: &self.frame.corridors,
             sensors,
+            trajectory: self.frame.trajectory.as_ref(),
         };
         let control = control_step.then_some(&sample);
         for (i, (run, vehicle)) in self

@@ -8,8 +8,7 @@ use serde::Serialize;
 use crate::channel::{Channel, PerChannel};
 use crate::constraint::Corridor;
 use crate::control::{Controller, Errors, FilterTotals, Surface};
-use crate::plant::State;
-use crate::scenario::Scenario;
+use crate::scenario::{PositionBox, Scenario};
 use crate::sim::Frame;
 
 /// One channel of one controller, over the run.
@@ -73,6 +72,33 @@ pub struct ControllerSummary {
     /// What its safety filter did (only if it has one).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub safety_filter: Option<FilterSummary>,
+    /// How it flew the trajectory (only under `[position]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position: Option<PositionSummary>,
+}
+
+/// A vehicle's position p = (x, y, z) against the trajectory p_d over the run, m.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PositionSummary {
+    /// √(mean |p − p_d|²), m.
+    pub rms_error: f64,
+    /// max |p − p_d|, m.
+    pub max_error: f64,
+    /// √(mean (p_k − p_d,k)²) for x, y and z, m.
+    pub rms_error_axes: [f64; 3],
+    /// The scenario's `[position] box`: whether p stayed inside it throughout (none without one).
+    pub box_held: Option<bool>,
+    /// The least distance from p to a face of the box over the run, m: negative where p left it.
+    pub box_margin: Option<f64>,
+    /// Time spent outside the box, s.
+    pub time_outside_box: Option<f64>,
+}
+
+/// What a [`PositionSummary`]'s root-mean-squares are derived from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct PositionAccumulator {
+    samples: u64,
+    sum_sq: [f64; 3],
 }
 
 /// A safety filter over the run.
@@ -151,6 +177,9 @@ pub struct SummaryBuilder {
     /// from the accumulators by [`Self::finish`].
     summary: Summary,
     accumulators: Vec<PerChannel<Accumulator>>,
+    positions: Vec<PositionAccumulator>,
+    /// The box `[position]` reports against.
+    position_box: Option<PositionBox>,
     /// Each controller's safety filter's running totals, as its last frame gave them (summarised
     /// once, at the end).
     filters: Vec<Option<FilterTotals>>,
@@ -205,6 +234,14 @@ impl SummaryBuilder {
                 rotor_saturation: spec.has_motors(&scenario.motors).then_some([0.0; 4]),
                 model_mismatch: spec.model.differences(&scenario.vehicle),
                 safety_filter: None,
+                position: scenario.position.as_ref().map(|p| PositionSummary {
+                    rms_error: 0.0,
+                    max_error: 0.0,
+                    rms_error_axes: [0.0; 3],
+                    box_held: p.bounds.map(|_| true),
+                    box_margin: p.bounds.map(|_| f64::INFINITY),
+                    time_outside_box: p.bounds.map(|_| 0.0),
+                }),
             })
             .collect();
         Self {
@@ -216,6 +253,8 @@ impl SummaryBuilder {
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
             accumulators: vec![PerChannel::default(); scenario.controllers.len()],
+            positions: vec![PositionAccumulator::default(); scenario.controllers.len()],
+            position_box: scenario.position.as_ref().and_then(|p| p.bounds),
             filters: vec![None; scenario.controllers.len()],
             controllers: declared
                 .into_iter()
@@ -247,17 +286,19 @@ impl SummaryBuilder {
             summary.end_time = t;
             if counted {
                 let sample = Sample {
-                    state,
+                    index: *i,
                     frame,
                     dt: self.dt,
                 };
                 sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
+                sample.observe_position(summary, &mut self.positions[*i], self.position_box.as_ref());
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
-        for (((summary, accumulators), filter), (vehicle, controller)) in controllers
+        for (i, (((summary, accumulators), filter), (vehicle, controller))) in controllers
             .zip(&mut self.filters)
             .zip(frame.controllers.iter().zip(&self.controllers))
+            .enumerate()
         {
             if !vehicle.active {
                 continue;
@@ -273,11 +314,12 @@ impl SummaryBuilder {
                 }
             }
             let sample = Sample {
-                state: &vehicle.state,
+                index: i,
                 frame,
                 dt: self.dt,
             };
             sample.observe(summary, accumulators, controller);
+            sample.observe_position(summary, &mut self.positions[i], self.position_box.as_ref());
             for channel in Channel::ALL {
                 let acc = &mut accumulators[channel];
                 let input = vehicle.command.channel(channel);
@@ -302,6 +344,15 @@ impl SummaryBuilder {
         let steady_from = summary.steady_from;
         for (controller, filter) in summary.controllers.iter_mut().zip(&self.filters) {
             controller.safety_filter = filter.map(FilterSummary::from);
+        }
+        for (controller, acc) in summary.controllers.iter_mut().zip(&self.positions) {
+            if let Some(position) = &mut controller.position
+                && acc.samples > 0
+            {
+                let n = acc.samples as f64;
+                position.rms_error_axes = acc.sum_sq.map(|s| (s / n).sqrt());
+                position.rms_error = (acc.sum_sq.iter().sum::<f64>() / n).sqrt();
+            }
         }
         for (controller, accumulators) in summary.controllers.iter_mut().zip(&self.accumulators) {
             for (m, acc) in controller.channels.values_mut().zip(accumulators.values()) {
@@ -331,25 +382,60 @@ impl SummaryBuilder {
 /// One sample of a controller's state: what every figure of the state (all but the input's)
 /// is made of.
 struct Sample<'a> {
-    state: &'a State,
+    /// The controller's, in the frame.
+    index: usize,
     frame: &'a Frame,
     dt: f64,
 }
 
 impl Sample<'_> {
+    /// The position's figures, under `[position]`.
+    fn observe_position(
+        &self,
+        summary: &mut ControllerSummary,
+        acc: &mut PositionAccumulator,
+        bounds: Option<&PositionBox>,
+    ) {
+        let (Some(position), Some(trajectory)) = (&mut summary.position, &self.frame.trajectory) else {
+            return;
+        };
+        let x = &self.frame.controllers[self.index].state;
+        let [px, py, _, _] = x.horizontal();
+        let p = [px, py, x.output(Channel::Altitude)];
+        let error: [f64; 3] = std::array::from_fn(|k| p[k] - trajectory[k].value);
+        for (sum, e) in acc.sum_sq.iter_mut().zip(error) {
+            *sum += e * e;
+        }
+        acc.samples += 1;
+        position.max_error = position.max_error.max(error.iter().map(|e| e * e).sum::<f64>().sqrt());
+        if let (Some(bounds), Some(held), Some(margin), Some(outside)) = (
+            bounds,
+            &mut position.box_held,
+            &mut position.box_margin,
+            &mut position.time_outside_box,
+        ) {
+            let now = bounds.margin(p);
+            *margin = margin.min(now);
+            if now < 0.0 {
+                *held = false;
+                *outside += self.dt;
+            }
+        }
+    }
+
     fn observe(
         &self,
         summary: &mut ControllerSummary,
         accumulators: &mut PerChannel<Accumulator>,
         declared: &Declared,
     ) {
-        let (x, t) = (self.state, self.frame.time);
+        let (x, t) = (&self.frame.controllers[self.index].state, self.frame.time);
         let surface = declared.surface;
         for channel in Channel::ALL {
             let m = &mut summary.channels[channel];
             let acc = &mut accumulators[channel];
             // The true errors: the controller's own may come from noisy or delayed sensors.
-            let reference = &self.frame.references[channel];
+            let reference = self.frame.reference(self.index, channel);
             let corridor = &self.frame.corridors[channel];
             let slope = surface.map_or(0.0, |s| s[channel].slope(corridor).value());
             let e = Errors::new(x.output(channel), x.rate(channel), reference, slope);

@@ -101,6 +101,21 @@ impl Summary {
                     change.join(", ")
                 );
             }
+            if let Some(position) = &c.position {
+                let [x, y, z] = position.rms_error_axes;
+                let held = match (position.box_held, position.box_margin) {
+                    (Some(held), Some(margin)) => format!(
+                        "; box {} (margin {margin:.3} m)",
+                        if held { "held" } else { "NOT held" }
+                    ),
+                    _ => String::new(),
+                };
+                let _ = writeln!(
+                    out,
+                    "{:<16} position error RMS {:.4} m (x {x:.4}, y {y:.4}, z {z:.4}), max {:.4} m{held}",
+                    c.name, position.rms_error, position.max_error
+                );
+            }
             if let Some(fault) = &c.fault {
                 let _ = writeln!(
                     out,

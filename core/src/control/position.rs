@@ -1,0 +1,173 @@
+//! The outer position loop: it turns a vehicle's error from a position reference p_d(t) into the
+//! roll and pitch references of its inner laws (any of the laws), and gives them the ẏ_d and
+//! ÿ_d the sliding laws feed forward through a second-order command filter
+//! (docs/trajectories.md).
+//!
+//! The loop asks for the acceleration a = p̈_d + kp (p_d − p) + kd (ṗ_d − ṗ) in x and y, and
+//! finds the tilt that points the thrust there while the altitude law holds z: with NED's
+//! ẍ = −(sinφ sinψ + cosφ sinθ cosψ) U1/m and ÿ = −(−sinφ cosψ + cosφ sinθ sinψ) U1/m
+//! (docs/model.md), rotating a into the heading ψ gives a_f = −T cosφ sinθ forward and
+//! a_l = −T sinφ to the left, with T cosφ cosθ = g − z̈_d from the altitude channel, so
+//! θ_c = atan(−a_f / (g − z̈_d)) and φ_c = atan(−a_l cosθ_c / (g − z̈_d)).
+
+use crate::plant::State;
+use crate::reference::ReferenceSample;
+
+/// The position loop's parameters. In a scenario: `[position]`'s `gains`, `max_tilt` and
+/// `filter`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionLoop {
+    /// kp, 1/s², on x and y. Default 4: ω = 2 rad/s, a tenth of the command filter's.
+    pub kp: f64,
+    /// kd, 1/s, on x and y. Default 4 = 2√kp: critically damped.
+    pub kd: f64,
+    /// The largest roll or pitch reference the loop asks for, rad. Default 0.3 (17°). It must
+    /// lie inside the roll and pitch constraints: it is their sup|y_d|.
+    pub max_tilt: f64,
+    /// The command filter's natural frequency ω_f, rad/s (critically damped). Default 20.
+    pub filter: f64,
+}
+
+impl Default for PositionLoop {
+    fn default() -> Self {
+        Self {
+            kp: 4.0,
+            kd: 4.0,
+            max_tilt: 0.3,
+            filter: 20.0,
+        }
+    }
+}
+
+impl PositionLoop {
+    /// The roll and pitch commands (φ_c, θ_c), rad, that fly `x` towards `path` = (x, y, z)
+    /// references, under gravity `g` (m/s²; the controller's model's): within ±max_tilt.
+    pub fn tilt(&self, x: &State, path: &[ReferenceSample; 3], g: f64) -> [f64; 2] {
+        let [px, py, vx, vy] = x.horizontal();
+        let wanted =
+            |r: &ReferenceSample, p: f64, v: f64| r.acceleration + self.kp * (r.value - p) + self.kd * (r.rate - v);
+        let (ax, ay) = (wanted(&path[0], px, vx), wanted(&path[1], py, vy));
+        let (sin_psi, cos_psi) = x.angles()[2].sin_cos();
+        let forward = ax * cos_psi + ay * sin_psi;
+        let left = ax * sin_psi - ay * cos_psi;
+        // The thrust's vertical share; a path that asks to fall faster than g gets none.
+        let lift = (g - path[2].acceleration).max(0.1 * g);
+        let pitch = (-forward / lift).atan().clamp(-self.max_tilt, self.max_tilt);
+        let roll = (-left * pitch.cos() / lift).atan().clamp(-self.max_tilt, self.max_tilt);
+        [roll, pitch]
+    }
+}
+
+/// A critically damped second-order command filter, ÿ_d = ω² (y_c − y_d) − 2ω ẏ_d: it turns a
+/// command held between samples into a reference with a continuous rate and a bounded
+/// acceleration, advanced exactly (no integration error) over each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandFilter {
+    /// ω_f, rad/s.
+    omega: f64,
+    /// y_d and ẏ_d now.
+    value: f64,
+    rate: f64,
+}
+
+impl CommandFilter {
+    /// At rest at `value`.
+    pub fn new(omega: f64, value: f64) -> Self {
+        Self {
+            omega,
+            value,
+            rate: 0.0,
+        }
+    }
+
+    /// y_d, ẏ_d and ÿ_d now, under command `command`.
+    pub fn sample(&self, command: f64) -> ReferenceSample {
+        let w = self.omega;
+        ReferenceSample {
+            value: self.value,
+            rate: self.rate,
+            acceleration: w * w * (command - self.value) - 2.0 * w * self.rate,
+        }
+    }
+
+    /// Advance by `dt` (s) with `command` held: e = y_d − y_c obeys ë + 2ω ė + ω² e = 0, whose
+    /// solution is e(t) = (e0 + (ė0 + ω e0) t) e^(−ωt).
+    pub fn advance(&mut self, command: f64, dt: f64) {
+        let w = self.omega;
+        let (e0, de0) = (self.value - command, self.rate);
+        let decay = (-w * dt).exp();
+        let slope = de0 + w * e0;
+        self.value = command + (e0 + slope * dt) * decay;
+        self.rate = (slope - w * (e0 + slope * dt)) * decay;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::channel::Channel;
+
+    fn still(value: f64) -> ReferenceSample {
+        ReferenceSample {
+            value,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn on_the_path_at_rest_the_loop_asks_for_no_tilt() {
+        let x = State::zeros();
+        let tilt = PositionLoop::default().tilt(&x, &[still(0.0), still(0.0), still(1.0)], 9.81);
+        assert_eq!(tilt, [0.0, 0.0]);
+    }
+
+    /// Under NED's ẍ = −cosφ sinθ U1/m, moving towards +x needs θ < 0; towards +y, φ > 0.
+    #[test]
+    fn the_tilt_points_the_thrust_at_the_wanted_acceleration() {
+        let x = State::zeros();
+        let pl = PositionLoop::default();
+        let [roll, pitch] = pl.tilt(&x, &[still(0.1), still(0.0), still(1.0)], 9.81);
+        assert_eq!(roll, 0.0);
+        assert!((pitch - (-0.4f64 / 9.81).atan()).abs() < 1e-15, "θ_c = {pitch}");
+        let [roll, pitch] = pl.tilt(&x, &[still(0.0), still(0.1), still(1.0)], 9.81);
+        assert_eq!(pitch, 0.0);
+        assert!((roll - (0.4f64 / 9.81).atan()).abs() < 1e-15, "φ_c = {roll}");
+        // Headed ψ = π/2, +x is to the vehicle's right: roll, not pitch.
+        let mut turned = State::zeros();
+        turned.set_output(Channel::Yaw, std::f64::consts::FRAC_PI_2, 0.0);
+        let [roll, pitch] = pl.tilt(&turned, &[still(0.1), still(0.0), still(1.0)], 9.81);
+        assert!(pitch.abs() < 1e-15 && roll < 0.0, "φ_c = {roll}, θ_c = {pitch}");
+    }
+
+    #[test]
+    fn the_tilt_stays_within_max_tilt() {
+        let pl = PositionLoop::default();
+        // Far off towards −x (θ > 0) and +y (φ > 0).
+        let [roll, pitch] = pl.tilt(&State::zeros(), &[still(-50.0), still(50.0), still(1.0)], 9.81);
+        assert_eq!([roll, pitch], [pl.max_tilt, pl.max_tilt]);
+        let [roll, pitch] = pl.tilt(&State::zeros(), &[still(50.0), still(-50.0), still(1.0)], 9.81);
+        assert_eq!([roll, pitch], [-pl.max_tilt, -pl.max_tilt]);
+    }
+
+    /// The exact step agrees with the ODE: its rate and acceleration are the derivatives of its
+    /// value, and it settles on the command without overshoot.
+    #[test]
+    fn the_command_filter_is_critically_damped_and_exact() {
+        let mut filter = CommandFilter::new(20.0, 0.0);
+        let (dt, mut previous) = (1e-4, filter.sample(1.0));
+        for _ in 0..20_000 {
+            filter.advance(1.0, dt);
+            let now = filter.sample(1.0);
+            assert!(now.value <= 1.0 + 1e-12, "no overshoot: {}", now.value);
+            let rate = (now.value - previous.value) / dt;
+            assert!((rate - 0.5 * (now.rate + previous.rate)).abs() < 1e-3, "ẏ_d");
+            let acceleration = (now.rate - previous.rate) / dt;
+            assert!(
+                (acceleration - 0.5 * (now.acceleration + previous.acceleration)).abs() < 1e-2,
+                "ÿ_d"
+            );
+            previous = now;
+        }
+        assert!((filter.sample(1.0).value - 1.0).abs() < 1e-12);
+    }
+}
