@@ -127,7 +127,11 @@ fn reaching_times_are_within_the_theorems_bounds_computed_by_hand() {
         let spec = &scenario.channels[channel];
         let gains = spec.gains;
         assert_eq!((gains.c1, gains.kappa, gains.l_delta), (c1, kappa, l_delta), "{name}");
-        let r0 = spec.reference.signal().expect("the paper's references are signals of time").sample(0.0);
+        let r0 = spec
+            .reference
+            .signal()
+            .expect("the paper's references are signals of time")
+            .sample(0.0);
         assert!(
             (spec.initial.0 - r0.value - eta1).abs() < 1e-12
                 && (c1 * eta1 + spec.initial.1 - r0.rate - sigma0).abs() < 1e-12,

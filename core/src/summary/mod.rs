@@ -1,7 +1,12 @@
 //! The summary of a run: a [`SummaryBuilder`] fed every frame by whoever drives the simulation,
 //! in O(1) memory per controller and channel, that finishes into a [`Summary`].
 
+mod filter;
+mod position;
 mod table;
+
+pub use filter::FilterSummary;
+pub use position::PositionSummary;
 
 use serde::Serialize;
 
@@ -10,6 +15,7 @@ use crate::constraint::Corridor;
 use crate::control::{Controller, Errors, FilterTotals, Surface};
 use crate::scenario::{PositionBox, Scenario};
 use crate::sim::Frame;
+use position::PositionAccumulator;
 
 /// One channel of one controller, over the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -75,57 +81,6 @@ pub struct ControllerSummary {
     /// How it flew the trajectory (only under `[position]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub position: Option<PositionSummary>,
-}
-
-/// A vehicle's position p = (x, y, z) against the trajectory p_d over the run, m.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PositionSummary {
-    /// √(mean |p − p_d|²), m.
-    pub rms_error: f64,
-    /// max |p − p_d|, m.
-    pub max_error: f64,
-    /// √(mean (p_k − p_d,k)²) for x, y and z, m.
-    pub rms_error_axes: [f64; 3],
-    /// The scenario's `[position] box`: whether p stayed inside it throughout (none without one).
-    pub box_held: Option<bool>,
-    /// The least distance from p to a face of the box over the run, m: negative where p left it.
-    pub box_margin: Option<f64>,
-    /// Time spent outside the box, s.
-    pub time_outside_box: Option<f64>,
-}
-
-/// What a [`PositionSummary`]'s root-mean-squares are derived from.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct PositionAccumulator {
-    samples: u64,
-    sum_sq: [f64; 3],
-}
-
-/// A safety filter over the run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FilterSummary {
-    /// Control samples filtered.
-    pub samples: u64,
-    /// Samples at which the filter changed the controller's command.
-    pub changed: u64,
-    /// Samples at which no input met every barrier condition (the relaxed QP's least violation
-    /// was flown instead).
-    pub infeasible: u64,
-    /// Per channel, the mean |u − u_nom| over the changed samples, input units (N·m, or N for
-    /// altitude's U1); 0 if none changed.
-    pub mean_change: PerChannel<f64>,
-}
-
-impl From<FilterTotals> for FilterSummary {
-    fn from(totals: FilterTotals) -> Self {
-        let changed = totals.changed.max(1) as f64;
-        Self {
-            samples: totals.samples,
-            changed: totals.changed,
-            infeasible: totals.infeasible,
-            mean_change: totals.change.map(|sum| sum / changed),
-        }
-    }
 }
 
 /// When and why a controller stopped.
@@ -234,14 +189,10 @@ impl SummaryBuilder {
                 rotor_saturation: spec.has_motors(&scenario.motors).then_some([0.0; 4]),
                 model_mismatch: spec.model.differences(&scenario.vehicle),
                 safety_filter: None,
-                position: scenario.position.as_ref().map(|p| PositionSummary {
-                    rms_error: 0.0,
-                    max_error: 0.0,
-                    rms_error_axes: [0.0; 3],
-                    box_held: p.bounds.map(|_| true),
-                    box_margin: p.bounds.map(|_| f64::INFINITY),
-                    time_outside_box: p.bounds.map(|_| 0.0),
-                }),
+                position: scenario
+                    .position
+                    .as_ref()
+                    .map(|p| PositionSummary::new(p.bounds.is_some())),
             })
             .collect();
         Self {
@@ -291,7 +242,7 @@ impl SummaryBuilder {
                     dt: self.dt,
                 };
                 sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
-                sample.observe_position(summary, &mut self.positions[*i], self.position_box.as_ref());
+                self.positions[*i].observe(summary, frame, *i, self.position_box.as_ref(), self.dt);
             }
         }
         let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
@@ -319,7 +270,7 @@ impl SummaryBuilder {
                 dt: self.dt,
             };
             sample.observe(summary, accumulators, controller);
-            sample.observe_position(summary, &mut self.positions[i], self.position_box.as_ref());
+            self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), self.dt);
             for channel in Channel::ALL {
                 let acc = &mut accumulators[channel];
                 let input = vehicle.command.channel(channel);
@@ -346,12 +297,8 @@ impl SummaryBuilder {
             controller.safety_filter = filter.map(FilterSummary::from);
         }
         for (controller, acc) in summary.controllers.iter_mut().zip(&self.positions) {
-            if let Some(position) = &mut controller.position
-                && acc.samples > 0
-            {
-                let n = acc.samples as f64;
-                position.rms_error_axes = acc.sum_sq.map(|s| (s / n).sqrt());
-                position.rms_error = (acc.sum_sq.iter().sum::<f64>() / n).sqrt();
+            if let Some(position) = &mut controller.position {
+                acc.finish(position);
             }
         }
         for (controller, accumulators) in summary.controllers.iter_mut().zip(&self.accumulators) {
@@ -389,40 +336,6 @@ struct Sample<'a> {
 }
 
 impl Sample<'_> {
-    /// The position's figures, under `[position]`.
-    fn observe_position(
-        &self,
-        summary: &mut ControllerSummary,
-        acc: &mut PositionAccumulator,
-        bounds: Option<&PositionBox>,
-    ) {
-        let (Some(position), Some(trajectory)) = (&mut summary.position, &self.frame.trajectory) else {
-            return;
-        };
-        let x = &self.frame.controllers[self.index].state;
-        let [px, py, _, _] = x.horizontal();
-        let p = [px, py, x.output(Channel::Altitude)];
-        let error: [f64; 3] = std::array::from_fn(|k| p[k] - trajectory[k].value);
-        for (sum, e) in acc.sum_sq.iter_mut().zip(error) {
-            *sum += e * e;
-        }
-        acc.samples += 1;
-        position.max_error = position.max_error.max(error.iter().map(|e| e * e).sum::<f64>().sqrt());
-        if let (Some(bounds), Some(held), Some(margin), Some(outside)) = (
-            bounds,
-            &mut position.box_held,
-            &mut position.box_margin,
-            &mut position.time_outside_box,
-        ) {
-            let now = bounds.margin(p);
-            *margin = margin.min(now);
-            if now < 0.0 {
-                *held = false;
-                *outside += self.dt;
-            }
-        }
-    }
-
     fn observe(
         &self,
         summary: &mut ControllerSummary,
