@@ -17,23 +17,44 @@ use crate::scenario::Scenario;
 /// `.connect_grpc()` it. `paced`: the run keeps to the wall clock (it then has a pacing plot).
 pub fn stream_builder(scenario: &Scenario, paced: bool) -> RecordingStreamBuilder {
     let filtered = !layout::filtered(scenario).is_empty();
-    RecordingStreamBuilder::new("quadviz").with_blueprint(blueprint(paced, &layout::signal_plots(scenario), filtered))
+    let positioned = scenario.position.is_some();
+    RecordingStreamBuilder::new("quadviz").with_blueprint(blueprint(
+        paced,
+        &layout::signal_plots(scenario),
+        filtered,
+        positioned,
+    ))
 }
 
 /// The layout; `paced` adds the real-time pacing plot (runs as fast as possible have none), and
 /// each channel's column has a plot of every signal its controllers declare, and of the safety
-/// filters' h if a controller has one (`filtered`).
-fn blueprint(paced: bool, signals: &[SignalPlot], filtered: bool) -> Blueprint {
+/// filters' h if a controller has one (`filtered`); under `[position]` (`positioned`), x and y
+/// against the trajectory's stand where the horizontal drift would.
+fn blueprint(paced: bool, signals: &[SignalPlot], filtered: bool, positioned: bool) -> Blueprint {
     let mut left = vec![
         ContainerLike::from(Spatial3DView::new("3D (NED: z down)").with_origin(format!("/{}", layout::WORLD))),
         TimeSeriesView::new("rotor speeds Ω (rad/s)")
             .with_origin(format!("/{}", layout::ROTORS))
             .into(),
-        TimeSeriesView::new("horizontal drift x, y (m)")
-            .with_origin(format!("/{}", layout::HORIZONTAL))
-            .into(),
     ];
-    let mut shares = vec![3.0, 1.2, 1.0];
+    let mut shares = vec![3.0, 1.2];
+    if positioned {
+        for (k, axis) in layout::AXES.into_iter().enumerate() {
+            left.push(
+                TimeSeriesView::new(format!("{axis} (m) with {axis}_d"))
+                    .with_origin(format!("/{}", layout::position(k)))
+                    .into(),
+            );
+            shares.push(0.8);
+        }
+    } else {
+        left.push(
+            TimeSeriesView::new("horizontal drift x, y (m)")
+                .with_origin(format!("/{}", layout::HORIZONTAL))
+                .into(),
+        );
+        shares.push(1.0);
+    }
     if paced {
         left.push(
             TimeSeriesView::new("real-time pacing (µs)")

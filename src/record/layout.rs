@@ -24,6 +24,24 @@ pub const ROTORS: &str = "plots/rotors";
 pub const ACTUAL_ROTORS: &str = "plots/rotors/actual";
 /// Horizontal position x, y of every controller (not controlled).
 pub const HORIZONTAL: &str = "plots/horizontal";
+/// The trajectory p_d(t) over the run, under `[position]`, in the 3D scene.
+pub const TRAJECTORY: &str = "world/trajectory";
+/// Its waypoints, if it has them.
+pub const WAYPOINTS: &str = "world/trajectory/waypoints";
+/// The position axes, in the order of [`position`]'s.
+pub const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// x, y or z (`axis` 0, 1, 2) of the trajectory and of every vehicle, m, under `[position]`.
+pub fn position(axis: usize) -> String {
+    format!("plots/position/{}", AXES[axis])
+}
+
+/// Each vehicle's own reference on roll or pitch, under `[position]` (its position loop's tilt),
+/// under the plot of the output.
+pub fn tilt_reference(channel: Channel) -> String {
+    format!("{}/reference", plot(channel, Quantity::Output))
+}
+
 /// Real-time pacing: lateness and step-period error, µs.
 pub const PACING: &str = "plots/pacing";
 

@@ -11,6 +11,7 @@ mod live;
 mod notices;
 mod plots;
 mod style;
+mod tracking;
 
 pub use blueprint::stream_builder;
 pub use live::{LIVE_BATCHER, LiveFeed, LiveReport, Thinned};
@@ -28,6 +29,7 @@ use extras::Extras;
 use levels::LevelCommands;
 use notices::Notices;
 use plots::ChannelPlots;
+use tracking::Tracking;
 
 /// The timeline every stream is logged on, in seconds of simulated time.
 pub const TIMELINE: &str = "sim_time";
@@ -91,6 +93,8 @@ pub struct Recorder {
     extras: Extras,
     /// The rates or angles commanded by controllers above the wrench.
     levels: LevelCommands,
+    /// Position against the trajectory, under `[position]`.
+    tracking: Option<Tracking>,
     /// Scratch row, reused.
     row: Vec<f64>,
     cadence: Cadence,
@@ -148,6 +152,7 @@ impl Recorder {
                 rec.log(layout::EVENTS, &TextLog::new(text).with_level("INFO"))?;
             }
         }
+        let tracking = Tracking::new(&rec, scenario)?;
         Ok(Self {
             rec,
             bodies,
@@ -161,6 +166,7 @@ impl Recorder {
             values_logged: 0,
             extras: Extras::new(scenario),
             levels: LevelCommands::new(scenario, style::colors(scenario)),
+            tracking,
             row: Vec::with_capacity(5 + 4 * count),
             motors: !scenario.motors.is_ideal(),
             moving_planes: match scenario.channels[Channel::Altitude].constraint.bounds {
@@ -175,7 +181,12 @@ impl Recorder {
                 trail_every,
                 trail_len: ((scenario.record.trail / (trail_every as f64 * dt)).round() as usize).max(2),
             },
-            horizontal_display: scenario.record.horizontal,
+            // Under `[position]` x and y are flown: the scene shows them.
+            horizontal_display: if scenario.position.is_some() {
+                HorizontalDisplay::Free
+            } else {
+                scenario.record.horizontal
+            },
             flush_rows,
             buffered_rows: 0,
         })
@@ -197,7 +208,8 @@ impl Recorder {
         let columns = self
             .plots
             .columns()
-            .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing]);
+            .chain([&mut self.rotors, &mut self.horizontal, &mut self.pacing])
+            .chain(self.tracking.iter_mut().flat_map(Tracking::columns));
         for column in columns {
             self.values_logged += column.send(&self.rec)?;
         }
@@ -272,7 +284,7 @@ impl Recorder {
             style::log_corridor_planes(&self.rec, half_width, c.lower, c.upper, false)?;
         }
         let mut events = Vec::new();
-        for (v, vehicle) in self.bodies.iter_mut().zip(&frame.controllers) {
+        for (i, (v, vehicle)) in self.bodies.iter_mut().zip(&frame.controllers).enumerate() {
             if !vehicle.active {
                 continue;
             }
@@ -286,12 +298,13 @@ impl Recorder {
             };
             let position = [px, py, x.output(Channel::Altitude)];
             if pose_due {
-                let r = &frame.references;
                 v.body.push(time, position, x.angles());
+                // The reference ghost: on the trajectory under `[position]`, else over the vehicle.
+                let [gx, gy] = frame.trajectory.map_or([px, py], |p| [p[0].value, p[1].value]);
                 v.reference.push(
                     time,
-                    [px, py, r[Channel::Altitude].value],
-                    [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|c| r[c].value),
+                    [gx, gy, frame.reference(i, Channel::Altitude).value],
+                    Channel::ATTITUDE.map(|c| frame.reference(i, c).value),
                 );
             }
             if trail_due {
@@ -362,6 +375,9 @@ impl Recorder {
         self.horizontal.push(time, row);
         self.extras.push(frame, time, row);
         self.levels.push(frame, time, row);
+        if let Some(tracking) = &mut self.tracking {
+            tracking.push(frame, time, row);
+        }
     }
 
     fn record_release(&mut self, sim_time: f64, release: Release) -> RecordResult<()> {

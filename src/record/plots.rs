@@ -3,8 +3,8 @@
 
 use super::columns::ScalarColumn;
 use super::layout::{self, Quantity, SignalPlot};
-use crate::channel::PerChannel;
-use crate::scenario::Scenario;
+use crate::channel::{Channel, PerChannel};
+use crate::scenario::{ChannelReference, Scenario};
 use crate::sim::{ControllerFrame, Frame};
 
 pub(super) struct ChannelPlots {
@@ -12,6 +12,9 @@ pub(super) struct ChannelPlots {
     quantities: PerChannel<[ScalarColumn; 3]>,
     /// Per signal the controllers declare, its plot on each channel.
     signals: Vec<(SignalPlot, PerChannel<ScalarColumn>)>,
+    /// The channels whose references are each vehicle's own (roll and pitch under `[position]`):
+    /// their output plots have no shared y_d and band (the vehicles' y_d are under them).
+    own_reference: PerChannel<bool>,
 }
 
 impl ChannelPlots {
@@ -35,7 +38,16 @@ impl ChannelPlots {
                 (plot, columns)
             })
             .collect();
-        Self { quantities, signals }
+        let own_reference = PerChannel::from_fn(|channel| {
+            scenario.position.is_some()
+                && channel != Channel::Altitude
+                && scenario.channels[channel].reference == ChannelReference::Position
+        });
+        Self {
+            quantities,
+            signals,
+            own_reference,
+        }
     }
 
     /// Every column, to send.
@@ -58,7 +70,11 @@ impl ChannelPlots {
             );
         };
         for (channel, [output, input, disturbance]) in self.quantities.iter_mut() {
-            let y_d = frame.references[channel].value;
+            let y_d = if self.own_reference[channel] {
+                f64::NAN
+            } else {
+                frame.references[channel].value
+            };
             let c = &frame.corridors[channel];
             row.clear();
             row.extend([y_d, y_d + c.barrier.above, y_d - c.barrier.below, c.upper, c.lower]);

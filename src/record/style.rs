@@ -11,7 +11,7 @@ use crate::reference::Reference;
 use crate::scenario::Scenario;
 
 /// A colour darkened by `k` in (0, 1].
-fn shade(c: Color, k: f32) -> Color {
+pub(super) fn shade(c: Color, k: f32) -> Color {
     let [r, g, b, _] = c.to_array();
     Color::from_rgb((r as f32 * k) as u8, (g as f32 * k) as u8, (b as f32 * k) as u8)
 }
@@ -41,7 +41,7 @@ fn log_lanes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
     let colors = colors(scenario);
     for (i, spec) in scenario.controllers.iter().enumerate() {
         let lane = layout::lane(&spec.name);
-        let offset = (i as f64 - (count as f64 - 1.0) / 2.0) * scenario.record.spacing;
+        let offset = (i as f64 - (count as f64 - 1.0) / 2.0) * lane_spacing(scenario);
         rec.log_static(lane.as_str(), &Transform3D::from_translation([0.0, offset as f32, 0.0]))?;
         rec.log_static(
             format!("{lane}/body/airframe"),
@@ -227,9 +227,23 @@ pub(super) fn log_corridor_planes(
     }
 }
 
-/// Half the width (m) of a plane that spans every lane.
+/// The sideways distance between lanes, m: none under `[position]`, where every vehicle flies
+/// the same trajectory in the same scene.
+fn lane_spacing(scenario: &Scenario) -> f64 {
+    if scenario.position.is_some() {
+        0.0
+    } else {
+        scenario.record.spacing
+    }
+}
+
+/// Half the width (m) of a plane that spans every lane (and, under `[position]`, the trajectory).
 pub(super) fn plane_half_width(scenario: &Scenario) -> f32 {
-    (scenario.controllers.len().saturating_sub(1) as f32 * scenario.record.spacing as f32) / 2.0 + 0.5
+    let lanes = (scenario.controllers.len().saturating_sub(1) as f32 * lane_spacing(scenario) as f32) / 2.0 + 0.5;
+    let reach = scenario.position.as_ref().map_or(0.0, |p| {
+        p.trajectory.sup_abs(0).max(p.trajectory.sup_abs(1)) as f32 + 0.5
+    });
+    lanes.max(reach)
 }
 
 /// A rectangle `2 half_width` wide across the lanes at depth `z`, m.
