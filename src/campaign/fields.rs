@@ -15,6 +15,9 @@ enum Step {
     Key(String),
     /// `controllers`, and its `[[controllers]]` entry at this index.
     Controller(usize),
+    /// An item of an array of numbers (or of arrays of them), by its index: `center.2`,
+    /// `points.1.0`.
+    Index(usize),
 }
 
 /// One field to set, `*` expanded.
@@ -93,11 +96,23 @@ impl<'a> FieldSet<'a> {
                 steps.push(Step::Controller(index));
                 scenario_field.push(format!("controllers[{index}]"));
                 k += 2;
+            } else if let (Ok(index), Some(last)) = (parts[k].parse::<usize>(), scenario_field.last_mut()) {
+                steps.push(Step::Index(index));
+                *last = format!("{last}[{index}]");
+                k += 1;
             } else {
                 steps.push(Step::Key(parts[k].to_owned()));
                 scenario_field.push(parts[k].to_owned());
                 k += 1;
             }
+        }
+        if let Some(k) = steps.iter().position(|s| matches!(s, Step::Index(_)))
+            && steps[k..].iter().any(|s| !matches!(s, Step::Index(_)))
+        {
+            return Err(format!(
+                "`{}`: after an index come only indices, as in position.reference.points.1.0 (arrays here hold numbers or arrays of them)",
+                parts.join(".")
+            ));
         }
         Ok(Target {
             steps,
@@ -136,7 +151,13 @@ impl<'a> FieldSet<'a> {
 /// Write `value` at `target` in `document`, making the tables on the way that are missing; or say
 /// why the document has no place for it.
 pub fn set(document: &mut DocumentMut, target: &Target, value: f64) -> Result<(), String> {
-    let Some((Step::Key(last), path)) = target.steps.split_last() else {
+    let keys = target
+        .steps
+        .iter()
+        .position(|s| matches!(s, Step::Index(_)))
+        .unwrap_or(target.steps.len());
+    let (steps, indices) = target.steps.split_at(keys);
+    let Some((Step::Key(last), path)) = steps.split_last() else {
         return Err(format!("{} names a controller, not one of its fields", target.column));
     };
     let mut table: &mut dyn TableLike = document.as_table_mut();
@@ -170,6 +191,8 @@ pub fn set(document: &mut DocumentMut, target: &Target, value: f64) -> Result<()
                     }
                 }
             }
+            // `steps` ends before the first index.
+            Step::Index(_) => unreachable!("indices come after the keys"),
         };
         inline = !item.is_table();
         match item.as_table_like_mut() {
@@ -182,6 +205,34 @@ pub fn set(document: &mut DocumentMut, target: &Target, value: f64) -> Result<()
             }
         }
     }
-    table.insert(last, toml_edit::value(value));
+    if indices.is_empty() {
+        table.insert(last, toml_edit::value(value));
+        return Ok(());
+    }
+    let mut array = table
+        .get_mut(last)
+        .and_then(Item::as_array_mut)
+        .ok_or_else(|| format!("{}: the scenario has no array `{last}` here to index", target.column))?;
+    for (k, step) in indices.iter().enumerate() {
+        let Step::Index(index) = *step else {
+            return Err(format!("{}: after an index come only indices", target.column));
+        };
+        let len = array.len();
+        if index >= len {
+            return Err(format!(
+                "{}: index {index} is past the end of an array of {len} item{}",
+                target.column,
+                if len == 1 { "" } else { "s" }
+            ));
+        }
+        if k + 1 == indices.len() {
+            array.replace(index, value);
+            return Ok(());
+        }
+        array = array
+            .get_mut(index)
+            .and_then(Value::as_array_mut)
+            .ok_or_else(|| format!("{}: item {index} is a number, not an array to index", target.column))?;
+    }
     Ok(())
 }

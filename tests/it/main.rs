@@ -31,3 +31,4 @@ mod serve;
 mod signals;
 mod slurm;
 mod structure;
+mod trajectories;
