@@ -51,6 +51,13 @@ pub struct Metrics {
     /// With a safety filter: this channel's mean |u − u_nom| over the changed samples, N·m (N for
     /// altitude); none without one.
     pub filter_mean_change: Option<f64>,
+    /// Under `[position]`: the vehicle's RMS and max |p − p_d| over the run, m (the same on each
+    /// of its channels' rows); none without one.
+    pub position_rms_error: Option<f64>,
+    pub position_max_error: Option<f64>,
+    /// With a `[position] box`: the least distance from p to a face, m, negative where p left it;
+    /// none without one.
+    pub box_margin: Option<f64>,
 }
 
 /// The rows of one run, in controller then channel order.
@@ -79,6 +86,9 @@ pub fn rows(campaign: &Campaign, result: &RunResult) -> Vec<Row> {
                     filter_changed: c.safety_filter.as_ref().map(|f| share(f.changed, f.samples)),
                     filter_infeasible: c.safety_filter.as_ref().map(|f| share(f.infeasible, f.samples)),
                     filter_mean_change: c.safety_filter.as_ref().map(|f| f.mean_change[channel]),
+                    position_rms_error: c.position.as_ref().map(|p| p.rms_error),
+                    position_max_error: c.position.as_ref().map(|p| p.max_error),
+                    box_margin: c.position.as_ref().and_then(|p| p.box_margin),
                 }
             });
             rows.push(Row {
@@ -199,7 +209,7 @@ pub(super) const VARIED_AT: usize = 2;
 
 /// Every column of the results file but the varied ones, which go at [`VARIED_AT`], named by
 /// their field (`Campaign::columns`), one f64 each.
-pub(super) static COLUMNS: [Column; 22] = [
+pub(super) static COLUMNS: [Column; 25] = [
     column("run", false, Access::U64(|r| r.run, |r, v| r.run = v)),
     column("seed", false, Access::U64(|r| r.seed, |r, v| r.seed = v)),
     column(
@@ -253,6 +263,9 @@ pub(super) static COLUMNS: [Column; 22] = [
     metric!(option filter_changed),
     metric!(option filter_infeasible),
     metric!(option filter_mean_change),
+    metric!(option position_rms_error),
+    metric!(option position_max_error),
+    metric!(option box_margin),
 ];
 
 /// The columns of a file with these varied columns, in order.

@@ -41,6 +41,9 @@ fn memory_is_bounded_whatever_the_runs() {
                 filter_changed: None,
                 filter_infeasible: None,
                 filter_mean_change: None,
+                position_rms_error: None,
+                position_max_error: None,
+                box_margin: None,
             }),
         });
     }

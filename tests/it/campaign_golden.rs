@@ -44,6 +44,9 @@ fn row_json(columns: &[String], row: &Row) -> Value {
             "filter_changed": m.filter_changed,
             "filter_infeasible": m.filter_infeasible,
             "filter_mean_change": m.filter_mean_change,
+            "position_rms_error": m.position_rms_error,
+            "position_max_error": m.position_max_error,
+            "box_margin": m.box_margin,
         })
     });
     json!({
