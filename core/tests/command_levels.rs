@@ -263,3 +263,53 @@ fn a_level_command_that_is_not_finite_stops_its_run() {
     Simulation::new(&paper_with(|| Box::new(NanRate))).run_to_end(|frame| faults.extend(frame.faults.iter().cloned()));
     assert_eq!(faults, [(0, quadviz_core::sim::Fault::NonFinite)]);
 }
+
+/// Commands a roll rate of 0.5 rad/s, no pitch or yaw rate, and hover's thrust.
+struct Spin;
+impl Controller for Spin {
+    fn law(&self) -> &str {
+        "spin"
+    }
+    fn command(&mut self, o: &Observation) -> Result<Decision, ControlFault> {
+        decide(Command::ThrustRates {
+            thrust: thrust(o),
+            rates: [0.5, 0.0, 0.0],
+        })
+    }
+}
+
+/// `[inner_loops]` sets the rate loop's gain: from rest, φ̇ reaches 0.5 (1 − e^(−k_rate t)).
+#[test]
+fn the_inner_loops_gains_come_from_the_scenario_file() {
+    let text = PAPER.replace(
+        "initial = { value = 0.25, rate = 1.5 }",
+        "initial = { value = 0.0, rate = 0.0 }",
+    );
+    assert_ne!(text, PAPER, "roll starts at rest");
+    for (gain, table) in [(50.0, ""), (10.0, "\n[inner_loops]\nrate_gain = 10.0\n")] {
+        let mut scenario = Scenario::parse(&format!("{text}{table}"), Path::new("loops.toml")).unwrap();
+        assert_eq!(scenario.inner_loops.rate.gain, gain);
+        scenario.controllers.clear();
+        scenario.add_controller("spin", || Box::new(Spin)).unwrap();
+        let frames = fly(&Scenario {
+            duration: 0.1,
+            steps: 100,
+            ..scenario
+        });
+        let rate = frames[100].controllers[0].state.rate(Channel::Roll);
+        // δ = sin t adds ∫ sin t dt ≤ 0.005 rad/s over 0.1 s.
+        let expected = 0.5 * (1.0 - (-gain * 0.1f64).exp());
+        assert!(
+            (rate - expected).abs() < 0.01,
+            "k_rate = {gain}: φ̇(0.1) = {rate}, not {expected}"
+        );
+    }
+    let error = Scenario::parse(
+        &format!("{PAPER}\n[inner_loops]\nattitude_kp = -1.0\n"),
+        Path::new("loops.toml"),
+    )
+    .expect_err("kp < 0");
+    let d = error.diagnostic().unwrap();
+    assert_eq!(d.field, "inner_loops.attitude_kp");
+    assert!(d.message.contains("> 0"), "{}", d.message);
+}

@@ -39,7 +39,18 @@ pub(super) struct RawScenario {
     pub metrics: MetricsSettings,
     pub channels: RawChannels,
     pub position: Option<RawPosition>,
+    #[serde(default)]
+    pub inner_loops: RawInnerLoops,
     pub controllers: Vec<RawController>,
+}
+
+/// `[inner_loops]`: the gains that fly a rates or attitude command.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawInnerLoops {
+    pub rate_gain: Option<f64>,
+    pub attitude_kp: Option<f64>,
+    pub attitude_kd: Option<f64>,
 }
 
 fn default_dt() -> f64 {

@@ -29,7 +29,7 @@ use toml_edit::ImDocument;
 
 use crate::channel::PerChannel;
 use crate::constraint::Constraint;
-use crate::control::{Cbf, Design, Gains, PidGains, PositionLoop};
+use crate::control::{Cbf, Design, Gains, InnerLoops, PidGains, PositionLoop};
 use crate::disturbance::Disturbance;
 use crate::motors::Motors;
 use crate::plant::Vehicle;
@@ -67,6 +67,8 @@ pub struct Scenario {
     pub channels: PerChannel<ChannelSpec>,
     /// A position reference and the outer loop that flies it, if the scenario has `[position]`.
     pub position: Option<PositionSpec>,
+    /// The inner loops that fly a controller's rates or attitude command (`[inner_loops]`).
+    pub inner_loops: InnerLoops,
     pub controllers: Vec<ControllerSpec>,
     pub record: RecordSettings,
     pub metrics: MetricsSettings,

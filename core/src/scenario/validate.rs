@@ -6,14 +6,14 @@ use super::channels::{ChannelContext, check_closing, validate_channel};
 use super::checks::{Checked, Checks, round6};
 use super::controllers::PALETTE;
 use super::diagnostics::Locator;
-use super::file::{RawController, RawScenario};
+use super::file::{RawController, RawInnerLoops, RawScenario};
 use super::filter::validate_filter;
 use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
 use super::names::check_name;
 use super::position::{check_references, validate_position};
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, PositionSpec, Scenario};
 use crate::channel::PerChannel;
-use crate::control::{Design, Equations, PidController, SlidingController};
+use crate::control::{AttitudeLoop, Design, Equations, InnerLoops, PidController, RateLoop, SlidingController};
 use crate::motors::Motors;
 use crate::plant::Vehicle;
 
@@ -138,6 +138,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         "at least one [[controllers]] entry is needed".into()
     })?;
     let any_blf = raw.controllers.iter().any(|c| c.law.has_barrier());
+    let inner_loops = inner_loops(&checks, &raw.inner_loops, at("inner_loops"))?;
 
     let raw_channels = raw.channels.into_per_channel();
     let paths = PerChannel::from_fn(|channel| at("channels").key(channel.name()));
@@ -188,11 +189,32 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         start: raw.start,
         channels,
         position,
+        inner_loops,
         controllers,
         record: raw.record,
         metrics: raw.metrics,
         warnings,
     })
+}
+
+/// `[inner_loops]` over the defaults: k_rate > 0, kp > 0, kd ≥ 0.
+fn inner_loops(checks: &Checks, raw: &RawInnerLoops, path: FieldPath) -> Checked<InnerLoops> {
+    let defaults = InnerLoops::default();
+    let loops = InnerLoops {
+        rate: RateLoop {
+            gain: raw.rate_gain.unwrap_or(defaults.rate.gain),
+        },
+        attitude: AttitudeLoop {
+            kp: raw.attitude_kp.unwrap_or(defaults.attitude.kp),
+            kd: raw.attitude_kd.unwrap_or(defaults.attitude.kd),
+        },
+    };
+    checks.positive(path.clone().key("rate_gain"), loops.rate.gain, "rate_gain k_rate (1/s)")?;
+    checks.positive(path.clone().key("attitude_kp"), loops.attitude.kp, "attitude_kp (1/s²)")?;
+    checks.ensure(loops.attitude.kd >= 0.0, path.key("attitude_kd"), || {
+        format!("attitude_kd must be ≥ 0 1/s, got {}", loops.attitude.kd)
+    })?;
+    Ok(loops)
 }
 
 /// A vehicle's parameters: every one > 0 but the rotor inertia, which may be 0.

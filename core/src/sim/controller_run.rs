@@ -80,7 +80,7 @@ impl ControllerRun {
         plant: &Plant,
         x0: &State,
         longest_delay: usize,
-        position: Option<&PositionSpec>,
+        (position, loops): (Option<&PositionSpec>, InnerLoops),
     ) -> Self {
         let motors = if spec.ideal { Motors::default() } else { plant.motors };
         let model = spec.model;
@@ -96,7 +96,7 @@ impl ControllerRun {
             model_coefficients: model.coefficients(),
             exact: model == plant.vehicle && motors.is_ideal(),
             held: Command::Inputs(Inputs::zeros()),
-            loops: InnerLoops::default(),
+            loops,
             guidance: position.map(|p| Guidance::new(p.outer_loop, x0)),
             applied: Inputs::zeros(),
             omega_r: 0.0,

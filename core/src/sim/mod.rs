@@ -171,7 +171,10 @@ impl Simulation {
         let controllers: Vec<ControllerRun> = scenario
             .controllers
             .iter()
-            .map(|spec| ControllerRun::new(spec, &plant, &x0, longest_delay, scenario.position.as_ref()))
+            .map(|spec| {
+                let guides = (scenario.position.as_ref(), scenario.inner_loops);
+                ControllerRun::new(spec, &plant, &x0, longest_delay, guides)
+            })
             .collect();
         let frames = vec![
             ControllerFrame {
