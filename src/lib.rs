@@ -10,7 +10,7 @@
 //! line is resolved into a plan in [`cli`]; the binary only maps its outcome to an exit code.
 //!
 //! The layers, each importing only those before it: `channel` → `plant`, `integrate`,
-//! `reference`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
+//! `reference`, `trajectory`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary`, `record` → `session` → `campaign` → `cli`; `output` (how every file is
 //! written without destroying what was there) imports none of them. A [`campaign`] runs many
 //! scenarios made from one, headless, on every core, into Parquet rows and a summary of them.
@@ -24,7 +24,7 @@ pub mod session;
 // The simulation core, under the names it always had here.
 pub use quadviz_core::{
     channel, constraint, control, disturbance, integrate, motors, plant, reference, scenario, sensors, sim, simulate,
-    summary,
+    summary, trajectory,
 };
 
 /// The README's examples, compiled and run as doctests.
