@@ -1,0 +1,215 @@
+//! A Python object flown as a quadviz controller: its `command(obs)` is called at every control
+//! sample, attached to the interpreter for the call only.
+
+use std::sync::{Arc, Mutex};
+
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use quadviz_core::channel::{Channel, PerChannel};
+use quadviz_core::control::{Command, ControlFault, Controller, Decision, Observation as CoreObservation};
+use quadviz_core::plant::Inputs;
+use quadviz_core::scenario::Scenario;
+
+/// The command levels a Python controller may choose, in this version.
+pub const LEVELS: [&str; 1] = ["wrench"];
+
+/// The first exception a Python controller raised in a run.
+pub struct Failure {
+    pub controller: String,
+    /// s.
+    pub time: f64,
+    pub error: PyErr,
+}
+
+/// Where a run's Python controllers leave the first exception raised.
+pub type FailureSlot = Arc<Mutex<Option<Failure>>>;
+
+/// Add `object` to `scenario` as a controller, after checking its `name`, `level` and `command`.
+pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &FailureSlot) -> PyResult<String> {
+    let name: String = object
+        .getattr("name")
+        .map_err(|_| PyTypeError::new_err("a Python controller needs a `name` attribute (str)"))?
+        .extract()?;
+    let level: String = object
+        .getattr("level")
+        .map_err(|_| PyTypeError::new_err(format!("controller {name:?}: needs a `level` attribute (str)")))?
+        .extract()?;
+    if !LEVELS.contains(&level.as_str()) {
+        return Err(PyValueError::new_err(format!(
+            "controller {name:?}: level {level:?} is not supported; valid levels: {}",
+            LEVELS.map(|l| format!("{l:?}")).join(", ")
+        )));
+    }
+    let callable = object.getattr("command").map(|c| c.is_callable()).unwrap_or(false);
+    if !callable {
+        return Err(PyTypeError::new_err(format!(
+            "controller {name:?}: needs a method `command(self, obs)` returning U1..U4"
+        )));
+    }
+    let shared = Arc::new(object.clone().unbind());
+    let failure = Arc::clone(failure);
+    let controller_name = name.clone();
+    scenario
+        .add_controller(&name, move || {
+            Box::new(PythonController {
+                name: controller_name.clone(),
+                object: Arc::clone(&shared),
+                failure: Arc::clone(&failure),
+            })
+        })
+        .map_err(PyValueError::new_err)?;
+    Ok(name)
+}
+
+/// The Rust side of a Python controller.
+struct PythonController {
+    name: String,
+    object: Arc<Py<PyAny>>,
+    failure: FailureSlot,
+}
+
+impl PythonController {
+    fn call(&self, py: Python<'_>, observation: Observation) -> PyResult<Inputs> {
+        let answer = self.object.bind(py).call_method1("command", (observation,))?;
+        let wrench: PyArrayLike1<'_, f64, AllowTypeChange> = answer.extract().map_err(|e: PyErr| {
+            let message = format!(
+                "controller {:?}: command() must return 4 numbers (U1 N, U2, U3, U4 N·m): {e}",
+                self.name
+            );
+            let error = PyTypeError::new_err(message);
+            error.set_cause(py, Some(e));
+            error
+        })?;
+        let values = wrench.as_array();
+        if values.len() != 4 {
+            return Err(PyValueError::new_err(format!(
+                "controller {:?}: command() returned {} numbers, not 4 (U1 N, U2, U3, U4 N·m)",
+                self.name,
+                values.len()
+            )));
+        }
+        Ok(Inputs::new(values[0], values[1], values[2], values[3]))
+    }
+}
+
+impl Controller for PythonController {
+    fn law(&self) -> &str {
+        "python"
+    }
+
+    fn command(&mut self, o: &CoreObservation) -> Result<Decision, ControlFault> {
+        Python::attach(|py| match self.call(py, Observation::new(o)) {
+            Ok(inputs) => Ok(Decision {
+                command: Command::Inputs(inputs),
+                signals: PerChannel::default(),
+            }),
+            Err(error) => {
+                let cause = format!("Python exception: {error}");
+                if let Ok(mut slot) = self.failure.lock()
+                    && slot.is_none()
+                {
+                    *slot = Some(Failure {
+                        controller: self.name.clone(),
+                        time: o.time,
+                        error,
+                    });
+                }
+                Err(ControlFault::Other(cause))
+            }
+        })
+    }
+}
+
+/// What a Python controller sees at one control sample (`obs` in `command(self, obs)`).
+#[pyclass(frozen, name = "Observation", module = "quadviz")]
+pub struct Observation {
+    /// s.
+    #[pyo3(get)]
+    t: f64,
+    state: [f64; 12],
+    /// Per channel: y_d, ẏ_d, ÿ_d.
+    reference: [f64; 12],
+    lower: [f64; 4],
+    upper: [f64; 4],
+    #[pyo3(get)]
+    mass: f64,
+    #[pyo3(get)]
+    g: f64,
+    #[pyo3(get)]
+    arm: f64,
+    #[pyo3(get)]
+    ix: f64,
+    #[pyo3(get)]
+    iy: f64,
+    #[pyo3(get)]
+    iz: f64,
+    #[pyo3(get)]
+    jr: f64,
+    #[pyo3(get)]
+    b: f64,
+    #[pyo3(get)]
+    d: f64,
+}
+
+impl Observation {
+    fn new(o: &CoreObservation) -> Self {
+        let mut state = [0.0; 12];
+        for (slot, value) in state.iter_mut().zip(o.state.components()) {
+            *slot = value;
+        }
+        let mut reference = [0.0; 12];
+        for (k, channel) in Channel::ALL.into_iter().enumerate() {
+            let r = &o.references[channel];
+            reference[3 * k..3 * k + 3].copy_from_slice(&[r.value, r.rate, r.acceleration]);
+        }
+        let m = o.model;
+        Self {
+            t: o.time,
+            state,
+            reference,
+            lower: Channel::ALL.map(|c| o.corridors[c].lower),
+            upper: Channel::ALL.map(|c| o.corridors[c].upper),
+            mass: m.mass,
+            g: m.gravity,
+            arm: m.arm_length,
+            ix: m.ix,
+            iy: m.iy,
+            iz: m.iz,
+            jr: m.rotor_inertia,
+            b: m.thrust_coefficient,
+            d: m.drag_coefficient,
+        }
+    }
+}
+
+#[pymethods]
+impl Observation {
+    /// The state as the sensors give it, (12,): φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ.
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.state)
+    }
+
+    /// (4, 3): y_d, ẏ_d, ÿ_d for roll, pitch, yaw, altitude.
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(PyArray1::from_slice(py, &self.reference).reshape([4, 3])?.into_any())
+    }
+
+    /// (4,): each channel's lower bound y_lo now.
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.lower)
+    }
+
+    /// (4,): each channel's upper bound y_hi now.
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.upper)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Observation(t={})", self.t)
+    }
+}

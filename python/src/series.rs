@@ -1,0 +1,87 @@
+//! A run's time series, one row per frame, gathered in Rust and handed to numpy whole.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use quadviz_core::channel::Channel;
+use quadviz_core::scenario::Scenario;
+use quadviz_core::sim::Frame;
+
+/// The columns per controller and channel, after which comes `sigma` where it is declared.
+const COLUMNS: [&str; 6] = ["y", "y_d", "eta1", "input", "lower", "upper"];
+
+/// Every column of a run, by key (`t`, `<controller>/<channel>/<column>`).
+pub struct Series {
+    keys: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    /// Per controller: the slot of its `sigma` signal, if it declares one.
+    sigma: Vec<Option<usize>>,
+}
+
+impl Series {
+    pub fn new(scenario: &Scenario) -> Self {
+        let sigma: Vec<Option<usize>> = scenario
+            .controllers
+            .iter()
+            .map(|spec| spec.design.build().signals().iter().position(|s| s.name == "sigma"))
+            .collect();
+        let mut keys = vec!["t".to_owned()];
+        for (spec, sigma) in scenario.controllers.iter().zip(&sigma) {
+            for channel in Channel::ALL {
+                let names = COLUMNS.iter().copied().chain(sigma.map(|_| "sigma"));
+                keys.extend(names.map(|column| format!("{}/{}/{column}", spec.name, channel.name())));
+            }
+        }
+        let rows = usize::try_from(scenario.steps).map_or(0, |s| s.saturating_add(1));
+        let columns = keys.iter().map(|_| Vec::with_capacity(rows)).collect();
+        Self { keys, columns, sigma }
+    }
+
+    /// Append one frame's row.
+    pub fn observe(&mut self, frame: &Frame) {
+        let mut columns = self.columns.iter_mut();
+        let mut push = |value: f64| {
+            if let Some(column) = columns.next() {
+                column.push(value);
+            }
+        };
+        push(frame.time);
+        for (i, (vehicle, sigma)) in frame.controllers.iter().zip(&self.sigma).enumerate() {
+            for channel in Channel::ALL {
+                let y = vehicle.state.output(channel);
+                let y_d = frame.reference(i, channel).value;
+                let corridor = &frame.corridors[channel];
+                let mut row = [
+                    y,
+                    y_d,
+                    y - y_d,
+                    vehicle.command.channel(channel),
+                    corridor.lower,
+                    corridor.upper,
+                ];
+                if !vehicle.active {
+                    row = [f64::NAN; 6];
+                }
+                row.into_iter().for_each(&mut push);
+                if let Some(slot) = sigma {
+                    let value = vehicle.signals[channel][*slot];
+                    push(if vehicle.active { value } else { f64::NAN });
+                }
+            }
+        }
+    }
+
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// A dict of numpy float64 arrays, one per key.
+    pub fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (key, column) in self.keys.iter().zip(&self.columns) {
+            dict.set_item(key, PyArray1::from_slice(py, column))?;
+        }
+        Ok(dict)
+    }
+}
