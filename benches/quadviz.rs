@@ -1,4 +1,4 @@
-//! `cargo bench` (or `cargo bench -- sim options record live long campaign paused` for a subset): the figures of
+//! `cargo bench` (or `cargo bench -- sim options filter position record live long campaign paused` for a subset): the figures of
 //! quadviz's speed, each a median over several runs where a run is short.
 //!
 //! 1. sim:    simulation and summary, unrecorded: closed-loop controller-steps per second on
@@ -8,6 +8,9 @@
 //!    With `filter`: a CBF safety filter's cost (docs/safety-filter.md), SMC filtered against
 //!    SMC alone, interleaved, on paper.toml (the filter solves its QP at ~1 % of the samples)
 //!    and under rotors too weak for it (a QP at every sample): µs per filtered control sample.
+//!    With `position`: the position loop's cost (docs/trajectories.md), figure-eight.toml against
+//!    the same run without `[position]`, interleaved: ns per controller-step; and the cost of
+//!    one minimum-snap sample.
 //! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
@@ -31,6 +34,8 @@ use std::time::Instant;
 mod filter;
 #[path = "support/plain.rs"]
 mod plain;
+#[path = "support/position.rs"]
+mod position;
 
 use quadviz::campaign::{self, Campaign, CampaignOptions, Shard};
 use quadviz::output::Output;
@@ -67,6 +72,9 @@ fn main() {
     }
     if wants("filter") {
         filter::cost();
+    }
+    if wants("position") {
+        position::cost();
     }
     if wants("record") {
         headless_record();
