@@ -24,6 +24,7 @@ mod merge;
 mod never_destroy;
 mod option_errors;
 mod options;
+mod python;
 mod recorded_values;
 mod safety_filter;
 mod scenario_errors;
