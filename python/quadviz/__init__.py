@@ -14,7 +14,7 @@ Controllers written in Python fly beside the scenario's own::
         def command(self, obs):
             return [obs.mass * obs.g, 0.0, 0.0, 0.0]
 
-    scenario = quadviz.Scenario.load("scenarios/paper.toml")
+    scenario = quadviz.Scenario.load("scenarios/paper.toml").with_values({"vehicle.mass": 0.7})
     result = quadviz.run(scenario, controllers=[Hover()])
     result.summary["controllers"][0]["channels"][0]["max_abs_error"]
     result.series()["SMC-BLF/roll/eta1"]

@@ -21,6 +21,11 @@ class Scenario:
     def load(path: str | PathLike[str]) -> Scenario: ...
     @staticmethod
     def parse(text: str, name: str = "scenario.toml") -> Scenario: ...
+    @staticmethod
+    def from_dict(structure: dict[str, Any], name: str = "scenario.toml") -> Scenario:
+        """The TOML file's structure as a dict (what ``tomllib.load`` gives), validated."""
+    def with_values(self, values: dict[str, float]) -> Scenario:
+        """A copy with fields set by dotted path, as a campaign names them."""
     @property
     def name(self) -> str: ...
     @property

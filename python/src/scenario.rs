@@ -1,9 +1,14 @@
-//! `quadviz.Scenario`: a validated scenario file.
+//! `quadviz.Scenario`: a validated scenario, with the document it was read from, so that
+//! `with_values` can set fields by their dotted paths as a campaign does.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use quadviz_core::scenario::Scenario as CoreScenario;
+use quadviz_core::scenario::fields::{self, FieldSet};
+use toml_edit::{Array, ArrayOfTables, DocumentMut, InlineTable, Item, Table, Value};
 
 use crate::ScenarioError;
 
@@ -11,10 +16,99 @@ use crate::ScenarioError;
 #[pyclass(frozen, name = "Scenario", module = "quadviz")]
 pub struct Scenario {
     pub inner: CoreScenario,
+    /// What it was validated from, and the file that names it in messages.
+    document: DocumentMut,
+    file: PathBuf,
 }
 
 fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
     ScenarioError::new_err(error.to_string())
+}
+
+impl Scenario {
+    fn from_text(text: &str, file: PathBuf) -> PyResult<Self> {
+        let (inner, document) = CoreScenario::parse_document(text, &file).map_err(invalid)?;
+        Ok(Self { inner, document, file })
+    }
+
+    fn from_document(document: DocumentMut, file: PathBuf) -> PyResult<Self> {
+        let inner = CoreScenario::from_document(document.clone(), &file).map_err(invalid)?;
+        Ok(Self { inner, document, file })
+    }
+}
+
+/// A Python value as TOML: dicts are tables (inline inside arrays), a list of dicts an array of
+/// tables (`[[controllers]]`), other lists arrays; bools, ints, floats and strings as they are.
+fn item(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Item> {
+    if let Ok(dict) = value.cast::<PyDict>() {
+        return table(dict, at).map(Item::Table);
+    }
+    if let Ok(list) = value
+        .cast::<PyList>()
+        .map(|l| l.as_any().clone())
+        .or_else(|_| value.cast::<PyTuple>().map(|t| t.as_any().clone()))
+    {
+        let items: Vec<Bound<'_, PyAny>> = list.try_iter()?.collect::<PyResult<_>>()?;
+        if !items.is_empty() && items.iter().all(|i| i.cast::<PyDict>().is_ok()) {
+            let mut tables = ArrayOfTables::new();
+            for (k, entry) in items.iter().enumerate() {
+                tables.push(table(entry.cast::<PyDict>()?, &format!("{at}[{k}]"))?);
+            }
+            return Ok(Item::ArrayOfTables(tables));
+        }
+    }
+    value_of(value, at).map(Item::Value)
+}
+
+fn table(dict: &Bound<'_, PyDict>, at: &str) -> PyResult<Table> {
+    let mut table = Table::new();
+    for (key, value) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| PyTypeError::new_err(format!("{at}: keys must be strings, got {key:?}")))?;
+        let path = if at.is_empty() {
+            key.clone()
+        } else {
+            format!("{at}.{key}")
+        };
+        table.insert(&key, item(&value, &path)?);
+    }
+    Ok(table)
+}
+
+fn value_of(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
+    // bool before int: a Python bool is an int.
+    if value.is_instance_of::<PyBool>() {
+        return Ok(Value::from(value.extract::<bool>()?));
+    }
+    if value.is_instance_of::<PyInt>() {
+        return Ok(Value::from(value.extract::<i64>()?));
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return Ok(Value::from(value.extract::<f64>()?));
+    }
+    if value.is_instance_of::<PyString>() {
+        return Ok(Value::from(value.extract::<String>()?));
+    }
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let mut inline = InlineTable::new();
+        for (key, v) in dict.iter() {
+            let key: String = key.extract()?;
+            inline.insert(&key, value_of(&v, &format!("{at}.{key}"))?);
+        }
+        return Ok(Value::InlineTable(inline));
+    }
+    if value.cast::<PyList>().is_ok() || value.cast::<PyTuple>().is_ok() {
+        let mut array = Array::new();
+        for (k, v) in value.try_iter()?.enumerate() {
+            array.push(value_of(&v?, &format!("{at}[{k}]"))?);
+        }
+        return Ok(Value::Array(array));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{at}: a scenario holds dicts, lists, bools, ints, floats and strings, not {}",
+        value.get_type().name()?
+    )))
 }
 
 #[pymethods]
@@ -22,16 +116,48 @@ impl Scenario {
     /// Read and validate the scenario file at `path`.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        CoreScenario::load(&path).map(|inner| Self { inner }).map_err(invalid)
+        // The CLI's reading first (size cap, UTF-8, a directory), with its messages; then the
+        // text, which that has shown to be readable, for the document.
+        CoreScenario::load(&path).map_err(invalid)?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| ScenarioError::new_err(format!("{}: {e}", path.display())))?;
+        Self::from_text(&text, path)
     }
 
     /// Validate scenario text; `name` stands for its file in messages and gives the default name.
     #[staticmethod]
     #[pyo3(signature = (text, name = "scenario.toml"))]
     fn parse(text: &str, name: &str) -> PyResult<Self> {
-        CoreScenario::parse(text, Path::new(name))
-            .map(|inner| Self { inner })
-            .map_err(invalid)
+        Self::from_text(text, PathBuf::from(name))
+    }
+
+    /// Validate a dict with the structure of the TOML file (`{"duration": 10.0, "channels":
+    /// {"roll": {...}}, "controllers": [{...}]}`); `name` stands for its file in messages.
+    #[staticmethod]
+    #[pyo3(signature = (structure, name = "scenario.toml"))]
+    fn from_dict(structure: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
+        let mut document = DocumentMut::new();
+        *document.as_table_mut() = table(structure, "")?;
+        Self::from_document(document, PathBuf::from(name))
+    }
+
+    /// A copy with `values` (dotted field path → number, as a campaign names fields:
+    /// `"vehicle.mass"`, `"channels.*.disturbance.phase"`, `"controllers.SMC.gains.roll.kappa"`,
+    /// `"position.reference.center.2"`) written in, validated again.
+    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut document = self.document.clone();
+        let field_set = FieldSet::new(&self.document, &self.inner);
+        for (key, value) in values.iter() {
+            let field: String = key.extract()?;
+            let value: f64 = value
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{field}: the value must be a number, got {value:?}")))?;
+            let targets = field_set.targets(&field).map_err(ScenarioError::new_err)?;
+            for target in &targets {
+                fields::set(&mut document, target, value).map_err(ScenarioError::new_err)?;
+            }
+        }
+        Self::from_document(document, self.file.clone())
     }
 
     /// The scenario's name (its file's stem unless it gives one).

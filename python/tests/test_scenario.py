@@ -57,3 +57,57 @@ def test_missing_file(tmp_path):
 def test_empty_text():
     with pytest.raises(quadviz.ScenarioError, match="empty"):
         quadviz.Scenario.parse("   \n")
+
+
+def _paper_dict():
+    """paper.toml as the dict tomllib reads."""
+    import tomllib
+
+    from conftest import ROOT
+
+    with open(ROOT / "scenarios" / "paper.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+def test_from_dict_is_the_file(paper_path):
+    from_file = quadviz.run(quadviz.Scenario.load(paper_path)).summary
+    from_dict = quadviz.run(quadviz.Scenario.from_dict(_paper_dict(), name="paper.toml")).summary
+    assert from_dict == from_file
+
+
+def test_from_dict_errors_are_located_at_the_field():
+    structure = _paper_dict()
+    structure["channels"]["pitch"]["gains"]["kappa"] = -5.0
+    with pytest.raises(quadviz.ScenarioError, match=r"channels\.pitch\.gains\.kappa"):
+        quadviz.Scenario.from_dict(structure)
+    with pytest.raises(TypeError, match="duration"):
+        quadviz.Scenario.from_dict({**_paper_dict(), "duration": object()})
+
+
+def test_with_values_sets_fields_by_their_paths_as_the_file_would(paper_path):
+    base = quadviz.Scenario.load(paper_path)
+    edited = base.with_values({"vehicle.mass": 0.8, "channels.*.disturbance.phase": 0.5, "controllers.SMC.gains.roll.kappa": 6.0})
+    # The same values written into the structure by hand.
+    structure = _paper_dict()
+    structure.setdefault("vehicle", {})["mass"] = 0.8
+    for channel in structure["channels"].values():
+        channel["disturbance"]["phase"] = 0.5
+    smc = next(c for c in structure["controllers"] if c["name"] == "SMC")
+    smc.setdefault("gains", {}).setdefault("roll", {})["kappa"] = 6.0
+    by_hand = quadviz.Scenario.from_dict(structure, name="paper.toml")
+    assert quadviz.run(edited).summary == quadviz.run(by_hand).summary
+    assert quadviz.run(edited).summary != quadviz.run(base).summary
+    # The base is unchanged.
+    assert quadviz.run(base).summary == quadviz.run(quadviz.Scenario.load(paper_path)).summary
+
+
+def test_with_values_errors_name_the_field_and_what_is_valid(paper_path):
+    base = quadviz.Scenario.load(paper_path)
+    with pytest.raises(quadviz.ScenarioError, match="did you mean"):
+        base.with_values({"vehicle.mas": 0.8})
+    with pytest.raises(quadviz.ScenarioError, match=r"vehicle\.mass"):
+        base.with_values({"vehicle.mass": -1.0})
+    with pytest.raises(quadviz.ScenarioError, match="no controller named"):
+        base.with_values({"controllers.LQR.gains.roll.kappa": 1.0})
+    with pytest.raises(TypeError, match="number"):
+        base.with_values({"vehicle.mass": "heavy"})

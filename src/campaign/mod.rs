@@ -11,7 +11,6 @@
 
 mod distribution;
 mod execute;
-mod fields;
 mod merge;
 mod picture;
 mod provenance;

@@ -9,9 +9,9 @@ use rand_distr::{Distribution as _, Normal};
 use toml_edit::DocumentMut;
 
 use super::distribution::Distribution;
-use super::fields;
 use super::spec::Campaign;
 use crate::scenario::Scenario;
+use crate::scenario::fields;
 use crate::simulate;
 use crate::summary::Summary;
 

@@ -8,7 +8,7 @@ use serde::de::IgnoredAny;
 use toml_edit::{ImDocument, Item};
 
 use super::distribution::{self, Distribution};
-use super::fields::{FieldSet, Target};
+use crate::scenario::fields::{FieldSet, Target};
 use crate::scenario::{FieldPath, Locator, Problem, Scenario, ScenarioError, check_finite, read_capped};
 
 /// One varied field, `*` expanded: each target gets its own draw (or grid axis).

@@ -8,6 +8,7 @@ mod channels;
 mod checks;
 mod controllers;
 mod diagnostics;
+pub mod fields;
 mod file;
 mod filter;
 mod gains;

@@ -1,4 +1,4 @@
-//! Scenario fields by their dotted path, as a campaign names them: resolved against the base
+//! Scenario fields by their dotted path, as a campaign and Python's `Scenario.with_values` name them: resolved against the base
 //! scenario (`*` over the four channels, a controller by its name), written into a copy of it, and
 //! checked by the scenario's own validation.
 
@@ -6,8 +6,8 @@ use std::path::Path;
 
 use toml_edit::{DocumentMut, InlineTable, Item, Table, TableLike, Value};
 
+use super::{Problem, Scenario};
 use crate::channel::Channel;
-use crate::scenario::{Problem, Scenario};
 
 /// One step into the scenario's TOML.
 #[derive(Debug, Clone, PartialEq, Eq)]
