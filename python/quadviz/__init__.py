@@ -48,8 +48,11 @@ def run(scenario: Scenario, controllers: list | None = None) -> Result:
     A Python controller is any object with:
 
     - ``name`` (str): unique among the scenario's controllers; it keys the summary and the series.
-    - ``level`` (str): what ``command`` returns; only ``"wrench"`` in this version (U1 thrust in N,
-      U2, U3, U4 torques in N·m). Any other raises ValueError.
+    - ``level`` (str): what ``command``'s 4 numbers are (``quadviz.LEVELS``): ``"wrench"`` (U1
+      thrust in N, U2, U3, U4 torques in N·m), ``"rotor_speeds"`` (Ω1..Ω4, rad/s),
+      ``"thrust_rates"`` (U1, then φ̇_d, θ̇_d, ψ̇_d in rad/s, flown by the rate loop) or
+      ``"thrust_attitude"`` (U1, then φ_d, θ_d, ψ_d in rad, flown by the attitude loop). The
+      rotors' limits and lag apply at every level. Any other raises ValueError.
     - ``command(self, obs)``: called at every control sample with an :class:`Observation`; returns
       anything numpy turns into 4 floats.
 

@@ -11,8 +11,58 @@ use quadviz_core::control::{Command, ControlFault, Controller, Decision, Observa
 use quadviz_core::plant::Inputs;
 use quadviz_core::scenario::Scenario;
 
-/// The command levels a Python controller may choose, in this version.
-pub const LEVELS: [&str; 1] = ["wrench"];
+/// The command levels a Python controller may choose, by the names its `level` gives.
+pub const LEVELS: [&str; 4] = ["wrench", "rotor_speeds", "thrust_rates", "thrust_attitude"];
+
+/// What a controller's 4 numbers are, by its level (docs/controllers.md#command-levels).
+#[derive(Clone, Copy)]
+enum Level {
+    /// U1 (N), U2, U3, U4 (N·m).
+    Wrench,
+    /// Ω1..Ω4, rad/s.
+    RotorSpeeds,
+    /// U1 (N) and φ̇_d, θ̇_d, ψ̇_d (rad/s), flown by the rate loop.
+    ThrustRates,
+    /// U1 (N) and φ_d, θ_d, ψ_d (rad), flown by the attitude loop.
+    ThrustAttitude,
+}
+
+impl Level {
+    fn named(name: &str) -> Option<Self> {
+        let levels = [
+            Level::Wrench,
+            Level::RotorSpeeds,
+            Level::ThrustRates,
+            Level::ThrustAttitude,
+        ];
+        LEVELS.iter().position(|l| *l == name).map(|k| levels[k])
+    }
+
+    /// What the 4 numbers are, for messages.
+    fn meaning(self) -> &'static str {
+        match self {
+            Level::Wrench => "U1 N, U2, U3, U4 N·m",
+            Level::RotorSpeeds => "Ω1..Ω4 rad/s",
+            Level::ThrustRates => "U1 N, then φ̇_d, θ̇_d, ψ̇_d rad/s",
+            Level::ThrustAttitude => "U1 N, then φ_d, θ_d, ψ_d rad",
+        }
+    }
+
+    fn command(self, [a, b, c, d]: [f64; 4]) -> Command {
+        match self {
+            Level::Wrench => Command::Inputs(Inputs::new(a, b, c, d)),
+            Level::RotorSpeeds => Command::RotorSpeeds([a, b, c, d]),
+            Level::ThrustRates => Command::ThrustRates {
+                thrust: a,
+                rates: [b, c, d],
+            },
+            Level::ThrustAttitude => Command::ThrustAttitude {
+                thrust: a,
+                attitude: [b, c, d],
+            },
+        }
+    }
+}
 
 /// The first exception a Python controller raised in a run.
 pub struct Failure {
@@ -35,16 +85,17 @@ pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &Failure
         .getattr("level")
         .map_err(|_| PyTypeError::new_err(format!("controller {name:?}: needs a `level` attribute (str)")))?
         .extract()?;
-    if !LEVELS.contains(&level.as_str()) {
+    let Some(level) = Level::named(&level) else {
         return Err(PyValueError::new_err(format!(
             "controller {name:?}: level {level:?} is not supported; valid levels: {}",
             LEVELS.map(|l| format!("{l:?}")).join(", ")
         )));
-    }
+    };
     let callable = object.getattr("command").map(|c| c.is_callable()).unwrap_or(false);
     if !callable {
         return Err(PyTypeError::new_err(format!(
-            "controller {name:?}: needs a method `command(self, obs)` returning U1..U4"
+            "controller {name:?}: needs a method `command(self, obs)` returning 4 numbers ({})",
+            level.meaning()
         )));
     }
     let shared = Arc::new(object.clone().unbind());
@@ -54,6 +105,7 @@ pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &Failure
         .add_controller(&name, move || {
             Box::new(PythonController {
                 name: controller_name.clone(),
+                level,
                 object: Arc::clone(&shared),
                 failure: Arc::clone(&failure),
             })
@@ -65,17 +117,19 @@ pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &Failure
 /// The Rust side of a Python controller.
 struct PythonController {
     name: String,
+    level: Level,
     object: Arc<Py<PyAny>>,
     failure: FailureSlot,
 }
 
 impl PythonController {
-    fn call(&self, py: Python<'_>, observation: Observation) -> PyResult<Inputs> {
+    fn call(&self, py: Python<'_>, observation: Observation) -> PyResult<Command> {
         let answer = self.object.bind(py).call_method1("command", (observation,))?;
         let wrench: PyArrayLike1<'_, f64, AllowTypeChange> = answer.extract().map_err(|e: PyErr| {
             let message = format!(
-                "controller {:?}: command() must return 4 numbers (U1 N, U2, U3, U4 N·m): {e}",
-                self.name
+                "controller {:?}: command() must return 4 numbers ({}): {e}",
+                self.name,
+                self.level.meaning()
             );
             let error = PyTypeError::new_err(message);
             error.set_cause(py, Some(e));
@@ -84,12 +138,13 @@ impl PythonController {
         let values = wrench.as_array();
         if values.len() != 4 {
             return Err(PyValueError::new_err(format!(
-                "controller {:?}: command() returned {} numbers, not 4 (U1 N, U2, U3, U4 N·m)",
+                "controller {:?}: command() returned {} numbers, not 4 ({})",
                 self.name,
-                values.len()
+                values.len(),
+                self.level.meaning()
             )));
         }
-        Ok(Inputs::new(values[0], values[1], values[2], values[3]))
+        Ok(self.level.command([values[0], values[1], values[2], values[3]]))
     }
 }
 
@@ -100,8 +155,8 @@ impl Controller for PythonController {
 
     fn command(&mut self, o: &CoreObservation) -> Result<Decision, ControlFault> {
         Python::attach(|py| match self.call(py, Observation::new(o)) {
-            Ok(inputs) => Ok(Decision {
-                command: Command::Inputs(inputs),
+            Ok(command) => Ok(Decision {
+                command,
                 signals: PerChannel::default(),
             }),
             Err(error) => {

@@ -161,3 +161,46 @@ def test_missing_command(paper_path):
 
     with pytest.raises(TypeError, match="command"):
         quadviz.run(quadviz.Scenario.load(paper_path), [Nothing()])
+
+
+class Attitude:
+    """The references' angles, handed to the attitude loop, with a PD thrust on altitude."""
+
+    name, level = "attitude", "thrust_attitude"
+
+    def command(self, obs):
+        x, ref = obs.state, obs.reference
+        wanted = ref[3, 2] - 25.0 * (x[6] - ref[3, 0]) - 10.0 * (x[7] - ref[3, 1])
+        u1 = obs.mass * (obs.g - wanted) / (math.cos(x[0]) * math.cos(x[2]))
+        return [u1, ref[0, 0], ref[1, 0], ref[2, 0]]
+
+
+def test_a_python_controller_flies_at_the_attitude_level(paper_path):
+    result = quadviz.run(quadviz.Scenario.load(paper_path), controllers=[Attitude()])
+    mine = next(c for c in result.summary["controllers"] if c["name"] == "attitude")
+    assert mine["fault"] is None
+    series = result.series()
+    late = series["t"] >= 2.0
+    # The attitude loop's PD lags by kd/kp · |ẏ_d| ≤ 0.1 · 0.1 rad; δ/kp ≤ 1/400 rad.
+    for channel in ["roll", "pitch", "yaw"]:
+        worst = np.max(np.abs(series[f"attitude/{channel}/eta1"][late]))
+        assert worst < 0.02, (channel, worst)
+    assert np.max(np.abs(series["attitude/altitude/eta1"][late])) < 0.05
+
+
+class Spin:
+    """Every rotor at the hover speed √(m g / 4b)."""
+
+    name, level = "spin", "rotor_speeds"
+
+    def command(self, obs):
+        return [math.sqrt(obs.mass * obs.g / (4.0 * obs.b))] * 4
+
+
+def test_rotor_speeds_from_python_reach_the_rotors_as_they_are(paper_path):
+    result = quadviz.run(quadviz.Scenario.load(paper_path), controllers=[Spin()])
+    series = result.series()
+    # The wrench the speeds stand for: U1 = 4 b Ω² = m g, no torques.
+    scenario_mass, g = 0.65, 9.81
+    assert series["spin/altitude/input"][0] == pytest.approx(scenario_mass * g, rel=1e-12)
+    assert series["spin/roll/input"][0] == pytest.approx(0.0, abs=1e-12)
