@@ -90,12 +90,17 @@ impl CommandFilter {
         }
     }
 
-    /// Advance by `dt` (s) with `command` held: e = y_d − y_c obeys ë + 2ω ė + ω² e = 0, whose
-    /// solution is e(t) = (e0 + (ė0 + ω e0) t) e^(−ωt).
-    pub fn advance(&mut self, command: f64, dt: f64) {
+    /// e^(−ω_f dt), the step's decay, for [`Self::advance`]: one `exp` serves every filter of the
+    /// same ω_f over the same step.
+    pub fn decay(&self, dt: f64) -> f64 {
+        (-self.omega * dt).exp()
+    }
+
+    /// Advance by `dt` (s) with `command` held, `decay` being [`Self::decay`] of `dt`:
+    /// e = y_d − y_c obeys ë + 2ω ė + ω² e = 0, whose solution is e(t) = (e0 + (ė0 + ω e0) t) e^(−ωt).
+    pub fn advance(&mut self, command: f64, dt: f64, decay: f64) {
         let w = self.omega;
         let (e0, de0) = (self.value - command, self.rate);
-        let decay = (-w * dt).exp();
         let slope = de0 + w * e0;
         self.value = command + (e0 + slope * dt) * decay;
         self.rate = (slope - w * (e0 + slope * dt)) * decay;
@@ -156,7 +161,7 @@ mod tests {
         let mut filter = CommandFilter::new(20.0, 0.0);
         let (dt, mut previous) = (1e-4, filter.sample(1.0));
         for _ in 0..20_000 {
-            filter.advance(1.0, dt);
+            filter.advance(1.0, dt, filter.decay(dt));
             let now = filter.sample(1.0);
             assert!(now.value <= 1.0 + 1e-12, "no overshoot: {}", now.value);
             let rate = (now.value - previous.value) / dt;

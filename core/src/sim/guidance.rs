@@ -39,10 +39,12 @@ impl Guidance {
         [0, 1].map(|k| self.filters[k].sample(self.command[k]))
     }
 
-    /// Advance the references over a step of `dt` (s) under the held command.
+    /// Advance the references over a step of `dt` (s) under the held command. Both filters have
+    /// the loop's ω_f, so they share one decay.
     pub fn advance(&mut self, dt: f64) {
+        let decay = self.filters[0].decay(dt);
         for (filter, command) in self.filters.iter_mut().zip(self.command) {
-            filter.advance(command, dt);
+            filter.advance(command, dt, decay);
         }
     }
 }
