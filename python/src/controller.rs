@@ -209,10 +209,6 @@ pub struct Observation {
 
 impl Observation {
     fn new(o: &CoreObservation) -> Self {
-        let mut state = [0.0; 12];
-        for (slot, value) in state.iter_mut().zip(o.state.components()) {
-            *slot = value;
-        }
         let mut reference = [0.0; 12];
         for (k, channel) in Channel::ALL.into_iter().enumerate() {
             let r = &o.references[channel];
@@ -221,7 +217,7 @@ impl Observation {
         let m = o.model;
         Self {
             t: o.time,
-            state,
+            state: o.state.to_array(),
             reference,
             lower: Channel::ALL.map(|c| o.corridors[c].lower),
             upper: Channel::ALL.map(|c| o.corridors[c].upper),

@@ -289,14 +289,11 @@ impl Recorder {
                 continue;
             }
             let x = &vehicle.state;
-            let [px, py] = match self.horizontal_display {
-                HorizontalDisplay::Pinned => [0.0, 0.0],
-                HorizontalDisplay::Free => {
-                    let [x, y, _, _] = x.horizontal();
-                    [x, y]
-                }
+            let position = match self.horizontal_display {
+                HorizontalDisplay::Pinned => [0.0, 0.0, x.output(Channel::Altitude)],
+                HorizontalDisplay::Free => x.position(),
             };
-            let position = [px, py, x.output(Channel::Altitude)];
+            let [px, py, _] = position;
             if pose_due {
                 v.body.push(time, position, x.angles());
                 // The reference ghost: on the trajectory under `[position]`, else over the vehicle.

@@ -69,11 +69,12 @@ impl Tracking {
         for (k, column) in self.axes.iter_mut().enumerate() {
             row.clear();
             row.push(trajectory[k].value);
-            row.extend(frame.controllers.iter().map(|v| {
-                let [x, y, _, _] = v.state.horizontal();
-                let p = [x, y, v.state.output(Channel::Altitude)];
-                if v.active { p[k] } else { f64::NAN }
-            }));
+            row.extend(
+                frame
+                    .controllers
+                    .iter()
+                    .map(|v| if v.active { v.state.position()[k] } else { f64::NAN }),
+            );
             column.push(time, row);
         }
         for (column, channel) in self.tilt.iter_mut().zip(TILT) {

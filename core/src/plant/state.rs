@@ -58,6 +58,17 @@ impl State {
         [self.0[h], self.0[h + 2], self.0[h + 1], self.0[h + 3]]
     }
 
+    /// The position `[x, y, z]`, m (z down).
+    pub fn position(&self) -> [f64; 3] {
+        let h = HORIZONTAL;
+        [self.0[h], self.0[h + 2], self.output(Channel::Altitude)]
+    }
+
+    /// Every component in the plant's order x1..x12: φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ.
+    pub fn to_array(&self) -> [f64; 12] {
+        self.0.into()
+    }
+
     /// Set the horizontal motion `[x, y, ẋ, ẏ]`, m and m/s.
     pub fn set_horizontal(&mut self, [x, y, vx, vy]: [f64; 4]) {
         let h = HORIZONTAL;

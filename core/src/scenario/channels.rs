@@ -4,12 +4,12 @@
 use super::checks::{Checked, Checks, number, round6};
 use super::file::{RawBarrier, RawBound, RawChannel};
 use super::gains::channel_gains;
+use super::source::Source;
 use super::{ChannelReference, ChannelSpec, ControllerSpec, FieldPath, PositionSpec, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
 use crate::control::Law;
-use crate::reference::{Reference, ReferenceSample};
-use crate::trajectory::Trajectory;
+use crate::reference::Reference;
 
 /// Where the channel is in the file, and what the run is.
 pub(super) struct ChannelContext<'a> {
@@ -34,20 +34,15 @@ impl ChannelContext<'_> {
 pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<ChannelSpec> {
     let unit = cx.channel.unit();
     let reference_path = cx.at("reference");
-    let source = match (&raw.reference, cx.position) {
-        (Some(reference), _) => {
-            check_signal(checks, reference, &reference_path)?;
-            Source::Signal(reference)
-        }
-        (None, Some(position)) if cx.channel == Channel::Altitude => Source::Trajectory(&position.trajectory),
-        (None, Some(position)) => Source::Tilt(position.outer_loop.max_tilt),
-        (None, None) => {
-            return checks.fail(
-                cx.path.clone(),
-                format!("missing field `reference` in {}", cx.channel.name()),
-            );
-        }
+    let Some(source) = Source::of(raw.reference.as_ref(), cx.channel, cx.position) else {
+        return checks.fail(
+            cx.path.clone(),
+            format!("missing field `reference` in {}", cx.channel.name()),
+        );
     };
+    if let Source::Signal(reference) = source {
+        check_signal(checks, reference, &reference_path)?;
+    }
     if let Some(gust) = raw.disturbance.gust {
         checks.ensure(
             gust.duration > 0.0,
@@ -63,7 +58,7 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
     if let Source::Tilt(max_tilt) = source {
         check_tilt(checks, raw, bounds, max_tilt, cx)?;
     }
-    let reference0 = source.initial(raw);
+    let reference0 = source.initial(raw.initial.as_ref().map_or(0.0, |i| i.value));
     let sup = source.sup_abs();
     let barrier = match (bounds, &raw.barrier) {
         (Bounds::Symmetric(h_c), None | Some(RawBarrier::Fixed(_))) => {
@@ -134,49 +129,6 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
         sensor: raw.sensor,
         sensor_delay,
     })
-}
-
-/// Where a channel's reference comes from, as validation samples it.
-#[derive(Clone, Copy)]
-enum Source<'a> {
-    /// The channel's own `reference`.
-    Signal(&'a Reference),
-    /// The trajectory's z (altitude under `[position]`).
-    Trajectory(&'a Trajectory),
-    /// The outer loop's tilt (roll and pitch under `[position]`), within ±max_tilt (rad). It is
-    /// known only as the run flies, but its command filter starts at rest at the vehicle's
-    /// initial angle and averages commands within ±max_tilt, so it stays within them.
-    Tilt(f64),
-}
-
-impl Source<'_> {
-    fn sample(&self, t: f64) -> ReferenceSample {
-        match self {
-            Source::Signal(reference) => reference.sample(t),
-            Source::Trajectory(trajectory) => trajectory.sample(t)[2],
-            // Only a varying constraint samples it, and a tilt's is constant (`check_tilt`).
-            Source::Tilt(_) => ReferenceSample::default(),
-        }
-    }
-
-    /// y_d, ẏ_d and ÿ_d at t = 0: a tilt's starts at rest at the initial angle.
-    fn initial(&self, raw: &RawChannel) -> ReferenceSample {
-        match self {
-            Source::Tilt(_) => ReferenceSample {
-                value: raw.initial.as_ref().map_or(0.0, |i| i.value),
-                ..Default::default()
-            },
-            _ => self.sample(0.0),
-        }
-    }
-
-    fn sup_abs(&self) -> f64 {
-        match self {
-            Source::Signal(reference) => reference.sup_abs(),
-            Source::Trajectory(trajectory) => trajectory.sup_abs(2),
-            Source::Tilt(max_tilt) => *max_tilt,
-        }
-    }
 }
 
 /// Under `[position]`, roll and pitch have the paper's constraint |y| ≤ h_c with a fixed barrier
@@ -323,13 +275,11 @@ pub(super) fn check_closing(
         .filter_map(|c| c.design.sliding().filter(|s| s.law == Law::SmcBlf).map(|s| (c, s)));
     for (controller, sliding) in barrier_laws {
         let c1 = sliding.gains[cx.channel].c1;
-        let sample = |t| match (&spec.reference, cx.position) {
-            (ChannelReference::Signal(reference), _) => reference.sample(t),
-            (ChannelReference::Position, Some(position)) => position.trajectory.sample(t)[2],
-            // A tilt's barrier is fixed (`check_tilt`): it never reaches here.
-            (ChannelReference::Position, None) => ReferenceSample::default(),
+        // A validated channel has a source; a tilt's barrier is fixed (`check_tilt`).
+        let Some(source) = Source::of(spec.reference.signal(), cx.channel, cx.position) else {
+            return Ok(());
         };
-        constraint::check(&spec.constraint, &sample, cx.steps, cx.dt, Some(c1))
+        constraint::check(&spec.constraint, &|t| source.sample(t), cx.steps, cx.dt, Some(c1))
             .map_err(|failure| condition_error(checks, &spec.constraint, failure, Some((controller, c1)), cx))?;
     }
     Ok(())

@@ -3,7 +3,7 @@
 
 use super::checks::{Checked, Checks, round6};
 use super::file::RawSafetyFilter;
-use super::position::initial_reference;
+use super::source::initial_reference;
 use super::{ChannelSpec, FieldPath, PositionSpec};
 use crate::channel::PerChannel;
 use crate::control::{Cbf, band};

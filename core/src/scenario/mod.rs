@@ -15,6 +15,7 @@ mod gains;
 mod names;
 mod position;
 mod read;
+mod source;
 mod validate;
 
 pub use checks::check_finite;

@@ -3,10 +3,9 @@
 
 use super::checks::{Checked, Checks};
 use super::file::{RawBox, RawChannel, RawPosition, RawSmoothness, RawTrajectory};
-use super::{ChannelReference, ChannelSpec, FieldPath, PositionBox, PositionSpec};
+use super::{FieldPath, PositionBox, PositionSpec};
 use crate::channel::{Channel, PerChannel};
 use crate::control::PositionLoop;
-use crate::reference::ReferenceSample;
 use crate::trajectory::{Smoothness, Spline, Trajectory};
 
 /// The channels whose references `[position]` sets: roll and pitch (the outer loop's tilt) and
@@ -147,23 +146,4 @@ pub(super) fn check_references(
         }
     }
     Ok(())
-}
-
-/// y_d, ẏ_d and ÿ_d of `channel` at t = 0: its own signal's, the trajectory's z, or a tilt's,
-/// which starts at rest at the initial angle.
-pub(super) fn initial_reference(
-    spec: &ChannelSpec,
-    channel: Channel,
-    position: Option<&PositionSpec>,
-) -> ReferenceSample {
-    match (&spec.reference, position) {
-        (ChannelReference::Signal(reference), _) => reference.sample(0.0),
-        (ChannelReference::Position, Some(position)) if channel == Channel::Altitude => {
-            position.trajectory.sample(0.0)[2]
-        }
-        (ChannelReference::Position, _) => ReferenceSample {
-            value: spec.initial.0,
-            ..Default::default()
-        },
-    }
 }

@@ -80,7 +80,8 @@ impl ControllerRun {
         plant: &Plant,
         x0: &State,
         longest_delay: usize,
-        (position, loops): (Option<&PositionSpec>, InnerLoops),
+        position: Option<&PositionSpec>,
+        loops: InnerLoops,
     ) -> Self {
         let motors = if spec.ideal { Motors::default() } else { plant.motors };
         let model = spec.model;
@@ -269,21 +270,24 @@ impl ControllerRun {
         sample: &ControlSample,
         frame: &mut ControllerFrame,
     ) -> Result<(Command, Decision), Fault> {
-        // Under `[position]`, roll and pitch follow this vehicle's own tilt references.
-        let mut guided = *sample.references;
-        if let Some([roll, pitch]) = frame.tilt {
-            guided[Channel::Roll] = roll;
-            guided[Channel::Pitch] = pitch;
-        }
+        // Under `[position]`, roll and pitch follow this vehicle's own tilt references (a copy
+        // made only then).
+        let guided;
+        let references = match frame.tilt {
+            Some([roll, pitch]) => {
+                let mut own = *sample.references;
+                own[Channel::Roll] = roll;
+                own[Channel::Pitch] = pitch;
+                guided = own;
+                &guided
+            }
+            None => sample.references,
+        };
         let observation = Observation {
             time: sample.time,
             state: seen,
             attitude,
-            references: if frame.tilt.is_some() {
-                &guided
-            } else {
-                sample.references
-            },
+            references,
             corridors: sample.corridors,
             model: &self.model,
             coefficients: &self.model_coefficients,

@@ -172,8 +172,8 @@ impl Simulation {
             .controllers
             .iter()
             .map(|spec| {
-                let guides = (scenario.position.as_ref(), scenario.inner_loops);
-                ControllerRun::new(spec, &plant, &x0, longest_delay, guides)
+                let position = scenario.position.as_ref();
+                ControllerRun::new(spec, &plant, &x0, longest_delay, position, scenario.inner_loops)
             })
             .collect();
         let frames = vec![

@@ -3,7 +3,6 @@
 use serde::Serialize;
 
 use super::ControllerSummary;
-use crate::channel::Channel;
 use crate::scenario::PositionBox;
 use crate::sim::Frame;
 
@@ -58,9 +57,7 @@ impl PositionAccumulator {
         let (Some(position), Some(trajectory)) = (&mut summary.position, &frame.trajectory) else {
             return;
         };
-        let x = &frame.controllers[i].state;
-        let [px, py, _, _] = x.horizontal();
-        let p = [px, py, x.output(Channel::Altitude)];
+        let p = frame.controllers[i].state.position();
         let error: [f64; 3] = std::array::from_fn(|k| p[k] - trajectory[k].value);
         for (sum, e) in self.sum_sq.iter_mut().zip(error) {
             *sum += e * e;
