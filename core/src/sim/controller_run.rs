@@ -70,6 +70,9 @@ pub(super) struct ControllerRun {
     /// the plant's first RK4 stage.
     attitude: Attitude,
     history: DelayLine,
+    /// The state and attitude the controller saw at its last sample, if not the true ones (its
+    /// sensors are not perfect).
+    seen: Option<(State, Attitude)>,
     pub stopped: bool,
 }
 
@@ -106,6 +109,7 @@ impl ControllerRun {
             actual: [f64::NAN; 4],
             attitude: Attitude::of(x0),
             history: DelayLine::new(longest_delay),
+            seen: None,
             stopped: false,
         }
     }
@@ -168,14 +172,9 @@ impl ControllerRun {
         })
     }
 
-    /// Check the state at the frame's time; then, at a control sample, compute the command from
-    /// what the controller sees. Fills in the vehicle's frame.
-    pub fn step(
-        &mut self,
-        plant: &Plant,
-        frame: &mut ControllerFrame,
-        control: Option<&ControlSample>,
-    ) -> Result<(), Fault> {
+    /// Check the state at the frame's time; at a control sample, take what the controller sees
+    /// (the vehicle's readings in `frame.measured`) for [`Self::decide`].
+    pub fn sense(&mut self, frame: &mut ControllerFrame, control: Option<&ControlSample>) -> Result<(), Fault> {
         let x = &frame.state;
         // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
         if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
@@ -197,11 +196,10 @@ impl ControllerRun {
             frame.tilt = Some(guidance.references());
         }
         if let Some(sample) = control {
-            let (command, decision) = match sample.sensors.filter(|_| self.sensed) {
+            self.seen = match sample.sensors.filter(|_| self.sensed) {
                 None => {
                     frame.measured = true_readings(x);
-                    let (state, attitude) = (*x, self.attitude);
-                    self.command(&state, &attitude, sample, frame)?
+                    None
                 }
                 Some((model, offsets)) => {
                     frame.measured = model.measure(x, offsets, &mut self.history);
@@ -209,9 +207,24 @@ impl ControllerRun {
                     for (channel, [value, rate]) in frame.measured.iter() {
                         seen.set_output(channel, *value, *rate);
                     }
-                    self.command(&seen, &Attitude::of(&seen), sample, frame)?
+                    Some((seen, Attitude::of(&seen)))
                 }
             };
+        }
+        Ok(())
+    }
+
+    /// At a control sample, compute the command from what [`Self::sense`] took; then fly the
+    /// held command. Fills in the rest of the vehicle's frame.
+    pub fn decide(
+        &mut self,
+        plant: &Plant,
+        frame: &mut ControllerFrame,
+        control: Option<&ControlSample>,
+    ) -> Result<(), Fault> {
+        if let Some(sample) = control {
+            let (state, attitude) = self.seen.unwrap_or((frame.state, self.attitude));
+            let (command, decision) = self.command(&state, &attitude, sample, frame)?;
             self.held = command;
             frame.level_command = decision.command;
             frame.signals = decision.signals;

@@ -142,13 +142,34 @@ pub struct Simulation {
     /// None for ideal rotors and perfect sensors.
     motor_noise: Option<MotorNoise>,
     sensors: Option<Sensors>,
+    /// The sensors' noise and bias drawn at the current control sample.
+    offsets: Option<PerChannel<Reading>>,
     controllers: Vec<ControllerRun>,
     frame: Frame,
+    /// Whether the current frame's commands are computed (see [`Simulation::awaiting`]).
+    decided: bool,
 }
 
 impl Simulation {
     /// Set up every controller's plant at the scenario's initial state and compute frame 0.
     pub fn new(scenario: &Scenario) -> Self {
+        let mut simulation = Self::set_up(scenario);
+        simulation.compute_frame();
+        simulation
+    }
+
+    /// Set up like [`Self::new`], but stop before frame 0's commands, for a caller that decides
+    /// a controller's command from the frame it sees (a Gymnasium environment's action, which
+    /// must fly from the sample it answers, not one sample late): [`Self::decide_now`] computes
+    /// them, [`Self::advance_to_sample`] goes on to the next sample.
+    pub fn awaiting(scenario: &Scenario) -> Self {
+        let mut simulation = Self::set_up(scenario);
+        simulation.sense();
+        simulation
+    }
+
+    /// Every vehicle at the initial state, frame 0 not yet computed.
+    fn set_up(scenario: &Scenario) -> Self {
         let mut x0 = State::zeros();
         for (channel, spec) in scenario.channels.iter() {
             let (y, rate) = spec.initial;
@@ -195,7 +216,7 @@ impl Simulation {
             controllers.len()
         ];
         let motor_noise = (scenario.motors.noise > 0.0).then(|| MotorNoise::new(&scenario.motors, scenario.seed));
-        let mut simulation = Simulation {
+        Simulation {
             plant,
             dt: scenario.dt,
             steps: scenario.steps,
@@ -206,6 +227,7 @@ impl Simulation {
             disturbance: DisturbanceSource::new(scenario.channels.map(|c| c.disturbance), scenario.seed),
             motor_noise,
             sensors,
+            offsets: None,
             controllers,
             frame: Frame {
                 step: 0,
@@ -218,9 +240,8 @@ impl Simulation {
                 faults: Vec::new(),
                 release: None,
             },
-        };
-        simulation.compute_frame();
-        simulation
+            decided: false,
+        }
     }
 
     /// The frame at the current step.
@@ -233,12 +254,47 @@ impl Simulation {
         self.frame.step >= self.steps || self.controllers.iter().all(|r| r.stopped)
     }
 
+    /// Whether the current step is a control sample (the controllers compute a command).
+    pub fn is_control_sample(&self) -> bool {
+        self.frame.step.is_multiple_of(self.control_every)
+    }
+
     /// Integrate every active plant over one step with its held input, then compute the next
     /// frame. Does nothing once [`Self::is_done`].
     pub fn advance(&mut self) {
         if self.is_done() {
             return;
         }
+        self.decide_now();
+        self.integrate();
+        self.compute_frame();
+    }
+
+    /// Advance, handing every frame passed to `observe` (its commands computed), up to the next
+    /// control sample or the end, and stop before that frame's commands: see [`Self::awaiting`].
+    /// Does nothing once [`Self::is_done`].
+    pub fn advance_to_sample(&mut self, mut observe: impl FnMut(&Frame)) {
+        while !self.is_done() {
+            self.decide_now();
+            self.integrate();
+            self.sense();
+            if self.is_control_sample() || self.is_done() {
+                return;
+            }
+            self.decide();
+            observe(&self.frame);
+        }
+    }
+
+    /// Compute the current frame's commands, if they are not yet (see [`Self::awaiting`]).
+    pub fn decide_now(&mut self) {
+        if !self.decided {
+            self.decide();
+        }
+    }
+
+    /// Integrate every active plant over one step with its held input, to the next step.
+    fn integrate(&mut self) {
         let (t, dt) = (self.frame.time, self.dt);
         let disturbance = self.disturbance.step(t, dt);
         let noise = self.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
@@ -249,7 +305,6 @@ impl Simulation {
         }
         self.frame.step += 1;
         self.frame.time = self.frame.step as f64 * dt;
-        self.compute_frame();
     }
 
     /// Run to the end, handing every frame (the initial one included) to `observe`.
@@ -263,6 +318,13 @@ impl Simulation {
 
     /// References, corridors, disturbance and every controller's command at the current step.
     fn compute_frame(&mut self) {
+        self.sense();
+        self.decide();
+    }
+
+    /// References, corridors and disturbance at the current step, and, at a control sample,
+    /// what every controller sees; a controller whose state is out of bounds stops here.
+    fn sense(&mut self) {
         let t = self.frame.time;
         self.frame.trajectory = self.trajectory.as_ref().map(|p| p.sample(t));
         let altitude = self.frame.trajectory.map_or_else(ReferenceSample::default, |p| p[2]);
@@ -277,17 +339,16 @@ impl Simulation {
         self.frame.corridors = PerChannel::from_fn(|c| self.constraints[c].at(t, &references[c]));
         self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
-        let control_step = self.frame.step.is_multiple_of(self.control_every);
-        let offsets = match &mut self.sensors {
+        let control_step = self.is_control_sample();
+        self.offsets = match &mut self.sensors {
             Some(sensors) if control_step => Some(sensors.draw()),
             _ => None,
         };
-        let sensors = self.sensors.as_ref().zip(offsets.as_ref());
         let sample = ControlSample {
             time: t,
             references: &self.frame.references,
             corridors: &self.frame.corridors,
-            sensors,
+            sensors: self.sensors.as_ref().zip(self.offsets.as_ref()),
             trajectory: self.frame.trajectory.as_ref(),
         };
         let control = control_step.then_some(&sample);
@@ -301,11 +362,41 @@ impl Simulation {
                 vehicle.active = false;
                 continue;
             }
-            if let Err(fault) = run.step(&self.plant, vehicle, control) {
+            if let Err(fault) = run.sense(vehicle, control) {
                 run.stopped = true;
                 vehicle.active = false;
                 self.frame.faults.push((i, fault));
             }
         }
+        self.decided = false;
+    }
+
+    /// Every controller's command at the current step, from what [`Self::sense`] took: a
+    /// controller whose command fails stops here.
+    fn decide(&mut self) {
+        let sample = ControlSample {
+            time: self.frame.time,
+            references: &self.frame.references,
+            corridors: &self.frame.corridors,
+            sensors: self.sensors.as_ref().zip(self.offsets.as_ref()),
+            trajectory: self.frame.trajectory.as_ref(),
+        };
+        let control = self.is_control_sample().then_some(&sample);
+        for (i, (run, vehicle)) in self
+            .controllers
+            .iter_mut()
+            .zip(self.frame.controllers.iter_mut())
+            .enumerate()
+        {
+            if run.stopped {
+                continue;
+            }
+            if let Err(fault) = run.decide(&self.plant, vehicle, control) {
+                run.stopped = true;
+                vehicle.active = false;
+                self.frame.faults.push((i, fault));
+            }
+        }
+        self.decided = true;
     }
 }
