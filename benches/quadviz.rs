@@ -229,7 +229,8 @@ fn campaign() {
     let controller_steps = 2e7;
     let wall = |threads: usize| {
         let options = CampaignOptions {
-            out: Output::resolve(&dir.path().join("bench.parquet"), "the results").expect("a temporary folder"),
+            out: Some(Output::resolve(&dir.path().join("bench.parquet"), "the results").expect("a temporary folder")),
+            collect: false,
             shard: Shard::WHOLE,
             threads: Some(threads),
             keep_worst: 0,

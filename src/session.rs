@@ -86,6 +86,9 @@ pub enum RunError {
     Record(#[from] rerun::RecordingStreamError),
     #[error("writing the recording failed ({0}): is the disk full, or the file gone?")]
     Write(String),
+    /// What the run fed stopped it.
+    #[error("{0}")]
+    Observer(String),
 }
 
 /// How often a run checks that its complete recording is still being written.
@@ -99,6 +102,17 @@ pub fn run(
     scenario: &Scenario,
     recordings: Recordings,
     options: &RunOptions,
+) -> Result<(RunReport, Option<RecordingStream>), RunError> {
+    run_observed(scenario, recordings, options, &mut |_| Ok(()))
+}
+
+/// [`run`], handing every frame to `observe` as well (on this thread, in order). An error from
+/// `observe` fails the run: it stops, and its complete recording is not finished.
+pub fn run_observed(
+    scenario: &Scenario,
+    recordings: Recordings,
+    options: &RunOptions,
+    observe: &mut dyn FnMut(&sim::Frame) -> Result<(), String>,
 ) -> Result<(RunReport, Option<RecordingStream>), RunError> {
     let started = Instant::now();
     // Real time wants small blocks (low latency); as fast as possible, large ones (low overhead).
@@ -127,6 +141,14 @@ pub fn run(
         frames += block.len() as u64;
         for frame in &block {
             summary.observe(frame);
+            if let Err(reason) = observe(frame) {
+                failure = Some(RunError::Observer(reason));
+                break;
+            }
+        }
+        if failure.is_some() {
+            stream.recycle(block);
+            break;
         }
         if let Some(feed) = live.as_mut()
             && feed.offer(&block)

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
+use arrow_array::RecordBatch;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
@@ -23,13 +24,15 @@ use crate::output::Output;
 
 #[derive(Debug, Clone)]
 pub struct CampaignOptions {
-    /// The results file.
-    pub out: Output,
+    /// The results file, if any.
+    pub out: Option<Output>,
+    /// Keep the results in memory too, in [`CampaignReport::batches`] (for Python).
+    pub collect: bool,
     pub shard: Shard,
     /// Worker threads; none for every core.
     pub threads: Option<usize>,
     /// Write the N runs with the least margin of each controller as scenario files, into
-    /// [`worst::folder_for`] the results (checked with [`worst::check_folder`]).
+    /// [`worst::folder_for`] the results (checked with [`worst::check_folder`]); needs `out`.
     pub keep_worst: usize,
     /// Set from outside (a signal) to stop at the next runs; what finished is kept.
     pub stop: Arc<AtomicBool>,
@@ -47,6 +50,8 @@ pub struct CampaignReport {
     pub wall_time: f64,
     /// Scenario files written for the worst runs.
     pub worst: Vec<PathBuf>,
+    /// The results, in the results file's schema, when [`CampaignOptions::collect`] asked.
+    pub batches: Vec<RecordBatch>,
 }
 
 /// Runs per batch handed to the pool.
@@ -62,6 +67,10 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
             added.name
         );
     }
+    anyhow::ensure!(
+        options.keep_worst == 0 || options.out.is_some(),
+        "keeping the worst runs needs a results file, beside which they are written"
+    );
     let started = Instant::now();
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = options.threads {
@@ -69,10 +78,20 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     }
     let pool = pool.build().context("starting the worker threads")?;
     let runs = options.shard.runs(campaign.total_runs());
-    let out = options.out.path().display();
+    let out = options
+        .out
+        .as_ref()
+        .map_or_else(String::new, |o| o.path().display().to_string());
     let provenance = Provenance::new(campaign, [options.shard.index, options.shard.count], runs.clone());
-    let mut writer = ResultsWriter::create(&options.out, &campaign.columns(), provenance)
+    let columns = campaign.columns();
+    let schema = results::schema(&columns);
+    let mut writer = options
+        .out
+        .as_ref()
+        .map(|output| ResultsWriter::create(output, &columns, provenance))
+        .transpose()
         .with_context(|| format!("cannot write the results to {out}"))?;
+    let mut batches = Vec::new();
     let mut stats = StatsBuilder::default();
     let mut worst = WorstRuns::new(options.keep_worst, options.shard);
     let mut picture = options
@@ -109,19 +128,30 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
             batch.extend(rows);
             finished += 1;
         }
-        writer
-            .write(&batch, finished)
-            .with_context(|| format!("writing the results to {out}"))?;
+        let batch = results::batch(&schema, &columns, &batch)?;
+        if let Some(writer) = &mut writer {
+            writer
+                .write_batch(&batch, finished)
+                .with_context(|| format!("writing the results to {out}"))?;
+        }
+        if options.collect {
+            batches.push(batch);
+        }
         done += finished;
         start = end;
     }
     progress.finish();
     let expected = runs.end - runs.start;
     let partial = (done < expected).then(|| format!("stopped after {done} of {expected} runs"));
-    writer
-        .close(partial.clone())
-        .with_context(|| format!("finishing the results file {out}"))?;
-    let worst = worst.write(campaign, &worst::folder_for(options.out.path()))?;
+    if let Some(writer) = writer {
+        writer
+            .close(partial.clone())
+            .with_context(|| format!("finishing the results file {out}"))?;
+    }
+    let worst = match &options.out {
+        Some(output) => worst.write(campaign, &worst::folder_for(output.path()))?,
+        None => Vec::new(),
+    };
     if let (Some(picture), Some(output)) = (&picture, &options.save) {
         picture
             .save(&campaign.name, output)
@@ -132,6 +162,7 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
         runs_done: done,
         wall_time: started.elapsed().as_secs_f64(),
         worst,
+        batches,
     })
 }
 

@@ -29,7 +29,7 @@ pub use execute::{CampaignOptions, CampaignReport, execute};
 pub use merge::merge;
 pub use provenance::Provenance;
 pub use reader::{ResultsReader, read as read_results};
-pub use results::{Metrics, Row};
+pub use results::{Metrics, Row, schema as results_schema};
 pub use runs::{RunResult, RunSpec};
 pub use shard::Shard;
 pub use spec::{Campaign, CampaignError, Variation};

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
+use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::Compression;
@@ -72,11 +73,16 @@ impl ResultsWriter {
     /// Write the rows of `runs` whole runs.
     pub fn write(&mut self, rows: &[Row], runs: u64) -> anyhow::Result<()> {
         let batch = batch(&self.schema, &self.columns, rows)?;
+        self.write_batch(&batch, runs)
+    }
+
+    /// Write the rows of `runs` whole runs, already in a batch of [`results::schema`].
+    pub fn write_batch(&mut self, batch: &RecordBatch, runs: u64) -> anyhow::Result<()> {
         let mut file = self.open.lock();
         let (writer, _) = file
             .as_mut()
             .ok_or_else(|| anyhow::anyhow!("the results file was already finished"))?;
-        writer.write(&batch)?;
+        writer.write(batch)?;
         self.open.runs_written.fetch_add(runs, Ordering::SeqCst);
         Ok(())
     }

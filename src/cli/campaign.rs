@@ -8,7 +8,7 @@ use anyhow::Context as _;
 
 use super::campaign_plan::{CampaignPlan, MergePlan, default_out};
 use super::failure::{Failure, read_input};
-use crate::campaign::{self, Campaign, CampaignOptions, CampaignSummary};
+use crate::campaign::{self, Campaign, CampaignOptions, CampaignReport, CampaignSummary};
 use crate::output::{self, Output};
 
 pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
@@ -24,12 +24,39 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
             campaign.base_path.display()
         );
     }
-    // Every output resolved and checked before the first run.
-    let out_path = plan
+    let out = plan
         .out
         .clone()
         .unwrap_or_else(|| default_out(&plan.campaign, plan.shard));
-    let out = Output::resolve(&out_path, "the results (--out)")?;
+    let report = run_campaign(&campaign, &plan, Some(&out), stop, false)?;
+    if !plan.quiet {
+        say!("{}", report.summary.table());
+        say!(
+            "{} runs in {:.2} s wall, results in {}",
+            report.runs_done,
+            report.wall_time,
+            out.display()
+        );
+        for path in &report.worst {
+            say!("worst run: {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// Run a campaign already loaded as `quadviz campaign` runs it: every output resolved and checked
+/// before the first run, the results written to `out` (if any; with `collect`, kept in the
+/// report's batches too), the summary file written. Progress shows unless the plan is quiet.
+pub fn run_campaign(
+    campaign: &Campaign,
+    plan: &CampaignPlan,
+    out: Option<&Path>,
+    stop: Arc<AtomicBool>,
+    collect: bool,
+) -> Result<CampaignReport, Failure> {
+    let out = out
+        .map(|path| Output::resolve(path, "the results (--out)"))
+        .transpose()?;
     let summary = plan
         .summary
         .as_deref()
@@ -40,7 +67,7 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         .as_deref()
         .map(|p| Output::resolve(p, "the picture (--save)"))
         .transpose()?;
-    let mut outputs = vec![("the results (--out)", &out)];
+    let mut outputs: Vec<(&str, &Output)> = out.iter().map(|o| ("the results (--out)", o)).collect();
     outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
     outputs.extend(save.iter().map(|o| ("the picture (--save)", o)));
     let inputs = [
@@ -49,6 +76,11 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
     ];
     output::check_distinct(&inputs, &outputs)?;
     if plan.keep_worst > 0 {
+        let Some(out) = &out else {
+            return Err(Failure::BadInput(
+                "quadviz: keeping the worst runs needs a results file (--out), beside which they are written".into(),
+            ));
+        };
         let folder = campaign::worst_folder(out.path());
         campaign::check_worst_folder(&folder)?;
         let inside = |input: &Path| {
@@ -69,6 +101,7 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
     }
     let options = CampaignOptions {
         out: out.clone(),
+        collect,
         shard: plan.shard,
         threads: plan.threads,
         keep_worst: plan.keep_worst,
@@ -76,27 +109,19 @@ pub(super) fn run(plan: CampaignPlan, stop: Arc<AtomicBool>) -> Result<(), Failu
         progress: !plan.quiet,
         save,
     };
-    let report = campaign::execute(&campaign, &options).map_err(Failure::Run)?;
+    let report = campaign::execute(campaign, &options).map_err(Failure::Run)?;
     // A stop is said even with --quiet: what the user has now is not the whole campaign.
     if let Some(partial) = &report.summary.partial {
-        eprintln!(
-            "quadviz: {partial}: {} holds those runs, marked partial",
-            out.path().display()
-        );
-    }
-    if !plan.quiet {
-        say!("{}", report.summary.table());
-        say!(
-            "{} runs in {:.2} s wall, results in {}",
-            report.runs_done,
-            report.wall_time,
-            out.path().display()
-        );
-        for path in &report.worst {
-            say!("worst run: {}", path.display());
+        match &out {
+            Some(out) => eprintln!(
+                "quadviz: {partial}: {} holds those runs, marked partial",
+                out.path().display()
+            ),
+            None => eprintln!("quadviz: {partial}"),
         }
     }
-    write_summary(summary.as_ref(), &report.summary)
+    write_summary(summary.as_ref(), &report.summary)?;
+    Ok(report)
 }
 
 pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {

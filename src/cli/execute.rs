@@ -18,7 +18,7 @@ use crate::output::{self, Output, Pending};
 use crate::record::stream_builder;
 use crate::scenario::Scenario;
 use crate::session::{self, Recordings, RunOptions, RunReport};
-use crate::sim::Pacing;
+use crate::sim::{Frame, Pacing};
 
 /// How long a live viewer may take to accept what was sent before the run gives up on it.
 const VIEWER_TIMEOUT: Duration = Duration::from_secs(5);
@@ -45,47 +45,61 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
         Plan::Campaign(plan) => super::campaign::run(plan, stop),
         Plan::Merge(plan) => super::campaign::merge(plan),
         Plan::Run(plan) => {
-            let Some(mut scenario) = load(&plan.scenario, &stop)? else {
+            let Some(scenario) = load(&plan.scenario, &stop)? else {
                 return Ok(());
             };
-            let outputs = RunOutputs::resolve(&plan)?;
-            if let Some(complete) = &plan.sinks.complete {
-                size::check(&scenario, complete, outputs.recording.as_ref(), plan.large)?;
-            }
-            let (scalars, poses) = plan.live_rates;
-            let record_settings = &mut scenario.record;
-            record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
-            record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
-            let (report, pacing, served) =
-                record(&scenario, &plan, outputs.recording.as_ref(), stop.clone()).map_err(|e| {
-                    if let Some(recording) = outputs.recording.as_ref().filter(|o| !o.in_place()) {
-                        eprintln!(
-                            "quadviz: {} was not written; what was there before is untouched",
-                            recording.path().display()
-                        );
-                    }
-                    Failure::Run(e)
-                })?;
-            if !plan.quiet {
-                print_summary(&report, pacing, &plan.sinks);
-            }
-            // The recording is complete: a failure here leaves it in place.
-            if let Some(output) = &outputs.summary {
-                write_summary(output, &report).map_err(Failure::Run)?;
-            }
-            // A viewer that missed the end: with a complete recording the run still did its job.
-            if let Some(failure) = report.live.as_ref().and_then(|live| live.failure.as_ref()) {
-                match &plan.sinks.complete {
-                    Some(complete) => eprintln!("quadviz: {failure}; {} has every step", complete.describe()),
-                    None => return Err(Failure::Run(anyhow::anyhow!("{failure}"))),
-                }
-            }
+            let (_, served) = run_scenario(scenario, &plan, stop.clone(), &mut |_| Ok(()))?;
             if let Some(served) = served {
                 served.serve_until(&stop);
             }
             Ok(())
         }
     }
+}
+
+/// Run a scenario already loaded (perhaps with controllers added in code) as `quadviz run`
+/// runs it: its outputs resolved and checked, recorded into the plan's sinks, its table printed
+/// unless quiet, its summary written; `observe` sees every frame (an error from it fails the
+/// run, leaving any earlier recording untouched). Returns the report, and the
+/// served web viewer if there is one (it serves until dropped).
+pub fn run_scenario(
+    mut scenario: Scenario,
+    plan: &RunPlan,
+    stop: Arc<AtomicBool>,
+    observe: &mut dyn FnMut(&Frame) -> Result<(), String>,
+) -> Result<(RunReport, Option<ServedViewer>), Failure> {
+    let outputs = RunOutputs::resolve(plan)?;
+    if let Some(complete) = &plan.sinks.complete {
+        size::check(&scenario, complete, outputs.recording.as_ref(), plan.large)?;
+    }
+    let (scalars, poses) = plan.live_rates;
+    let record_settings = &mut scenario.record;
+    record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
+    record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
+    let (report, pacing, served) = record(&scenario, plan, outputs.recording.as_ref(), stop, observe).map_err(|e| {
+        if let Some(recording) = outputs.recording.as_ref().filter(|o| !o.in_place()) {
+            eprintln!(
+                "quadviz: {} was not written; what was there before is untouched",
+                recording.path().display()
+            );
+        }
+        Failure::Run(e)
+    })?;
+    if !plan.quiet {
+        print_summary(&report, pacing, &plan.sinks);
+    }
+    // The recording is complete: a failure here leaves it in place.
+    if let Some(output) = &outputs.summary {
+        write_summary(output, &report).map_err(Failure::Run)?;
+    }
+    // A viewer that missed the end: with a complete recording the run still did its job.
+    if let Some(failure) = report.live.as_ref().and_then(|live| live.failure.as_ref()) {
+        match &plan.sinks.complete {
+            Some(complete) => eprintln!("quadviz: {failure}; {} has every step", complete.describe()),
+            None => return Err(Failure::Run(anyhow::anyhow!("{failure}"))),
+        }
+    }
+    Ok((report, served))
 }
 
 /// A run's output files, resolved and checked against its input and each other before it runs.
@@ -137,6 +151,7 @@ fn record(
     plan: &RunPlan,
     recording: Option<&Output>,
     stop: Arc<AtomicBool>,
+    observe: &mut dyn FnMut(&Frame) -> Result<(), String>,
 ) -> anyhow::Result<(RunReport, Pacing, Option<ServedViewer>)> {
     // A live viewer first: whether one opens decides the pacing, which the blueprint shows.
     let watched_pacing = plan.pacing(true);
@@ -162,14 +177,15 @@ fn record(
     options.stop = stop;
     options.viewer_timeout = VIEWER_TIMEOUT;
     options.notify = Arc::new(|text| eprintln!("quadviz: {text}"));
-    let (report, live) = session::run(scenario, Recordings { complete, live }, &options).map_err(|e| {
-        match (&e, &plan.sinks.complete) {
-            (session::RunError::Write(_), Some(Complete::Stdout)) if stdout_is_pipe() => {
-                anyhow::anyhow!("the reader closed the pipe: the recording on standard output stops there")
+    let (report, live) =
+        session::run_observed(scenario, Recordings { complete, live }, &options, observe).map_err(|e| {
+            match (&e, &plan.sinks.complete) {
+                (session::RunError::Write(_), Some(Complete::Stdout)) if stdout_is_pipe() => {
+                    anyhow::anyhow!("the reader closed the pipe: the recording on standard output stops there")
+                }
+                _ => anyhow::Error::from(e),
             }
-            _ => anyhow::Error::from(e),
-        }
-    })?;
+        })?;
     if let Some(pending) = pending {
         let shown = recording.map(|o| o.path().display().to_string()).unwrap_or_default();
         pending

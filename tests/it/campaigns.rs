@@ -20,7 +20,8 @@ fn campaigns_dir() -> PathBuf {
 /// A whole campaign's options, writing to `out`, quietly, on every core.
 pub fn options(out: &Path) -> CampaignOptions {
     CampaignOptions {
-        out: Output::resolve(out, "the results").unwrap(),
+        out: Some(Output::resolve(out, "the results").unwrap()),
+        collect: false,
         shard: Shard::WHOLE,
         threads: None,
         keep_worst: 0,

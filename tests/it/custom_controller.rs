@@ -182,7 +182,8 @@ fn a_campaign_refuses_a_controller_added_in_code_which_its_runs_could_not_fly() 
     campaign.base.add_controller("mine", make).unwrap();
     let out = dir.path().join("c.parquet");
     let options = quadviz::campaign::CampaignOptions {
-        out: quadviz::output::Output::resolve(&out, "the results").unwrap(),
+        out: Some(quadviz::output::Output::resolve(&out, "the results").unwrap()),
+        collect: false,
         shard: quadviz::campaign::Shard::WHOLE,
         threads: Some(1),
         keep_worst: 0,

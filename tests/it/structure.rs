@@ -176,7 +176,8 @@ fn the_cycle_finder_finds_cycles() {
 #[test]
 fn no_source_file_is_too_long_and_the_binary_is_thin() {
     let mut files = Vec::new();
-    for src in crates() {
+    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/src");
+    for src in crates().into_iter().chain([python]) {
         source_files(&src, &mut files);
     }
     let mut long = Vec::new();
