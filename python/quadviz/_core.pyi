@@ -5,6 +5,7 @@ from typing import Any, Protocol, Sequence
 
 import numpy as np
 import numpy.typing as npt
+import pyarrow as pa
 
 LEVELS: list[str]
 
@@ -94,14 +95,86 @@ class Result:
     @property
     def summary(self) -> dict[str, Any]:
         """The CLI's ``--summary`` ``metrics``."""
-    def series(self) -> dict[str, npt.NDArray[np.float64]]:
-        """``t`` and ``<controller>/<channel>/<y|y_d|eta1|input|lower|upper|sigma>``."""
+    def series(self) -> pa.Table:
+        """One row per frame: ``t`` (s) and ``<controller>/<channel>/<y|y_d|eta1|input|lower|upper|sigma>``,
+        float64, handed over through Arrow's C data interface."""
     @property
     def samples(self) -> int: ...
+    @property
+    def viewer_url(self) -> str | None:
+        """The served web viewer's address (``viewer="serve"``), until :meth:`close`."""
+    def close(self) -> None:
+        """Stop serving the web viewer."""
+
+class CampaignResult:
+    """A finished campaign, or the runs it finished before a stop."""
+
+    @property
+    def results(self) -> pa.Table:
+        """The results file's columns and rows."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The CLI's ``--summary`` file."""
+    @property
+    def runs_done(self) -> int: ...
+    @property
+    def wall_time(self) -> float:
+        """s."""
+
+class ArrowStream:
+    """Batches exported once through the Arrow PyCapsule interface."""
+
+    def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
+
+class Batch:
+    """N episodes stepped together inside Rust (what ``quadviz.gym`` wraps)."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        count: int,
+        level: str,
+        name: str = "agent",
+        reward: dict[str, float] | None = None,
+        terminate_on_violation: bool = False,
+        with_controllers: bool = False,
+    ) -> None: ...
+    def action_bounds(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def vehicle(self) -> dict[str, float]: ...
+    def reset(
+        self, index: int, scenario: Scenario, seed: int | None = None
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def step(
+        self, actions: npt.NDArray[np.float64]
+    ) -> tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.float64],
+    ]: ...
+    def __len__(self) -> int: ...
 
 class PythonController(Protocol):
     name: str
     level: str
     def command(self, obs: Observation) -> Sequence[float] | npt.ArrayLike: ...
 
-def run(scenario: Scenario, controllers: list[PythonController] | None = None) -> Result: ...
+def run(
+    scenario: Scenario,
+    controllers: list[PythonController] | None = None,
+    save: str | PathLike[str] | None = None,
+    viewer: str | None = None,
+    ports: tuple[int, int] | None = None,
+    speed: float | None = None,
+) -> Result: ...
+def campaign(
+    campaign: str | PathLike[str] | dict[str, Any],
+    out: str | PathLike[str] | None = None,
+    summary: str | PathLike[str] | None = None,
+    threads: int | None = None,
+    shard: tuple[int, int] | None = None,
+    keep_worst: int = 0,
+    save: str | PathLike[str] | None = None,
+    progress: bool = True,
+) -> CampaignResult: ...

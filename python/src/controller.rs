@@ -16,7 +16,7 @@ pub const LEVELS: [&str; 4] = ["wrench", "rotor_speeds", "thrust_rates", "thrust
 
 /// What a controller's 4 numbers are, by its level (docs/controllers.md#command-levels).
 #[derive(Clone, Copy)]
-enum Level {
+pub enum Level {
     /// U1 (N), U2, U3, U4 (N·m).
     Wrench,
     /// Ω1..Ω4, rad/s.
@@ -28,7 +28,7 @@ enum Level {
 }
 
 impl Level {
-    fn named(name: &str) -> Option<Self> {
+    pub fn named(name: &str) -> Option<Self> {
         let levels = [
             Level::Wrench,
             Level::RotorSpeeds,
@@ -39,7 +39,7 @@ impl Level {
     }
 
     /// What the 4 numbers are, for messages.
-    fn meaning(self) -> &'static str {
+    pub fn meaning(self) -> &'static str {
         match self {
             Level::Wrench => "U1 N, U2, U3, U4 N·m",
             Level::RotorSpeeds => "Ω1..Ω4 rad/s",
@@ -48,7 +48,7 @@ impl Level {
         }
     }
 
-    fn command(self, [a, b, c, d]: [f64; 4]) -> Command {
+    pub fn command(self, [a, b, c, d]: [f64; 4]) -> Command {
         match self {
             Level::Wrench => Command::Inputs(Inputs::new(a, b, c, d)),
             Level::RotorSpeeds => Command::RotorSpeeds([a, b, c, d]),
@@ -65,7 +65,7 @@ impl Level {
 }
 
 /// The first exception a Python controller raised in a run.
-pub struct Failure {
+pub struct Raised {
     pub controller: String,
     /// s.
     pub time: f64,
@@ -73,10 +73,10 @@ pub struct Failure {
 }
 
 /// Where a run's Python controllers leave the first exception raised.
-pub type FailureSlot = Arc<Mutex<Option<Failure>>>;
+pub type RaisedSlot = Arc<Mutex<Option<Raised>>>;
 
 /// Add `object` to `scenario` as a controller, after checking its `name`, `level` and `command`.
-pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &FailureSlot) -> PyResult<String> {
+pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &RaisedSlot) -> PyResult<String> {
     let name: String = object
         .getattr("name")
         .map_err(|_| PyTypeError::new_err("a Python controller needs a `name` attribute (str)"))?
@@ -119,7 +119,7 @@ struct PythonController {
     name: String,
     level: Level,
     object: Arc<Py<PyAny>>,
-    failure: FailureSlot,
+    failure: RaisedSlot,
 }
 
 impl PythonController {
@@ -164,7 +164,7 @@ impl Controller for PythonController {
                 if let Ok(mut slot) = self.failure.lock()
                     && slot.is_none()
                 {
-                    *slot = Some(Failure {
+                    *slot = Some(Raised {
                         controller: self.name.clone(),
                         time: o.time,
                         error,

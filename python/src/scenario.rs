@@ -19,6 +19,9 @@ pub struct Scenario {
     /// What it was validated from, and the file that names it in messages.
     document: DocumentMut,
     file: PathBuf,
+    /// The file it was loaded from (or derived from, by `with_values`), which no output may
+    /// replace.
+    source: Option<PathBuf>,
 }
 
 fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
@@ -26,14 +29,32 @@ fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
 }
 
 impl Scenario {
-    fn from_text(text: &str, file: PathBuf) -> PyResult<Self> {
+    fn from_text(text: &str, file: PathBuf, source: Option<PathBuf>) -> PyResult<Self> {
         let (inner, document) = CoreScenario::parse_document(text, &file).map_err(invalid)?;
-        Ok(Self { inner, document, file })
+        Ok(Self {
+            inner,
+            document,
+            file,
+            source,
+        })
     }
 
-    fn from_document(document: DocumentMut, file: PathBuf) -> PyResult<Self> {
+    fn from_document(document: DocumentMut, file: PathBuf, source: Option<PathBuf>) -> PyResult<Self> {
         let inner = CoreScenario::from_document(document.clone(), &file).map_err(invalid)?;
-        Ok(Self { inner, document, file })
+        Ok(Self {
+            inner,
+            document,
+            file,
+            source,
+        })
+    }
+
+    /// The scenario's file, for the checks that no output replaces it; a name no file has for
+    /// one made in Python.
+    pub fn source(&self) -> PathBuf {
+        self.source
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("<a scenario made in Python>"))
     }
 }
 
@@ -60,7 +81,7 @@ fn item(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Item> {
     value_of(value, at).map(Item::Value)
 }
 
-fn table(dict: &Bound<'_, PyDict>, at: &str) -> PyResult<Table> {
+pub fn table(dict: &Bound<'_, PyDict>, at: &str) -> PyResult<Table> {
     let mut table = Table::new();
     for (key, value) in dict.iter() {
         let key: String = key
@@ -121,14 +142,14 @@ impl Scenario {
         CoreScenario::load(&path).map_err(invalid)?;
         let text =
             std::fs::read_to_string(&path).map_err(|e| ScenarioError::new_err(format!("{}: {e}", path.display())))?;
-        Self::from_text(&text, path)
+        Self::from_text(&text, path.clone(), Some(path))
     }
 
     /// Validate scenario text; `name` stands for its file in messages and gives the default name.
     #[staticmethod]
     #[pyo3(signature = (text, name = "scenario.toml"))]
     fn parse(text: &str, name: &str) -> PyResult<Self> {
-        Self::from_text(text, PathBuf::from(name))
+        Self::from_text(text, PathBuf::from(name), None)
     }
 
     /// Validate a dict with the structure of the TOML file (`{"duration": 10.0, "channels":
@@ -138,7 +159,7 @@ impl Scenario {
     fn from_dict(structure: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
         let mut document = DocumentMut::new();
         *document.as_table_mut() = table(structure, "")?;
-        Self::from_document(document, PathBuf::from(name))
+        Self::from_document(document, PathBuf::from(name), None)
     }
 
     /// A copy with `values` (dotted field path → number, as a campaign names fields:
@@ -157,7 +178,7 @@ impl Scenario {
                 fields::set(&mut document, target, value).map_err(ScenarioError::new_err)?;
             }
         }
-        Self::from_document(document, self.file.clone())
+        Self::from_document(document, self.file.clone(), self.source.clone())
     }
 
     /// The scenario's name (its file's stem unless it gives one).

@@ -1,8 +1,10 @@
-//! A run's time series, one row per frame, gathered in Rust and handed to numpy whole.
+//! A run's time series, one row per frame, gathered in Rust and handed to pyarrow whole, through
+//! Arrow's C data interface (the columns' memory is handed over, not copied).
 
-use numpy::PyArray1;
-use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use std::sync::Arc;
+
+use arrow_array::{ArrayRef, Float64Array, RecordBatch};
+use arrow_schema::{ArrowError, DataType, Field, Schema};
 use quadviz_core::channel::Channel;
 use quadviz_core::scenario::Scenario;
 use quadviz_core::sim::Frame;
@@ -71,17 +73,19 @@ impl Series {
         }
     }
 
-    /// The number of rows.
-    pub fn len(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
-    }
-
-    /// A dict of numpy float64 arrays, one per key.
-    pub fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let dict = PyDict::new(py);
-        for (key, column) in self.keys.iter().zip(&self.columns) {
-            dict.set_item(key, PyArray1::from_slice(py, column))?;
-        }
-        Ok(dict)
+    /// The columns as one batch: `t` (s), then `<controller>/<channel>/<column>` in the channel's
+    /// unit (rad, or m for altitude; the input in N or N·m), NaN once a controller has stopped.
+    pub fn into_batch(self) -> Result<RecordBatch, ArrowError> {
+        let fields: Vec<Field> = self
+            .keys
+            .iter()
+            .map(|key| Field::new(key, DataType::Float64, false))
+            .collect();
+        let columns: Vec<ArrayRef> = self
+            .columns
+            .into_iter()
+            .map(|column| Arc::new(Float64Array::from(column)) as ArrayRef)
+            .collect();
+        RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
     }
 }

@@ -1,5 +1,6 @@
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -13,3 +14,8 @@ def root() -> Path:
 @pytest.fixture
 def paper_path() -> Path:
     return ROOT / "scenarios" / "paper.toml"
+
+
+def columns(table) -> dict[str, np.ndarray]:
+    """A pyarrow Table's columns as numpy arrays, by name."""
+    return {name: table.column(name).to_numpy() for name in table.column_names}

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import quadviz
+from conftest import columns
 
 CHANNELS = ["roll", "pitch", "yaw", "altitude"]
 
@@ -57,7 +58,7 @@ def test_pd_flies_beside_smc_blf(paper_path):
         assert figures["max_abs_error"] < 0.2, channel
         # Only δ = sin t is left once settled: |η| ≈ 1/kp.
         assert figures["rms_error"] < 0.02, channel
-    series = result.series()
+    series = columns(result.series())
     for channel, figures in zip(CHANNELS, mine["channels"]):
         eta1 = series[f"PD/{channel}/eta1"]
         assert eta1.shape == (scenario.steps + 1,)
@@ -77,7 +78,7 @@ def test_inputs_are_what_it_commanded(paper_path):
         def command(self, obs):
             return [obs.mass * obs.g, 0.0, 0.0, 0.0]
 
-    series = quadviz.run(scenario, [Constant()]).series()
+    series = columns(quadviz.run(scenario, [Constant()]).series())
     thrust = series["hover/altitude/input"]
     active = ~np.isnan(thrust)
     assert active[0]
@@ -179,7 +180,7 @@ def test_a_python_controller_flies_at_the_attitude_level(paper_path):
     result = quadviz.run(quadviz.Scenario.load(paper_path), controllers=[Attitude()])
     mine = next(c for c in result.summary["controllers"] if c["name"] == "attitude")
     assert mine["fault"] is None
-    series = result.series()
+    series = columns(result.series())
     late = series["t"] >= 2.0
     # The attitude loop's PD lags by kd/kp · |ẏ_d| ≤ 0.1 · 0.1 rad; δ/kp ≤ 1/400 rad.
     for channel in ["roll", "pitch", "yaw"]:
@@ -199,7 +200,7 @@ class Spin:
 
 def test_rotor_speeds_from_python_reach_the_rotors_as_they_are(paper_path):
     result = quadviz.run(quadviz.Scenario.load(paper_path), controllers=[Spin()])
-    series = result.series()
+    series = columns(result.series())
     # The wrench the speeds stand for: U1 = 4 b Ω² = m g, no torques.
     scenario_mass, g = 0.65, 9.81
     assert series["spin/altitude/input"][0] == pytest.approx(scenario_mass * g, rel=1e-12)

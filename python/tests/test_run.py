@@ -2,9 +2,11 @@ import json
 import subprocess
 
 import numpy as np
+import pyarrow as pa
 import pytest
 
 import quadviz
+from conftest import columns
 
 CHANNELS = ["roll", "pitch", "yaw", "altitude"]
 
@@ -32,7 +34,7 @@ def test_summary_equals_cli(root, paper_path, paper_result, tmp_path):
 
 
 def test_series_shape(paper_result):
-    series = paper_result.series()
+    series = columns(paper_result.series())
     assert paper_result.samples == 10_001
     assert set(series) >= {"t", "SMC-BLF/roll/y", "SMC-BLF/altitude/sigma", "SMC/yaw/input"}
     for key, column in series.items():
@@ -41,10 +43,11 @@ def test_series_shape(paper_result):
     assert series["t"][0] == 0.0
     assert series["t"][-1] == pytest.approx(10.0)
     assert len(series) == 1 + 2 * 4 * 7
+    assert paper_result.series().num_rows == 10_001
 
 
 def test_series_agree_with_summary(paper_result):
-    series = paper_result.series()
+    series = columns(paper_result.series())
     summary = paper_result.summary
     for controller in summary["controllers"]:
         name = controller["name"]
@@ -67,7 +70,11 @@ def test_paper_constraints_differ(paper_result):
     assert held == {"SMC": [False] * 4, "SMC-BLF": [True] * 4}
 
 
-def test_series_is_a_fresh_copy(paper_result):
-    first = paper_result.series()
-    first["t"][:] = -1.0
-    assert paper_result.series()["t"][0] == 0.0
+def test_series_is_handed_over_not_copied(paper_result):
+    # Arrow's C data interface: each Table reads the run's own column memory, so two of them
+    # share their buffers' addresses.
+    first, second = paper_result.series(), paper_result.series()
+    for name in ("t", "SMC-BLF/roll/eta1"):
+        a, b = (table.column(name).chunk(0).buffers()[1].address for table in (first, second))
+        assert a == b, name
+    assert first.schema.field("t").type == pa.float64()
