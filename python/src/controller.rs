@@ -154,6 +154,7 @@ impl Controller for PythonController {
     }
 
     fn command(&mut self, o: &CoreObservation) -> Result<Decision, ControlFault> {
+        keep_thread_state();
         Python::attach(|py| match self.call(py, Observation::new(o)) {
             Ok(command) => Ok(Decision {
                 command,
@@ -174,6 +175,49 @@ impl Controller for PythonController {
             }
         })
     }
+}
+
+/// A Python thread state kept on a thread Python did not create (the simulation thread), between
+/// a controller's calls: without it each call would create and destroy one, which cost some
+/// 8 µs against ~1.5 µs for the call itself (python/bench/call_cost.py). Released when the thread
+/// ends, which is before its run returns (the run joins it).
+struct KeptThreadState {
+    gil: pyo3::ffi::PyGILState_STATE,
+    saved: *mut pyo3::ffi::PyThreadState,
+}
+
+impl Drop for KeptThreadState {
+    fn drop(&mut self) {
+        // SAFETY: on the thread that made the state (a thread-local), the GIL not held here (it
+        // was given up in `keep_thread_state`, and every `Python::attach` since has returned):
+        // take it back with the saved state, then undo the Ensure, which destroys the state.
+        unsafe {
+            pyo3::ffi::PyEval_RestoreThread(self.saved);
+            pyo3::ffi::PyGILState_Release(self.gil);
+        }
+    }
+}
+
+thread_local! {
+    static KEPT: std::cell::RefCell<Option<KeptThreadState>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Give this thread a Python thread state that outlives each call, if Python did not create it.
+/// Called outside `Python::attach`, with the GIL not held.
+fn keep_thread_state() {
+    KEPT.with(|kept| {
+        let mut kept = kept.borrow_mut();
+        // SAFETY: the interpreter is running (a controller is called only from a run that Python
+        // started); a thread without a state gets one from Ensure, which takes the GIL, and
+        // SaveThread gives the GIL back, keeping the state for the next `Python::attach`.
+        unsafe {
+            if kept.is_none() && pyo3::ffi::PyGILState_GetThisThreadState().is_null() {
+                let gil = pyo3::ffi::PyGILState_Ensure();
+                let saved = pyo3::ffi::PyEval_SaveThread();
+                *kept = Some(KeptThreadState { gil, saved });
+            }
+        }
+    });
 }
 
 /// What a Python controller sees at one control sample (`obs` in `command(self, obs)`).
