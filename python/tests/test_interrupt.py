@@ -1,0 +1,61 @@
+"""Ctrl-C in Python stops a run or a campaign in Rust: KeyboardInterrupt is raised, and what
+finished is kept, as on the CLI."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import pyarrow.parquet as pq
+
+
+def interrupted(script: str, ready) -> subprocess.CompletedProcess:
+    """Run `script` in a fresh interpreter, and press Ctrl-C once `ready()` holds."""
+    process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not ready() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    return subprocess.CompletedProcess(process.args, process.returncode, "", stderr)
+
+
+def test_ctrl_c_stops_a_paced_run_and_keeps_its_recording(paper_path, tmp_path):
+    path = tmp_path / "run.rrd"
+    started = tmp_path / "started"
+    script = (
+        "import pathlib, quadviz\n"
+        f"s = quadviz.Scenario.load({str(paper_path)!r})\n"
+        f"pathlib.Path({str(started)!r}).touch()\n"
+        # 10 s of simulated time in real time: only a stop ends it early.
+        f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
+    )
+    done = interrupted(script, started.exists)
+    assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, done.stderr
+    from rerun.experimental import RrdReader
+
+    store = RrdReader(str(path)).stream().collect()
+    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
+    assert 0 < table.num_rows < 10_001
+
+
+def test_ctrl_c_stops_a_campaign_and_keeps_the_runs_done(root, tmp_path):
+    out = tmp_path / "results.parquet"
+    started = tmp_path / "started"
+    campaign = {
+        "base": str(root / "scenarios" / "paper.toml"),
+        "runs": 100_000,
+        "seed": 1,
+        "vary": [{"field": "vehicle.mass", "uniform": [0.6, 0.7]}],
+    }
+    script = (
+        "import pathlib, quadviz\n"
+        f"pathlib.Path({str(started)!r}).touch()\n"
+        f"quadviz.campaign({campaign!r}, out={str(out)!r}, threads=1, progress=False)\n"
+    )
+    done = interrupted(script, started.exists)
+    assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, done.stderr
+    metadata = pq.read_metadata(out).metadata
+    assert b"partial" in b" ".join(metadata.values())
+    assert 0 < pq.read_table(out).num_rows < 100_000 * 2 * 4
