@@ -154,7 +154,8 @@ impl Simulation {
     /// Set up every controller's plant at the scenario's initial state and compute frame 0.
     pub fn new(scenario: &Scenario) -> Self {
         let mut simulation = Self::set_up(scenario);
-        simulation.compute_frame();
+        simulation.sense();
+        simulation.decide();
         simulation
     }
 
@@ -267,7 +268,8 @@ impl Simulation {
         }
         self.decide_now();
         self.integrate();
-        self.compute_frame();
+        self.sense();
+        self.decide();
     }
 
     /// Advance, handing every frame passed to `observe` (its commands computed), up to the next
@@ -314,12 +316,6 @@ impl Simulation {
             self.advance();
             observe(&self.frame);
         }
-    }
-
-    /// References, corridors, disturbance and every controller's command at the current step.
-    fn compute_frame(&mut self) {
-        self.sense();
-        self.decide();
     }
 
     /// References, corridors and disturbance at the current step, and, at a control sample,
