@@ -53,17 +53,17 @@ class _Episodes:
 
     def __init__(
         self,
-        scenario,
-        count,
+        scenario: Scenario | str | os.PathLike,
+        count: int,
         *,
-        level,
-        control_rate,
-        reward,
-        randomize,
-        terminate_on_violation,
-        name,
-        normalize_actions,
-        with_controllers,
+        level: str = "wrench",
+        control_rate: float | None = None,
+        reward: dict[str, float] | None = None,
+        randomize: dict[str, tuple[float, float]] | None = None,
+        terminate_on_violation: bool = False,
+        name: str = "agent",
+        normalize_actions: bool = False,
+        with_controllers: bool = False,
     ):
         self.scenario = _scenario(scenario, control_rate)
         unknown = set(reward or {}) - set(REWARD_WEIGHTS)
@@ -79,6 +79,8 @@ class _Episodes:
         self.level = level
         self.low, self.high = self.batch.action_bounds()
         self.normalize_actions = normalize_actions
+        self.vehicle = self.batch.vehicle()
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64)
 
     def action_space(self) -> spaces.Box:
         if self.normalize_actions:
@@ -109,23 +111,27 @@ class _Episodes:
 
 
 class QuadvizEnv(gymnasium.Env):
-    """One episode of ``scenario`` at a time, its agent commanding at ``level``.
+    """One episode of ``scenario`` at a time, its agent commanding at ``level``. The keyword
+    options, with their defaults:
 
     - ``level``: ``"wrench"`` (U1 N, U2..U4 N·m), ``"rotor_speeds"`` (rad/s),
-      ``"thrust_rates"`` (U1, then rad/s) or ``"thrust_attitude"`` (U1, then rad); the action
-      space is the box the vehicle's rotors can make (``docs/python.md``). An action flies as
-      given: the rotors' limits apply to it as to any controller's command.
+      ``"thrust_rates"`` (U1, then rad/s) or ``"thrust_attitude"`` (U1, then rad); default
+      ``"wrench"``. The action space is the box the vehicle's rotors can make
+      (``docs/python.md``). An action flies as given: the rotors' limits apply to it as to any
+      controller's command.
     - ``control_rate``: Hz, the scenario's ``control_rate`` (one step is one control period);
       by default the scenario's.
-    - ``reward``: weights of the terms in ``REWARD_WEIGHTS``; override :meth:`reward` for
-      another reward altogether.
+    - ``reward``: weights of the terms in ``REWARD_WEIGHTS`` (default those weights); override
+      :meth:`reward` for another reward altogether.
     - ``randomize``: dotted field path → (low, high), drawn uniformly at each reset (as campaigns
-      name fields: ``{"vehicle.mass": (0.6, 0.8), "channels.roll.initial.value": (-0.1, 0.1)}``).
-    - ``terminate_on_violation``: end the episode at the first violated constraint (otherwise it
-      ends when the vehicle crashes or the scenario ends, truncated).
-    - ``normalize_actions``: the action space is [−1, 1]⁴, mapped onto the box.
+      name fields: ``{"vehicle.mass": (0.6, 0.8), "channels.roll.initial.value": (-0.1, 0.1)}``);
+      default none.
+    - ``terminate_on_violation``: end the episode at the first violated constraint (default
+      ``False``: it ends when the vehicle crashes, or truncated when the scenario ends).
+    - ``normalize_actions``: the action space is [−1, 1]⁴, mapped onto the box (default ``False``).
     - ``with_controllers``: fly the scenario's own controllers beside the agent, each on its own
-      copy of the plant (by default the agent flies alone).
+      copy of the plant (default ``False``: the agent flies alone).
+    - ``name``: the agent's name (default ``"agent"``).
 
     The observation has 32 numbers, named in ``OBSERVATION_NAMES``; ``vehicle`` holds the
     vehicle's parameters (``mass``, ``g``, ``arm``, ``ix``, ``iy``, ``iz``, ``jr``, ``b``,
@@ -134,35 +140,12 @@ class QuadvizEnv(gymnasium.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(
-        self,
-        scenario: Scenario | str | os.PathLike,
-        *,
-        level: str = "wrench",
-        control_rate: float | None = None,
-        reward: dict[str, float] | None = None,
-        randomize: dict[str, tuple[float, float]] | None = None,
-        terminate_on_violation: bool = False,
-        name: str = "agent",
-        normalize_actions: bool = False,
-        with_controllers: bool = False,
-    ):
-        self._episodes = _Episodes(
-            scenario,
-            1,
-            level=level,
-            control_rate=control_rate,
-            reward=reward,
-            randomize=randomize,
-            terminate_on_violation=terminate_on_violation,
-            name=name,
-            normalize_actions=normalize_actions,
-            with_controllers=with_controllers,
-        )
+    def __init__(self, scenario: Scenario | str | os.PathLike, **options: Any):
+        self._episodes = _Episodes(scenario, 1, **options)
         self.scenario = self._episodes.scenario
-        self.vehicle = self._episodes.batch.vehicle()
+        self.vehicle = self._episodes.vehicle
         self.action_space = self._episodes.action_space()
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64)
+        self.observation_space = self._episodes.observation_space
         self._started = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -194,41 +177,15 @@ class QuadvizVectorEnv(VectorEnv):
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(
-        self,
-        scenario: Scenario | str | os.PathLike,
-        num_envs: int,
-        *,
-        level: str = "wrench",
-        control_rate: float | None = None,
-        reward: dict[str, float] | None = None,
-        randomize: dict[str, tuple[float, float]] | None = None,
-        terminate_on_violation: bool = False,
-        name: str = "agent",
-        normalize_actions: bool = False,
-        with_controllers: bool = False,
-    ):
+    def __init__(self, scenario: Scenario | str | os.PathLike, num_envs: int, **options: Any):
         if num_envs < 1:
             raise ValueError("num_envs must be at least 1")
         self.num_envs = num_envs
-        self._episodes = _Episodes(
-            scenario,
-            num_envs,
-            level=level,
-            control_rate=control_rate,
-            reward=reward,
-            randomize=randomize,
-            terminate_on_violation=terminate_on_violation,
-            name=name,
-            normalize_actions=normalize_actions,
-            with_controllers=with_controllers,
-        )
+        self._episodes = _Episodes(scenario, num_envs, **options)
         self.scenario = self._episodes.scenario
-        self.vehicle = self._episodes.batch.vehicle()
+        self.vehicle = self._episodes.vehicle
         self.single_action_space = self._episodes.action_space()
-        self.single_observation_space = spaces.Box(
-            -np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64
-        )
+        self.single_observation_space = self._episodes.observation_space
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self._rngs: list[np.random.Generator] = [seeding.np_random()[0] for _ in range(num_envs)]

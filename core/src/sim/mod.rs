@@ -335,41 +335,27 @@ impl Simulation {
         self.frame.corridors = PerChannel::from_fn(|c| self.constraints[c].at(t, &references[c]));
         self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
-        let control_step = self.is_control_sample();
         self.offsets = match &mut self.sensors {
-            Some(sensors) if control_step => Some(sensors.draw()),
+            Some(sensors) if self.frame.step.is_multiple_of(self.control_every) => Some(sensors.draw()),
             _ => None,
         };
-        let sample = ControlSample {
-            time: t,
-            references: &self.frame.references,
-            corridors: &self.frame.corridors,
-            sensors: self.sensors.as_ref().zip(self.offsets.as_ref()),
-            trajectory: self.frame.trajectory.as_ref(),
-        };
-        let control = control_step.then_some(&sample);
-        for (i, (run, vehicle)) in self
-            .controllers
-            .iter_mut()
-            .zip(self.frame.controllers.iter_mut())
-            .enumerate()
-        {
-            if run.stopped {
-                vehicle.active = false;
-                continue;
-            }
-            if let Err(fault) = run.sense(vehicle, control) {
-                run.stopped = true;
-                vehicle.active = false;
-                self.frame.faults.push((i, fault));
-            }
-        }
+        self.for_each_running(|run, _, vehicle, control| run.sense(vehicle, control));
         self.decided = false;
     }
 
     /// Every controller's command at the current step, from what [`Self::sense`] took: a
     /// controller whose command fails stops here.
     fn decide(&mut self) {
+        self.for_each_running(|run, plant, vehicle, control| run.decide(plant, vehicle, control));
+        self.decided = true;
+    }
+
+    /// `step` every running controller with its vehicle's frame and, at a control step, the
+    /// sample; one whose step fails stops, its fault in the frame.
+    fn for_each_running(
+        &mut self,
+        step: impl Fn(&mut ControllerRun, &Plant, &mut ControllerFrame, Option<&ControlSample>) -> Result<(), Fault>,
+    ) {
         let sample = ControlSample {
             time: self.frame.time,
             references: &self.frame.references,
@@ -377,7 +363,7 @@ impl Simulation {
             sensors: self.sensors.as_ref().zip(self.offsets.as_ref()),
             trajectory: self.frame.trajectory.as_ref(),
         };
-        let control = self.is_control_sample().then_some(&sample);
+        let control = self.frame.step.is_multiple_of(self.control_every).then_some(&sample);
         for (i, (run, vehicle)) in self
             .controllers
             .iter_mut()
@@ -385,14 +371,14 @@ impl Simulation {
             .enumerate()
         {
             if run.stopped {
+                vehicle.active = false;
                 continue;
             }
-            if let Err(fault) = run.decide(&self.plant, vehicle, control) {
+            if let Err(fault) = step(run, &self.plant, vehicle, control) {
                 run.stopped = true;
                 vehicle.active = false;
                 self.frame.faults.push((i, fault));
             }
         }
-        self.decided = true;
     }
 }
