@@ -6,6 +6,7 @@ use serde::Deserialize;
 
 use crate::channel::{Channel, PerChannel};
 use crate::integrate::StagePoint;
+use crate::lanes::sin1;
 
 /// The disturbance on one channel, in the channel's acceleration units (rad/s² or m/s²):
 /// δ(t) = constant + amplitude · sin(omega t + phase) + gust(t) + noise_k, every part optional.
@@ -46,7 +47,7 @@ impl Disturbance {
         let sine = if self.amplitude == 0.0 {
             0.0
         } else {
-            self.amplitude * (self.omega * t + self.phase).sin()
+            self.amplitude * sin1(self.omega * t + self.phase)
         };
         let gust = match self.gust {
             Some(g) if t >= g.start && t < g.start + g.duration => g.magnitude,

@@ -6,9 +6,9 @@
 //! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them; a
 //! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table.
 //!
-//! The layers, each importing only those before it: `channel` → `plant`, `integrate`,
-//! `reference`, `trajectory`, `disturbance`, `motors`, `sensors` → `control` → `constraint` → `scenario` →
-//! `sim` → `summary`.
+//! The layers, each importing only those before it: `lanes` (arithmetic over SIMD lanes) →
+//! `channel` → `plant`, `integrate`, `reference`, `trajectory`, `disturbance`, `motors`,
+//! `sensors` → `control` → `constraint` → `scenario` → `sim` → `summary`.
 
 //! # Glossary
 //!
@@ -43,6 +43,7 @@ pub mod constraint;
 pub mod control;
 pub mod disturbance;
 pub mod integrate;
+pub mod lanes;
 pub mod motors;
 pub mod plant;
 pub mod reference;

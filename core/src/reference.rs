@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use crate::lanes::sin_cos1;
+
 /// y_d, ẏ_d, ÿ_d at one instant (units of the channel: rad or m, per s, per s²).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReferenceSample {
@@ -98,7 +100,7 @@ impl Reference {
                 omega,
                 phase,
             } => {
-                let (s, c) = (omega * t + phase).sin_cos();
+                let (s, c) = sin_cos1(omega * t + phase);
                 ReferenceSample {
                     value: offset + amplitude * s,
                     rate: amplitude * omega * c,
@@ -111,7 +113,7 @@ impl Reference {
                 omega,
                 phase,
             } => {
-                let (s, c) = (omega * t + phase).sin_cos();
+                let (s, c) = sin_cos1(omega * t + phase);
                 ReferenceSample {
                     value: offset + amplitude * c,
                     rate: -amplitude * omega * s,

@@ -2,6 +2,7 @@
 
 use super::State;
 use crate::channel::Channel;
+use crate::lanes::sin_cos1;
 
 /// Sines and cosines of φ, θ, ψ: computed once per evaluation of the plant or a controller, as
 /// the trigonometry dominates the cost of a step.
@@ -17,10 +18,11 @@ pub struct Attitude {
 
 impl Attitude {
     pub fn of(x: &State) -> Self {
-        // libm's sincos shares one argument reduction; `f64::sin_cos` makes two libm calls.
-        let (sin_phi, cos_phi) = libm::sincos(x.output(Channel::Roll));
-        let (sin_theta, cos_theta) = libm::sincos(x.output(Channel::Pitch));
-        let (sin_psi, cos_psi) = libm::sincos(x.output(Channel::Yaw));
+        // The lanes' sin and cos (one argument reduction for both): the same bits as a run
+        // stepped in SIMD lanes beside others.
+        let (sin_phi, cos_phi) = sin_cos1(x.output(Channel::Roll));
+        let (sin_theta, cos_theta) = sin_cos1(x.output(Channel::Pitch));
+        let (sin_psi, cos_psi) = sin_cos1(x.output(Channel::Yaw));
         Self {
             sin_phi,
             cos_phi,

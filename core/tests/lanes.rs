@@ -1,0 +1,135 @@
+//! The lanes' sin and cos: within about 1 ulp of libm's, and the same bits at every lane width
+//! (one value at a time, AVX2's 4 and AVX-512's 8), so that a run's numbers do not depend on the
+//! width it was stepped at.
+
+use pulp::{Simd, WithSimd};
+use quadviz_core::lanes::{sin_cos, sin_cos1};
+
+/// Distance in units in the last place between `a` and the libm value `b`.
+fn ulps(a: f64, b: f64) -> f64 {
+    if a == b {
+        return 0.0;
+    }
+    let spacing = f64::EPSILON * b.abs().max(f64::MIN_POSITIVE);
+    (a - b).abs() / spacing
+}
+
+/// Values across the ranges a simulation feeds sin and cos: angles, and ω t + φ up to 10⁶ rad,
+/// with the multiples of π/4 and their neighbours, where the quadrants change.
+fn samples() -> Vec<f64> {
+    let mut values = Vec::new();
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for scale in [1e-3, 1.0, 4.0, 100.0, 1e4, 1e6] {
+        for _ in 0..50_000 {
+            values.push((2.0 * uniform() - 1.0) * scale);
+        }
+    }
+    for k in -400..=400 {
+        let x = f64::from(k) * std::f64::consts::FRAC_PI_4;
+        values.extend([x, x.next_up(), x.next_down()]);
+    }
+    values.extend([0.0, -0.0, 1e-300, -1e-300, 5e-324]);
+    values
+}
+
+#[test]
+fn sin_and_cos_are_within_about_an_ulp_of_libm() {
+    let (mut worst_sin, mut worst_cos) = (0.0_f64, 0.0_f64);
+    for x in samples() {
+        let (s, c) = sin_cos1(x);
+        let (ls, lc) = x.sin_cos();
+        // Near a zero of the function the result is tiny; measure against the unit of the
+        // argument's reduction (|z| ≤ π/4) there.
+        let floor = f64::EPSILON * 1e-3;
+        worst_sin = worst_sin.max(if ls.abs() < 1e-3 {
+            (s - ls).abs() / floor
+        } else {
+            ulps(s, ls)
+        });
+        worst_cos = worst_cos.max(if lc.abs() < 1e-3 {
+            (c - lc).abs() / floor
+        } else {
+            ulps(c, lc)
+        });
+    }
+    eprintln!("worst: sin {worst_sin:.3} ulp, cos {worst_cos:.3} ulp");
+    assert!(worst_sin <= 1.0, "sin: {worst_sin} ulp");
+    assert!(worst_cos <= 1.0, "cos: {worst_cos} ulp");
+}
+
+#[test]
+fn sin_and_cos_of_non_finite_values_are_nan() {
+    for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let (s, c) = sin_cos1(x);
+        assert!(s.is_nan() && c.is_nan(), "{x}");
+    }
+}
+
+/// Every value of `values` through `sin_cos` at the width of `S`, lane by lane.
+struct AtWidth<'a>(&'a [f64]);
+
+impl WithSimd for AtWidth<'_> {
+    type Output = (usize, Vec<(f64, f64)>);
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let (head, tail) = S::as_simd_f64s(self.0);
+        let mut out = Vec::with_capacity(self.0.len());
+        for lanes in head {
+            let (s, c) = sin_cos(simd, *lanes);
+            let s: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&s));
+            let c: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&c));
+            out.extend(s.iter().copied().zip(c.iter().copied()));
+        }
+        out.extend(tail.iter().map(|x| sin_cos1(*x)));
+        (S::F64_LANES, out)
+    }
+}
+
+#[test]
+fn every_lane_width_gives_the_same_bits() {
+    let values = samples();
+    let one: Vec<(f64, f64)> = values.iter().map(|x| sin_cos1(*x)).collect();
+    let mut widths = vec![1];
+    #[cfg(target_arch = "x86_64")]
+    {
+        // Where the CPU has them, the wide lanes must be there to compare.
+        assert_eq!(
+            pulp::x86::V3::try_new().is_some(),
+            is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+        );
+        if is_x86_feature_detected!("avx512f") {
+            assert!(
+                pulp::x86::V4::try_new().is_some(),
+                "AVX-512 detected, but no 8-lane arithmetic"
+            );
+        }
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            let (width, got) = Simd::vectorize(v3, AtWidth(&values));
+            assert_eq!(width, 4);
+            assert!(
+                got.iter()
+                    .zip(&one)
+                    .all(|(a, b)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits())
+            );
+            widths.push(width);
+        }
+        if let Some(v4) = pulp::x86::V4::try_new() {
+            let (width, got) = Simd::vectorize(v4, AtWidth(&values));
+            assert_eq!(width, 8);
+            assert!(
+                got.iter()
+                    .zip(&one)
+                    .all(|(a, b)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits())
+            );
+            widths.push(width);
+        }
+    }
+    eprintln!("lane widths compared with one lane: {widths:?}");
+}
