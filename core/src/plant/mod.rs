@@ -5,6 +5,7 @@
 //! thrust, N) and U2, U3, U4 (roll, pitch and yaw torques, N·m).
 
 mod attitude;
+pub mod lanes;
 mod mixer;
 mod preset;
 mod state;
@@ -13,6 +14,8 @@ pub use attitude::Attitude;
 pub use mixer::RotorSpeeds;
 pub use preset::Preset;
 pub use state::{Inputs, State};
+
+use pulp::Scalar;
 
 use crate::channel::{Channel, PerChannel};
 
@@ -105,43 +108,34 @@ impl Vehicle {
     }
 }
 
-/// The lumped coefficients of eq. 12, derived once from a [`Vehicle`].
+/// The lumped coefficients of eq. 12, derived once from a [`Vehicle`]: one vehicle's (`f64`), or
+/// W vehicles' in SIMD lanes (`pulp::Simd::f64s`, see [`lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coefficients {
-    pub a1: f64,
-    pub a2: f64,
-    pub a3: f64,
-    pub a4: f64,
-    pub a5: f64,
-    pub b1: f64,
-    pub b2: f64,
-    pub b3: f64,
+pub struct Coefficients<V = f64> {
+    pub a1: V,
+    pub a2: V,
+    pub a3: V,
+    pub a4: V,
+    pub a5: V,
+    pub b1: V,
+    pub b2: V,
+    pub b3: V,
     /// m, kg.
-    pub mass: f64,
+    pub mass: V,
     /// g, m/s².
-    pub gravity: f64,
+    pub gravity: V,
 }
 
+/// One vehicle's plant: the one-lane case of [`lanes`], so that its numbers are a lane's.
 impl Coefficients {
     /// f(ξ) of docs/model.md's table: the channel's input-free acceleration. `omega_r` is Ωr, rad/s.
     pub fn drift(&self, channel: Channel, x: &State, omega_r: f64) -> f64 {
-        let (phi_dot, theta_dot, psi_dot) = (x.rate(Channel::Roll), x.rate(Channel::Pitch), x.rate(Channel::Yaw));
-        match channel {
-            Channel::Roll => self.a1 * theta_dot * psi_dot + self.a2 * theta_dot * omega_r,
-            Channel::Pitch => self.a3 * phi_dot * psi_dot - self.a4 * phi_dot * omega_r,
-            Channel::Yaw => self.a5 * phi_dot * theta_dot,
-            Channel::Altitude => self.gravity,
-        }
+        self.lane_drift(Scalar::new(), channel, angular_rates(x), omega_r)
     }
 
     /// g(ξ) of docs/model.md's table: how the channel's input enters its acceleration.
     pub fn input_gain(&self, channel: Channel, attitude: &Attitude) -> f64 {
-        match channel {
-            Channel::Roll => self.b1,
-            Channel::Pitch => self.b2,
-            Channel::Yaw => self.b3,
-            Channel::Altitude => -attitude.cos_phi * attitude.cos_theta / self.mass,
-        }
+        self.lane_input_gain(Scalar::new(), channel, attitude)
     }
 
     /// ẋ of eq. 12 with the corrections of docs/model.md: each controlled channel is ξ̈ = f + g u + δ
@@ -160,29 +154,18 @@ impl Coefficients {
         omega_r: f64,
         disturbance: &PerChannel<f64>,
     ) -> State {
-        let mut dx = State::zeros();
-        for channel in Channel::ALL {
-            let acceleration = self.drift(channel, x, omega_r)
-                + self.input_gain(channel, attitude) * u.channel(channel)
-                + disturbance[channel];
-            dx.set_output(channel, x.rate(channel), acceleration);
-        }
-        let Attitude {
-            sin_phi,
-            cos_phi,
-            sin_theta,
-            sin_psi,
-            cos_psi,
-            ..
-        } = *attitude;
-        let specific_thrust = u.thrust() / self.mass;
-        let [_, _, vx, vy] = x.horizontal();
-        dx.set_horizontal([
-            vx,
-            vy,
-            -(sin_phi * sin_psi + cos_phi * sin_theta * cos_psi) * specific_thrust,
-            -(-sin_phi * cos_psi + cos_phi * sin_theta * sin_psi) * specific_thrust,
-        ]);
-        dx
+        State::from_array(self.lane_derivative(
+            Scalar::new(),
+            &x.to_array(),
+            attitude,
+            &u.as_array(),
+            omega_r,
+            disturbance,
+        ))
     }
+}
+
+/// (φ̇, θ̇, ψ̇) of `x`, rad/s.
+fn angular_rates(x: &State) -> [f64; 3] {
+    [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|c| x.rate(c))
 }

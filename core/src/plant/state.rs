@@ -12,7 +12,7 @@ use crate::channel::Channel;
 pub struct State(SVector<f64, 12>);
 
 /// Index of a channel's output y; its rate ẏ follows it.
-fn output_index(channel: Channel) -> usize {
+pub(super) fn output_index(channel: Channel) -> usize {
     match channel {
         Channel::Roll => 0,
         Channel::Pitch => 2,
@@ -22,7 +22,7 @@ fn output_index(channel: Channel) -> usize {
 }
 
 /// Index of the horizontal x; then ẋ, y, ẏ.
-const HORIZONTAL: usize = 8;
+pub(super) const HORIZONTAL: usize = 8;
 
 impl State {
     /// At rest, level, at the origin.
@@ -67,6 +67,11 @@ impl State {
     /// Every component in the plant's order x1..x12: φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ.
     pub fn to_array(&self) -> [f64; 12] {
         self.0.into()
+    }
+
+    /// The state of components x1..x12 in the plant's order (see [`Self::to_array`]).
+    pub fn from_array(components: [f64; 12]) -> Self {
+        Self(components.into())
     }
 
     /// Set the horizontal motion `[x, y, ẋ, ẏ]`, m and m/s.
@@ -151,7 +156,8 @@ impl Inputs {
     }
 }
 
-fn input_index(channel: Channel) -> usize {
+/// Index of the input a channel's law sets, in U1..U4.
+pub(super) fn input_index(channel: Channel) -> usize {
     match channel {
         Channel::Altitude => 0,
         Channel::Roll => 1,
