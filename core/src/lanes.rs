@@ -18,11 +18,15 @@ const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 
 /// π/2 in three parts (Cephes's π/4 split, doubled): j · `PIO2_1` and j · `PIO2_2` are exact for
 /// |j| < 2²⁹, so that x − j·π/2 loses nothing to cancellation for |x| up to about 8 · 10⁸.
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
 const PIO2_1: f64 = 2.0 * 7.853_981_256_484_985_351_56e-1;
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
 const PIO2_2: f64 = 2.0 * 3.774_894_707_930_798_176_68e-8;
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
 const PIO2_3: f64 = 2.0 * 2.695_151_429_079_059_526_45e-15;
 
 /// sin z = z + z³ P(z²) on |z| ≤ π/4 (Cephes `sincof`, highest power first).
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
 const SIN: [f64; 6] = [
     1.589_623_015_765_465_680_60e-10,
     -2.505_074_776_285_780_728_66e-8,
@@ -33,6 +37,7 @@ const SIN: [f64; 6] = [
 ];
 
 /// cos z = 1 − z²/2 + z⁴ Q(z²) on |z| ≤ π/4 (Cephes `coscof`, highest power first).
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
 const COS: [f64; 6] = [
     -1.135_853_652_138_768_173_00e-11,
     2.087_570_084_197_473_167_78e-9,
