@@ -1,8 +1,9 @@
 //! The second-order sliding law, written once (eqs. 23, 24, 31) and applied to every channel.
 
+use pulp::Scalar;
 use serde::Deserialize;
 
-use super::Corridor;
+use super::{Corridor, lanes};
 use crate::reference::ReferenceSample;
 
 /// Which sliding law a controller uses.
@@ -70,25 +71,25 @@ pub enum DisturbanceTerm {
 }
 
 /// Gains of one channel's sliding law: the paper's c1, κ, L_δ, and the parameters of the laws
-/// that extend it (each law reads the ones it needs).
+/// that extend it (each law reads the ones it needs). `V`: one run's `f64`, or W runs' lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains {
+pub struct Gains<V = f64> {
     /// Sliding-surface slope c1 of σ = c1 η1 + η2, 1/s.
-    pub c1: f64,
+    pub c1: V,
     /// Reaching gain κ, channel acceleration units (rad/s² or m/s²) for SMC.
-    pub kappa: f64,
+    pub kappa: V,
     /// Disturbance bound L_δ ≥ |δ|, channel acceleration units.
-    pub l_delta: f64,
+    pub l_delta: V,
     /// smc-sat's boundary-layer width φ on σ, channel rate units (rad/s or m/s).
-    pub phi: f64,
+    pub phi: V,
     /// super-twisting's k1 on |σ|^½ sgn σ, (channel rate units)^½/s.
-    pub k1: f64,
+    pub k1: V,
     /// super-twisting's k2 on sgn σ in ẇ, channel acceleration units per s (rad/s³ or m/s³).
-    pub k2: f64,
+    pub k2: V,
     /// super-twisting's bound L ≥ |δ̇| on the disturbance's rate, rad/s³ or m/s³.
-    pub l_rate: f64,
+    pub l_rate: V,
     /// smc-blf-rate's floor β > 0 under k̄², 1/s²: k̄ ≥ √β keeps k̄ smooth (its rate divides by it).
-    pub beta: f64,
+    pub beta: V,
 }
 
 impl Gains {
@@ -128,22 +129,16 @@ impl Gains {
 /// Tracking errors of one channel at one instant: η1 = y − y_d, η2 = ẏ − ẏ_d, σ = λ η1 + η2
 /// with the surface's slope λ (c1, or c1 + k̄ for smc-blf-rate).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Errors {
-    pub eta1: f64,
-    pub eta2: f64,
-    pub sigma: f64,
+pub struct Errors<V = f64> {
+    pub eta1: V,
+    pub eta2: V,
+    pub sigma: V,
 }
 
 impl Errors {
     /// The errors on the surface of slope `slope` (1/s): [`Slope::value`].
     pub fn new(y: f64, y_rate: f64, reference: &ReferenceSample, slope: f64) -> Self {
-        let eta1 = y - reference.value;
-        let eta2 = y_rate - reference.rate;
-        Self {
-            eta1,
-            eta2,
-            sigma: slope * eta1 + eta2,
-        }
+        Self::lanes(Scalar::new(), [y, y_rate], [reference.value, reference.rate], slope)
     }
 }
 
@@ -160,13 +155,13 @@ pub struct Surface {
 
 /// A surface's slope at one instant: c1 + k̄, 1/s, and its rate k̄̇, 1/s².
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Slope {
+pub struct Slope<V = f64> {
     /// 1/s.
-    pub c1: f64,
+    pub c1: V,
     /// k̄, 1/s.
-    pub compensation: f64,
+    pub compensation: V,
     /// k̄̇, 1/s².
-    pub rate: f64,
+    pub rate: V,
 }
 
 impl Slope {
@@ -203,11 +198,11 @@ impl Surface {
 /// it (η1 > 0), channel units. The paper's barrier is the symmetric constant h_b; bounds that
 /// move give k_a(t) = y_d − y_lo and k_b(t) = y_hi − y_d.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Barrier {
+pub struct Barrier<V = f64> {
     /// k_a, for η1 ≤ 0.
-    pub below: f64,
+    pub below: V,
     /// k_b, for η1 > 0.
-    pub above: f64,
+    pub above: V,
 }
 
 impl Barrier {
@@ -218,7 +213,7 @@ impl Barrier {
 
     /// k for an error η1: k_b when η1 > 0, k_a otherwise.
     pub fn for_error(&self, eta1: f64) -> f64 {
-        if eta1 > 0.0 { self.above } else { self.below }
+        self.lane_for_error(Scalar::new(), eta1)
     }
 }
 
@@ -231,33 +226,28 @@ pub struct OutsideBarrier {
 
 /// sgn with sgn(0) = 0 (docs/model.md), unlike `f64::signum`.
 pub fn sgn(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    lanes::sgn(Scalar::new(), v)
 }
 
 /// sat(x): x clamped to [−1, 1].
 pub fn sat(x: f64) -> f64 {
-    x.clamp(-1.0, 1.0)
+    lanes::sat(Scalar::new(), x)
 }
 
 /// One channel's sliding law: u = (−λ η2 − λ̇ η1 − f + ÿ_d − v) / g with the surface's slope
 /// λ = c1 + k̄ (λ̇ = k̄̇; both c1 and 0 but for smc-blf-rate), which makes σ̇ = −v + δ. The barrier
 /// (the barrier laws only) is given with each sample, as it may move; so is super-twisting's
 /// integral term w, which the controller keeps as state.
+/// `V`: one run's `f64`, or W runs' lanes ([`lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SlidingLaw {
+pub struct SlidingLaw<V = f64> {
     pub law: Law,
-    pub gains: Gains,
+    pub gains: Gains<V>,
     pub disturbance_term: DisturbanceTerm,
     /// Reproduce the printed eq. 31's signed η1 in the barrier term (docs/model.md, item 4).
     pub signed_barrier_term: bool,
     /// Super-twisting's w at this sample, channel acceleration units (unused by the others).
-    pub twisting: f64,
+    pub twisting: V,
 }
 
 impl SlidingLaw {
@@ -279,38 +269,14 @@ impl SlidingLaw {
     /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ. `pid` has
     /// none (it is not a sliding law): 0.
     pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
-        let Gains {
-            kappa,
-            l_delta,
-            phi,
-            k1,
-            ..
-        } = self.gains;
-        let s = sgn(e.sigma);
-        match self.law {
-            Law::Smc => Ok(kappa * s),
-            Law::SmcSat => Ok(kappa * sat(e.sigma / phi)),
-            Law::SuperTwisting => Ok(k1 * e.sigma.abs().sqrt() * s - self.twisting),
-            Law::Pid => Ok(0.0),
-            Law::SmcBlf | Law::SmcBlfRate => {
-                let k = barrier.for_error(e.eta1);
-                let room = k * k - e.eta1 * e.eta1;
-                if room <= 0.0 {
-                    return Err(OutsideBarrier {
-                        eta1: e.eta1,
-                        barrier: k,
-                    });
-                }
-                let disturbance = match self.disturbance_term {
-                    DisturbanceTerm::Linear => l_delta * e.sigma,
-                    DisturbanceTerm::Sign => l_delta * s,
-                };
-                let eta1 = if self.signed_barrier_term { e.eta1 } else { e.eta1.abs() };
-                let switching =
-                    e.eta1 * e.sigma / room + kappa * (2.0 * e.sigma).abs().sqrt() + kappa * eta1 / room.sqrt();
-                Ok(disturbance + switching * s)
-            }
+        let (v, outside) = self.lane_robust_term(Scalar::new(), e, barrier);
+        if outside {
+            return Err(OutsideBarrier {
+                eta1: e.eta1,
+                barrier: barrier.for_error(e.eta1),
+            });
         }
+        Ok(v)
     }
 
     /// The surface this law slides on.
@@ -332,8 +298,14 @@ impl SlidingLaw {
         ddy_d: f64,
         barrier: &Barrier,
     ) -> Result<f64, OutsideBarrier> {
-        let v = self.robust_term(e, barrier)?;
-        Ok((-slope.value() * e.eta2 - f + ddy_d - v - slope.rate * e.eta1) / g)
+        let (u, outside) = self.lane_input(Scalar::new(), e, slope, [f, g, ddy_d], barrier);
+        if outside {
+            return Err(OutsideBarrier {
+                eta1: e.eta1,
+                barrier: barrier.for_error(e.eta1),
+            });
+        }
+        Ok(u)
     }
 
     /// The rate of super-twisting's w at this sample: −k2 sgn σ, channel acceleration units per s.

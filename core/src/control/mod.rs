@@ -7,6 +7,7 @@
 //! records per channel (σ and V for the sliding laws) and, if it drives a sliding surface to zero,
 //! its slope and the law's own bound on the reaching time. Nothing downstream names a law.
 
+pub mod lanes;
 mod law;
 mod levels;
 mod pid;

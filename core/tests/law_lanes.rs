@@ -1,0 +1,208 @@
+//! The sliding law over lanes: W runs' inputs at once, each lane its own gains, errors and
+//! barrier, have the same bits as each run's alone, and the lanes outside their barrier are the
+//! runs whose law fails, at every lane width the CPU has and for every law.
+
+use pulp::{Simd, WithSimd};
+use quadviz_core::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, Slope};
+use quadviz_core::reference::ReferenceSample;
+
+/// One run's channel at one sample.
+#[derive(Clone, Copy)]
+struct Case {
+    gains: Gains,
+    twisting: f64,
+    y: [f64; 2],
+    reference: ReferenceSample,
+    slope: Slope,
+    terms: [f64; 3],
+    barrier: Barrier,
+}
+
+/// Gains, errors and barriers around the paper's, a fifth of them outside the barrier, with
+/// σ = 0 and η1 = 0 exactly in some (where sgn and the barrier's side switch).
+fn cases(n: usize) -> Vec<Case> {
+    let mut state = 0xd1b5_4a32_d192_ed03_u64;
+    let mut uniform = move |lo: f64, hi: f64| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    (0..n)
+        .map(|i| {
+            let gains = Gains {
+                phi: uniform(0.05, 0.2),
+                k1: uniform(2.0, 4.0),
+                k2: uniform(3.0, 5.0),
+                ..Gains::paper(uniform(1.0, 3.0), uniform(3.0, 6.0), uniform(0.5, 1.5))
+            };
+            let barrier = Barrier {
+                below: uniform(0.1, 0.3),
+                above: uniform(0.1, 0.3),
+            };
+            let value = uniform(-0.2, 0.2);
+            let y = match i % 7 {
+                0 => value,
+                _ => value + uniform(-0.35, 0.35),
+            };
+            let rate = uniform(-1.0, 1.0);
+            let slope = Slope {
+                c1: gains.c1,
+                compensation: if i % 3 == 0 { uniform(0.0, 2.0) } else { 0.0 },
+                rate: if i % 3 == 0 { uniform(-1.0, 1.0) } else { 0.0 },
+            };
+            // σ = λ η1 + η2 = 0 exactly where η1 = 0 and ẏ = ẏ_d.
+            let y_rate = if i % 7 == 0 { rate } else { rate + uniform(-2.0, 2.0) };
+            Case {
+                gains,
+                twisting: uniform(-1.0, 1.0),
+                y: [y, y_rate],
+                reference: ReferenceSample {
+                    value,
+                    rate,
+                    acceleration: uniform(-1.0, 1.0),
+                },
+                slope,
+                terms: [uniform(-20.0, 20.0), uniform(-2.0, 2.0), uniform(-1.0, 1.0)],
+                barrier,
+            }
+        })
+        .collect()
+}
+
+fn law(kind: Law, case: &Case, disturbance_term: DisturbanceTerm, signed: bool) -> SlidingLaw {
+    SlidingLaw {
+        law: kind,
+        gains: case.gains,
+        disturbance_term,
+        signed_barrier_term: signed,
+        twisting: case.twisting,
+    }
+}
+
+/// A run's input alone: Ok(u), or the barrier it left.
+fn alone(kind: Law, term: DisturbanceTerm, signed: bool, case: &Case) -> Result<u64, OutsideBarrier> {
+    let slope = case.slope.c1 + case.slope.compensation;
+    let errors = Errors::new(case.y[0], case.y[1], &case.reference, slope);
+    let [f, g, _] = case.terms;
+    law(kind, case, term, signed)
+        .input(&errors, &case.slope, f, g, case.reference.acceleration, &case.barrier)
+        .map(f64::to_bits)
+}
+
+/// Every case's input, W at a time in the lanes of `S`: the bits, or none where outside.
+struct InLanes<'a> {
+    kind: Law,
+    term: DisturbanceTerm,
+    signed: bool,
+    cases: &'a [Case],
+}
+
+impl WithSimd for InLanes<'_> {
+    type Output = (usize, Vec<Option<u64>>);
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let width = S::F64_LANES;
+        let mut out = Vec::with_capacity(self.cases.len());
+        for group in self.cases.chunks_exact(width) {
+            let lanes = |f: &dyn Fn(&Case) -> f64| -> S::f64s {
+                let values: Vec<f64> = group.iter().map(f).collect();
+                S::as_simd_f64s(&values).0[0]
+            };
+            let gains = Gains {
+                c1: lanes(&|c| c.gains.c1),
+                kappa: lanes(&|c| c.gains.kappa),
+                l_delta: lanes(&|c| c.gains.l_delta),
+                phi: lanes(&|c| c.gains.phi),
+                k1: lanes(&|c| c.gains.k1),
+                k2: lanes(&|c| c.gains.k2),
+                l_rate: lanes(&|c| c.gains.l_rate),
+                beta: lanes(&|c| c.gains.beta),
+            };
+            let law = SlidingLaw {
+                law: self.kind,
+                gains,
+                disturbance_term: self.term,
+                signed_barrier_term: self.signed,
+                twisting: lanes(&|c| c.twisting),
+            };
+            let slope = Slope {
+                c1: lanes(&|c| c.slope.c1),
+                compensation: lanes(&|c| c.slope.compensation),
+                rate: lanes(&|c| c.slope.rate),
+            };
+            let errors = Errors::lanes(
+                simd,
+                [lanes(&|c| c.y[0]), lanes(&|c| c.y[1])],
+                [lanes(&|c| c.reference.value), lanes(&|c| c.reference.rate)],
+                simd.add_f64s(slope.c1, slope.compensation),
+            );
+            let barrier = Barrier {
+                below: lanes(&|c| c.barrier.below),
+                above: lanes(&|c| c.barrier.above),
+            };
+            let terms = [
+                lanes(&|c| c.terms[0]),
+                lanes(&|c| c.terms[1]),
+                lanes(&|c| c.reference.acceleration),
+            ];
+            let (u, outside) = law.lane_input(simd, &errors, &slope, terms, &barrier);
+            let u: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&u));
+            let outside = simd.select_f64s(outside, simd.splat_f64s(1.0), simd.splat_f64s(0.0));
+            let outside: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&outside));
+            out.extend((0..width).map(|lane| (outside[lane] == 0.0).then(|| u[lane].to_bits())));
+        }
+        (width, out)
+    }
+}
+
+#[test]
+fn every_lane_width_gives_each_run_its_own_input_bit_for_bit_and_its_own_barrier_fault() {
+    let cases = cases(1024);
+    let mut widths = vec![];
+    for kind in Law::ALL {
+        for (term, signed) in [
+            (DisturbanceTerm::Linear, false),
+            (DisturbanceTerm::Sign, false),
+            (DisturbanceTerm::Linear, true),
+        ] {
+            let one: Vec<Option<u64>> = cases.iter().map(|c| alone(kind, term, signed, c).ok()).collect();
+            if kind.has_barrier() {
+                let outside = one.iter().filter(|u| u.is_none()).count();
+                assert!(
+                    outside > 50 && outside < 900,
+                    "{outside} of 1024 cases outside the barrier"
+                );
+            }
+            let lanes = |cases| InLanes {
+                kind,
+                term,
+                signed,
+                cases,
+            };
+            let (width, scalar) = Simd::vectorize(pulp::Scalar::new(), lanes(&cases));
+            assert_eq!(
+                (width, &scalar),
+                (1, &one),
+                "{kind:?}: one lane differs from the law alone"
+            );
+            widths = vec![1];
+            #[cfg(target_arch = "x86_64")]
+            {
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    let (width, got) = Simd::vectorize(v3, lanes(&cases));
+                    assert_eq!((width, &got), (4, &one), "{kind:?}, {term:?}: 4 lanes differ");
+                    widths.push(width);
+                }
+                if is_x86_feature_detected!("avx512f") {
+                    let v4 = pulp::x86::V4::try_new().expect("AVX-512 detected, but no 8-lane arithmetic");
+                    let (width, got) = Simd::vectorize(v4, lanes(&cases));
+                    assert_eq!((width, &got), (8, &one), "{kind:?}, {term:?}: 8 lanes differ");
+                    widths.push(width);
+                }
+            }
+        }
+    }
+    eprintln!("lane widths compared with the law alone: {widths:?}");
+}
