@@ -3,6 +3,7 @@
 //! takes exactly the path it always took, so that its numbers stay bit-identical.
 
 use super::guidance::Guidance;
+use super::rotors::Rotors;
 use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
@@ -40,9 +41,7 @@ pub(super) struct ControllerRun {
     controller: Box<dyn Controller>,
     /// The CBF filter between the controller and its rotors, if it has one.
     filter: Option<SafetyFilter>,
-    /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
-    /// paper's ideal vehicle.
-    motors: Motors,
+    rotors: Rotors,
     /// Whether this controller sees through the scenario's sensors (else the true state).
     sensed: bool,
     /// The vehicle the controller believes in, and its coefficients.
@@ -57,15 +56,6 @@ pub(super) struct ControllerRun {
     loops: InnerLoops,
     /// The position loop that sets this vehicle's roll and pitch references, under `[position]`.
     guidance: Option<Guidance>,
-    /// The input held over the current step, and its Ωr (exact runs).
-    applied: Inputs,
-    omega_r: f64,
-    /// The rotor speeds last commanded, within the limits (rad/s), and the Ωr the controller
-    /// computes from them for its next sample.
-    commanded: [f64; 4],
-    controller_omega_r: f64,
-    /// The rotor speeds now, rad/s.
-    actual: [f64; 4],
     /// Trigonometry of the true attitude at the current state, shared by the fault checks and
     /// the plant's first RK4 stage.
     attitude: Attitude,
@@ -94,7 +84,7 @@ impl ControllerRun {
                 .safety_filter
                 .map(|cbf| SafetyFilter::new(cbf, &motors, controller.needs_barrier())),
             controller,
-            motors,
+            rotors: Rotors::new(motors),
             sensed: !spec.ideal,
             model,
             model_coefficients: model.coefficients(),
@@ -102,11 +92,6 @@ impl ControllerRun {
             held: Command::Inputs(Inputs::zeros()),
             loops,
             guidance: position.map(|p| Guidance::new(p.outer_loop, x0)),
-            applied: Inputs::zeros(),
-            omega_r: 0.0,
-            commanded: [0.0; 4],
-            controller_omega_r: 0.0,
-            actual: [f64::NAN; 4],
             attitude: Attitude::of(x0),
             history: DelayLine::new(longest_delay),
             seen: None,
@@ -122,7 +107,7 @@ impl ControllerRun {
         }
         // The input and its Ωr at the step's start, middle and end.
         let held = if self.exact {
-            [(self.applied, self.omega_r); 3]
+            [(self.rotors.applied, self.rotors.omega_r); 3]
         } else {
             self.felt(plant, dt, noise)
         };
@@ -147,19 +132,23 @@ impl ControllerRun {
     /// Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors need no integration (and no
     /// step limit).
     fn felt(&mut self, plant: &Plant, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
-        let (commanded, start, tau) = (self.commanded, self.actual, self.motors.time_constant);
+        let (commanded, start, tau) = (
+            self.rotors.commanded,
+            self.rotors.actual,
+            self.rotors.motors.time_constant,
+        );
         let at = |elapsed: f64| -> [f64; 4] {
             let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
             std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
         };
         let speeds = [at(0.0), at(0.5 * dt), at(dt)];
-        self.actual = speeds[2];
-        let noisy = self.motors.noise > 0.0;
+        self.rotors.actual = speeds[2];
+        let noisy = self.rotors.motors.noise > 0.0;
         // The speed, with its noise, within the rotors' limits.
         speeds.map(|w| {
             let speeds = std::array::from_fn(|k| {
                 if noisy {
-                    self.motors.clip(w[k] + noise[k]).0
+                    self.rotors.motors.clip(w[k] + noise[k]).0
                 } else {
                     w[k]
                 }
@@ -242,13 +231,7 @@ impl ControllerRun {
                 }
             }
         }
-        frame.rotor_speeds = self.commanded;
-        frame.actual_rotor_speeds = self.actual;
-        frame.realised = if self.exact {
-            self.applied
-        } else {
-            plant.vehicle.inputs_from_rotor_speeds(&self.actual)
-        };
+        self.rotors.report(&plant.vehicle, self.exact, frame);
         Ok(())
     }
 
@@ -265,7 +248,7 @@ impl ControllerRun {
                     state: &frame.state,
                     attitude: &self.attitude,
                     coefficients: &self.model_coefficients,
-                    omega_r: self.controller_omega_r,
+                    omega_r: self.rotors.controller_omega_r,
                 };
                 self.loops.wrench(&held, &now)?
             }
@@ -304,7 +287,7 @@ impl ControllerRun {
             corridors: sample.corridors,
             model: &self.model,
             coefficients: &self.model_coefficients,
-            omega_r: self.controller_omega_r,
+            omega_r: self.rotors.controller_omega_r,
         };
         let decision = self.controller.command(&observation).map_err(|fault| match fault {
             ControlFault::Barrier(barrier) => Fault::Barrier(barrier),
@@ -327,28 +310,17 @@ impl ControllerRun {
     }
 
     /// The rotor speeds that realise `inputs`, within the limits, held until the next sample.
-    /// Inlined, as it was into the wrench's path before the inner loops called it too.
     #[inline(always)]
     fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut ControllerFrame) {
-        let rotors = self.model.rotor_speeds(inputs);
-        frame.clamped = rotors.clamped;
-        self.limit(&rotors, frame);
-        if self.exact {
-            self.applied = if rotors.clamped == 0 {
-                *inputs
-            } else {
-                plant.vehicle.inputs_from_rotor_speeds(&rotors.speeds)
-            };
-            self.omega_r = rotors.residual();
-            self.actual = rotors.speeds;
-        }
+        self.rotors
+            .apply(&self.model, &plant.vehicle, self.exact, inputs, frame);
     }
 
     /// Rotor speeds commanded straight, within the limits, held until the next sample; the
     /// wrench they stand for through the controller's model.
     fn spin(&mut self, plant: &Plant, speeds: &[f64; 4], frame: &mut ControllerFrame) -> Inputs {
         frame.clamped = 0;
-        let limited = self.limit(
+        let limited = self.rotors.limit(
             &RotorSpeeds {
                 speeds: *speeds,
                 clamped: 0,
@@ -356,29 +328,11 @@ impl ControllerRun {
             frame,
         );
         if self.exact {
-            self.applied = plant.vehicle.inputs_from_rotor_speeds(&limited.speeds);
-            self.omega_r = limited.residual();
-            self.actual = limited.speeds;
+            self.rotors.applied = plant.vehicle.inputs_from_rotor_speeds(&limited.speeds);
+            self.rotors.omega_r = limited.residual();
+            self.rotors.actual = limited.speeds;
         }
         self.model.inputs_from_rotor_speeds(&limited.speeds)
-    }
-
-    /// Command `rotors` within the limits (marking the rotors that saturate) and return what
-    /// was commanded.
-    fn limit(&mut self, rotors: &RotorSpeeds, frame: &mut ControllerFrame) -> RotorSpeeds {
-        let mut limited = *rotors;
-        for k in 0..4 {
-            let (speed, clipped) = self.motors.clip(rotors.speeds[k]);
-            limited.speeds[k] = speed;
-            frame.saturated[k] = clipped || (rotors.speeds[k] == 0.0 && rotors.clamped > 0);
-        }
-        self.commanded = limited.speeds;
-        self.controller_omega_r = limited.residual();
-        if self.actual[0].is_nan() {
-            // The rotors start spun up to the first command.
-            self.actual = limited.speeds;
-        }
-        limited
     }
 }
 

@@ -6,6 +6,7 @@ mod controller_run;
 mod fault;
 mod guidance;
 mod pacing;
+mod rotors;
 mod thread;
 
 pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};

@@ -1,0 +1,92 @@
+//! A vehicle's rotors over a run: the speeds commanded within their limits, the speeds now, and,
+//! where the plant's input is exactly the command (the controller's model is the plant and the
+//! rotors are ideal), the input held over each step. Shared by a run alone and by runs in lanes,
+//! so that both realise a command the same way.
+
+use super::ControllerFrame;
+use crate::motors::Motors;
+use crate::plant::{Inputs, RotorSpeeds, Vehicle};
+
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Rotors {
+    /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
+    /// paper's ideal vehicle.
+    pub motors: Motors,
+    /// The input held over the current step, and its Ωr (exact runs).
+    pub applied: Inputs,
+    pub omega_r: f64,
+    /// The rotor speeds last commanded, within the limits (rad/s), and the Ωr the controller
+    /// computes from them for its next sample.
+    pub commanded: [f64; 4],
+    pub controller_omega_r: f64,
+    /// The rotor speeds now, rad/s.
+    pub actual: [f64; 4],
+}
+
+impl Rotors {
+    pub fn new(motors: Motors) -> Self {
+        Self {
+            motors,
+            applied: Inputs::zeros(),
+            omega_r: 0.0,
+            commanded: [0.0; 4],
+            controller_omega_r: 0.0,
+            actual: [f64::NAN; 4],
+        }
+    }
+
+    /// The rotor speeds that realise `inputs` through the controller's `model`, within the
+    /// limits, held until the next sample; with `exact`, the input the plant feels (`plant`'s
+    /// mixer of the speeds where a rotor was clamped).
+    #[inline(always)]
+    pub fn apply(
+        &mut self,
+        model: &Vehicle,
+        plant: &Vehicle,
+        exact: bool,
+        inputs: &Inputs,
+        frame: &mut ControllerFrame,
+    ) {
+        let rotors = model.rotor_speeds(inputs);
+        frame.clamped = rotors.clamped;
+        self.limit(&rotors, frame);
+        if exact {
+            self.applied = if rotors.clamped == 0 {
+                *inputs
+            } else {
+                plant.inputs_from_rotor_speeds(&rotors.speeds)
+            };
+            self.omega_r = rotors.residual();
+            self.actual = rotors.speeds;
+        }
+    }
+
+    /// Command `rotors` within the limits (marking the rotors that saturate) and return what
+    /// was commanded.
+    pub fn limit(&mut self, rotors: &RotorSpeeds, frame: &mut ControllerFrame) -> RotorSpeeds {
+        let mut limited = *rotors;
+        for k in 0..4 {
+            let (speed, clipped) = self.motors.clip(rotors.speeds[k]);
+            limited.speeds[k] = speed;
+            frame.saturated[k] = clipped || (rotors.speeds[k] == 0.0 && rotors.clamped > 0);
+        }
+        self.commanded = limited.speeds;
+        self.controller_omega_r = limited.residual();
+        if self.actual[0].is_nan() {
+            // The rotors start spun up to the first command.
+            self.actual = limited.speeds;
+        }
+        limited
+    }
+
+    /// The speeds, the input the rotors realise now, into the vehicle's frame.
+    pub fn report(&self, plant: &Vehicle, exact: bool, frame: &mut ControllerFrame) {
+        frame.rotor_speeds = self.commanded;
+        frame.actual_rotor_speeds = self.actual;
+        frame.realised = if exact {
+            self.applied
+        } else {
+            plant.inputs_from_rotor_speeds(&self.actual)
+        };
+    }
+}
