@@ -50,7 +50,9 @@ impl StagePoint {
 }
 
 /// One RK4 step of ẋ = f(stage, t, x) from `(t, x)` over `dt`. Inputs the caller holds fixed
-/// inside `f` are held over the step (zero-order hold).
+/// inside `f` are held over the step (zero-order hold). Inlined, so that over SIMD lanes it is
+/// compiled for the lanes' instructions.
+#[inline(always)]
 pub fn rk4_step<X>(t: f64, x: &X, dt: f64, mut f: impl FnMut(Stage, f64, &X) -> X) -> X
 where
     X: Copy + Add<Output = X> + Mul<f64, Output = X>,

@@ -93,3 +93,16 @@ impl<V: Copy> Coefficients<V> {
         dx
     }
 }
+
+/// The Euler angles `[φ, θ, ψ]` (rad) of W states.
+#[inline(always)]
+pub fn angles<V: Copy>(x: &[V; 12]) -> [V; 3] {
+    [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|c| x[output_index(c)])
+}
+
+/// A channel's output y and its rate ẏ in W states.
+#[inline(always)]
+pub fn output<V: Copy>(x: &[V; 12], channel: Channel) -> [V; 2] {
+    let i = output_index(channel);
+    [x[i], x[i + 1]]
+}

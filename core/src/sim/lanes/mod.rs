@@ -1,0 +1,124 @@
+//! Runs stepped W at a time in SIMD lanes (W = 1, 4 or 8: the CPU's widest, chosen at run
+//! time): the attitude, the sliding laws, and the plant and its RK4 steps of W runs in each
+//! instruction, one run per lane. What stays per run (references, corridors, disturbance, the
+//! mixer, the summary) is the scalar code itself. A run's summary is the one [`crate::simulate`]
+//! gives it alone, bit for bit, whatever its lane, its neighbours and the width (tested).
+//!
+//! The lanes cover the paper's case ([`covers`]); any other run is simulated alone.
+
+mod group;
+
+use pulp::Simd;
+
+use crate::control::{Equations, Law};
+use crate::scenario::Scenario;
+use crate::sensors::Sensors;
+use crate::summary::Summary;
+use group::Group;
+
+/// A lane width to step at: the CPU's widest, or one given (for tests and benchmarks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Width {
+    Widest,
+    /// 1, 4 (AVX2) or 8 (AVX-512) lanes.
+    Exactly(usize),
+}
+
+/// The width [`Width::Widest`] steps at on this CPU.
+pub fn widest() -> usize {
+    match pulp::Arch::new() {
+        #[cfg(target_arch = "x86_64")]
+        pulp::Arch::V4(_) => 8,
+        #[cfg(target_arch = "x86_64")]
+        pulp::Arch::V3(_) => 4,
+        _ => 1,
+    }
+}
+
+/// Whether the lanes step `scenario`: every controller SMC or SMC-BLF with the corrected
+/// equations, its model the plant, no safety filter; ideal rotors and sensors; a command at
+/// every step; no `[position]`. (Disturbance noise, moving constraints and any references are
+/// covered: they stay per run.)
+pub fn covers(scenario: &Scenario) -> bool {
+    let sensors = Sensors::new(
+        scenario.channels.map(|c| c.sensor),
+        scenario.channels.map(|c| c.sensor_delay),
+        scenario.seed,
+    );
+    scenario.position.is_none()
+        && scenario.control_every == 1
+        && scenario.motors.is_ideal()
+        && sensors.is_ideal()
+        && scenario.controllers.iter().all(|spec| {
+            spec.safety_filter.is_none()
+                && spec.model == scenario.vehicle
+                && spec
+                    .design
+                    .sliding()
+                    .is_some_and(|s| matches!(s.law, Law::Smc | Law::SmcBlf) && s.equations == Equations::Corrected)
+        })
+}
+
+/// What runs can share lanes: the same steps, and the same laws in the same order.
+fn key(scenario: &Scenario) -> (u64, u64, Vec<(Law, crate::control::DisturbanceTerm)>) {
+    let laws = scenario
+        .controllers
+        .iter()
+        .filter_map(|spec| spec.design.sliding().map(|s| (s.law, s.disturbance_term)))
+        .collect();
+    (scenario.dt.to_bits(), scenario.steps, laws)
+}
+
+/// Every scenario's summary, in order: those the lanes cover stepped W at a time (consecutive
+/// runs that can share lanes), the others alone. None if `width` is one this CPU lacks.
+pub fn simulate_all(scenarios: &[&Scenario], width: Width) -> Option<Vec<Summary>> {
+    let lanes = match width {
+        Width::Widest => widest(),
+        Width::Exactly(w) => w,
+    };
+    let mut summaries: Vec<Option<Summary>> = vec![None; scenarios.len()];
+    let mut pending: Vec<usize> = Vec::new();
+    let flush = |pending: &mut Vec<usize>, summaries: &mut Vec<Option<Summary>>| -> Option<()> {
+        if pending.is_empty() {
+            return Some(());
+        }
+        let group: Vec<&Scenario> = pending.iter().map(|&i| scenarios[i]).collect();
+        for (i, summary) in pending.drain(..).zip(step(&group, lanes)?) {
+            summaries[i] = Some(summary);
+        }
+        Some(())
+    };
+    for (i, scenario) in scenarios.iter().enumerate() {
+        if !covers(scenario) {
+            summaries[i] = Some(crate::simulate(scenario));
+            continue;
+        }
+        if pending
+            .first()
+            .is_some_and(|&first| key(scenarios[first]) != key(scenario))
+        {
+            flush(&mut pending, &mut summaries)?;
+        }
+        pending.push(i);
+        if pending.len() == lanes {
+            flush(&mut pending, &mut summaries)?;
+        }
+    }
+    flush(&mut pending, &mut summaries)?;
+    summaries.into_iter().collect()
+}
+
+/// Step up to `lanes` runs that can share lanes; a group short of `lanes` fills the rest with
+/// copies of its last run, stepped and dropped.
+fn step(group: &[&Scenario], lanes: usize) -> Option<Vec<Summary>> {
+    let run = Group::new(group, lanes);
+    let summaries = match lanes {
+        1 => Some(Simd::vectorize(pulp::Scalar::new(), run)),
+        #[cfg(target_arch = "x86_64")]
+        4 => pulp::x86::V3::try_new().map(|simd| Simd::vectorize(simd, run)),
+        #[cfg(target_arch = "x86_64")]
+        8 => pulp::x86::V4::try_new().map(|simd| Simd::vectorize(simd, run)),
+        _ => None,
+    }?;
+    Some(summaries.into_iter().take(group.len()).collect())
+}

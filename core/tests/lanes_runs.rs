@@ -1,0 +1,86 @@
+//! Runs stepped in SIMD lanes: each run's summary is the one it has alone, bit for bit, at every
+//! lane width the CPU has, whatever its neighbours do (vehicles, gains, initial states and
+//! disturbances of their own, barrier faults, flips and divergence in other lanes, a group short
+//! of its lanes), and runs the lanes do not cover are simulated alone in their place.
+
+use std::path::Path;
+
+use quadviz_core::scenario::Scenario;
+use quadviz_core::sim::lanes::{Width, covers, simulate_all, widest};
+use quadviz_core::simulate;
+
+fn paper() -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml");
+    std::fs::read_to_string(path)
+        .expect("paper.toml")
+        .replace("duration = 10.0", "duration = 2.0")
+}
+
+/// Paper runs of their own: `k` picks the vehicle, gains, initial state and disturbance; some
+/// leave the barrier (SMC-BLF stops), flip or diverge; some draw disturbance noise.
+fn run(k: u64) -> Scenario {
+    let unit = |salt: u64| ((k.wrapping_mul(0x9e37_79b9).wrapping_add(salt * 7919)) % 1000) as f64 / 1000.0;
+    let amplitude = match k % 9 {
+        4 => 12.0,  // beyond κ and the barrier: SMC-BLF leaves it
+        7 => 400.0, // flips or diverges
+        _ => 0.5 + unit(1),
+    };
+    let mut text = paper()
+        .replace("kappa = 5.0", &format!("kappa = {}", 4.0 + 2.0 * unit(2)))
+        .replace(
+            "initial = { value = 0.25, rate = 1.5 }",
+            &format!(
+                "initial = {{ value = {}, rate = {} }}",
+                0.2 * unit(3),
+                3.0 * unit(4) - 1.5
+            ),
+        )
+        .replace(
+            "disturbance = { amplitude = 1.0, omega = 1.0 }                   # δ = sin t, rad/s²",
+            &format!(
+                "disturbance = {{ amplitude = {amplitude}, omega = {}, noise = {} }}",
+                0.5 + unit(5),
+                if k.is_multiple_of(3) { 0.3 } else { 0.0 }
+            ),
+        );
+    text.push_str(&format!(
+        "\nseed = {k}\n[vehicle]\nmass = {}\nix = {}\n",
+        0.5 + 0.3 * unit(6),
+        6e-3 + 3e-3 * unit(7)
+    ));
+    // `seed` belongs before the tables: move it to the top.
+    let text = format!("seed = {k}\n{}", text.replace(&format!("\nseed = {k}\n"), "\n"));
+    Scenario::parse(&text, Path::new("lanes.toml")).expect("a valid run")
+}
+
+fn json(summary: &quadviz_core::summary::Summary) -> String {
+    serde_json::to_string(summary).expect("a summary serialises")
+}
+
+#[test]
+fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
+    let mut scenarios: Vec<Scenario> = (0..21).map(run).collect();
+    // One the lanes do not cover, between covered ones, and one of other steps.
+    let pid = paper().replace("law = \"smc\"", "law = \"pid\"");
+    scenarios.insert(5, Scenario::parse(&pid, Path::new("pid.toml")).expect("valid"));
+    let fine = paper().replace("dt = 0.001", "dt = 0.0005");
+    scenarios.insert(9, Scenario::parse(&fine, Path::new("fine.toml")).expect("valid"));
+    assert!(!covers(&scenarios[5]) && covers(&scenarios[9]) && covers(&scenarios[0]));
+    let alone: Vec<String> = scenarios.iter().map(|s| json(&simulate(s))).collect();
+    let faults = alone.iter().filter(|s| s.contains("\"fault\":{")).count();
+    assert!(faults >= 3, "the runs include faults: {faults}");
+    let refs: Vec<&Scenario> = scenarios.iter().collect();
+    let mut widths = vec![];
+    for width in [1, 4, 8] {
+        let Some(summaries) = simulate_all(&refs, Width::Exactly(width)) else {
+            assert!(width > widest(), "{width} lanes are there, but were not used");
+            continue;
+        };
+        for (i, (lanes, alone)) in summaries.iter().map(json).zip(&alone).enumerate() {
+            assert_eq!(&lanes, alone, "run {i} at {width} lanes");
+        }
+        widths.push(width);
+    }
+    assert_eq!(widths.last(), Some(&widest()), "the widest lanes were compared");
+    eprintln!("lane widths compared with runs alone: {widths:?} ({faults} runs with a fault)");
+}
