@@ -47,7 +47,23 @@ impl Disturbance {
         let sine = if self.amplitude == 0.0 {
             0.0
         } else {
-            self.amplitude * sin1(self.omega * t + self.phase)
+            sin1(self.argument(t))
+        };
+        self.compose(t, sine)
+    }
+
+    /// ω t + φ: the argument of the sinusoid at `t`, rad.
+    pub fn argument(&self, t: f64) -> f64 {
+        self.omega * t + self.phase
+    }
+
+    /// The deterministic part of δ at `t` from the sine of [`Self::argument`], taken elsewhere
+    /// (by lanes, for many runs at once).
+    pub fn compose(&self, t: f64, sine: f64) -> f64 {
+        let sine = if self.amplitude == 0.0 {
+            0.0
+        } else {
+            self.amplitude * sine
         };
         let gust = match self.gust {
             Some(g) if t >= g.start && t < g.start + g.duration => g.magnitude,
@@ -112,8 +128,29 @@ impl DisturbanceSource {
     /// evaluated once and shared by every controller's plant. Then moves to `t + dt` and draws
     /// the noise held over the next step.
     pub fn step(&mut self, t: f64, dt: f64) -> StepDisturbance {
-        let at = |point: StagePoint| self.channels.map(|c| c.deterministic(point.time(t, dt)));
-        let (middle, end) = (at(StagePoint::Middle), at(StagePoint::End));
+        let sines = self.arguments(t, dt).map(|arguments| {
+            PerChannel::from_fn(|c| {
+                if self.channels[c].amplitude == 0.0 {
+                    0.0
+                } else {
+                    sin1(arguments[c])
+                }
+            })
+        });
+        self.step_from(t, dt, sines)
+    }
+
+    /// Each channel's [`Disturbance::argument`] at the step's middle and end.
+    pub fn arguments(&self, t: f64, dt: f64) -> [PerChannel<f64>; 2] {
+        [StagePoint::Middle, StagePoint::End].map(|point| self.channels.map(|c| c.argument(point.time(t, dt))))
+    }
+
+    /// [`Self::step`] with the sines of [`Self::arguments`] taken elsewhere (by lanes).
+    pub fn step_from(&mut self, t: f64, dt: f64, [middle, end]: [PerChannel<f64>; 2]) -> StepDisturbance {
+        let at = |point: StagePoint, sines: PerChannel<f64>| {
+            PerChannel::from_fn(|c| self.channels[c].compose(point.time(t, dt), sines[c]))
+        };
+        let (middle, end) = (at(StagePoint::Middle, middle), at(StagePoint::End, end));
         let held = |values: PerChannel<f64>| PerChannel::from_fn(|c| values[c] + self.held_noise[c]);
         let step = StepDisturbance {
             start: held(self.deterministic),

@@ -49,21 +49,44 @@ impl StagePoint {
     }
 }
 
+/// ẋ at one of RK4's stages: a closure `|stage, t, x| ...`, or a type whose `derivative` is
+/// inlined (a closure's body need not be, and over SIMD lanes it must, to be compiled for the
+/// lanes' instructions).
+pub trait Dynamics<X> {
+    fn derivative(&mut self, stage: Stage, t: f64, x: &X) -> X;
+}
+
+impl<X, F: FnMut(Stage, f64, &X) -> X> Dynamics<X> for F {
+    #[inline(always)]
+    fn derivative(&mut self, stage: Stage, t: f64, x: &X) -> X {
+        self(stage, t, x)
+    }
+}
+
 /// One RK4 step of ẋ = f(stage, t, x) from `(t, x)` over `dt`. Inputs the caller holds fixed
-/// inside `f` are held over the step (zero-order hold). Inlined, so that over SIMD lanes it is
-/// compiled for the lanes' instructions.
+/// inside `f` are held over the step (zero-order hold).
 #[inline(always)]
-pub fn rk4_step<X>(t: f64, x: &X, dt: f64, mut f: impl FnMut(Stage, f64, &X) -> X) -> X
+pub fn rk4_step<X>(t: f64, x: &X, dt: f64, f: impl FnMut(Stage, f64, &X) -> X) -> X
+where
+    X: Copy + Add<Output = X> + Mul<f64, Output = X>,
+{
+    rk4_step_of(t, x, dt, f)
+}
+
+/// [`rk4_step`] of any [`Dynamics`]. Inlined, so that over SIMD lanes it is compiled for the
+/// lanes' instructions.
+#[inline(always)]
+pub fn rk4_step_of<X>(t: f64, x: &X, dt: f64, mut f: impl Dynamics<X>) -> X
 where
     X: Copy + Add<Output = X> + Mul<f64, Output = X>,
 {
     let half = 0.5 * dt;
     let x = *x;
     let mid = StagePoint::Middle.time(t, dt);
-    let k1 = f(Stage::First, t, &x);
-    let k2 = f(Stage::Second, mid, &(x + k1 * half));
-    let k3 = f(Stage::Third, mid, &(x + k2 * half));
-    let k4 = f(Stage::Fourth, StagePoint::End.time(t, dt), &(x + k3 * dt));
+    let k1 = f.derivative(Stage::First, t, &x);
+    let k2 = f.derivative(Stage::Second, mid, &(x + k1 * half));
+    let k3 = f.derivative(Stage::Third, mid, &(x + k2 * half));
+    let k4 = f.derivative(Stage::Fourth, StagePoint::End.time(t, dt), &(x + k3 * dt));
     x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
 }
 

@@ -89,6 +89,21 @@ pub enum Reference {
 impl Reference {
     /// y_d, ẏ_d, ÿ_d at time `t` (s).
     pub fn sample(&self, t: f64) -> ReferenceSample {
+        self.sample_from(t, self.argument(t).map_or((0.0, 1.0), sin_cos1))
+    }
+
+    /// ω t + φ of a sinusoid (rad), whose sine and cosine [`Self::sample_from`] takes; none for
+    /// the other kinds.
+    pub fn argument(&self, t: f64) -> Option<f64> {
+        match *self {
+            Reference::Sine { omega, phase, .. } | Reference::Cosine { omega, phase, .. } => Some(omega * t + phase),
+            _ => None,
+        }
+    }
+
+    /// [`Self::sample`] with the sine and cosine of [`Self::argument`] taken elsewhere (by lanes,
+    /// for many runs at once); ignored by the kinds that have none.
+    pub fn sample_from(&self, t: f64, (s, c): (f64, f64)) -> ReferenceSample {
         match *self {
             Reference::Constant { value } => ReferenceSample {
                 value,
@@ -98,28 +113,22 @@ impl Reference {
                 offset,
                 amplitude,
                 omega,
-                phase,
-            } => {
-                let (s, c) = sin_cos1(omega * t + phase);
-                ReferenceSample {
-                    value: offset + amplitude * s,
-                    rate: amplitude * omega * c,
-                    acceleration: -amplitude * omega * omega * s,
-                }
-            }
+                ..
+            } => ReferenceSample {
+                value: offset + amplitude * s,
+                rate: amplitude * omega * c,
+                acceleration: -amplitude * omega * omega * s,
+            },
             Reference::Cosine {
                 offset,
                 amplitude,
                 omega,
-                phase,
-            } => {
-                let (s, c) = sin_cos1(omega * t + phase);
-                ReferenceSample {
-                    value: offset + amplitude * c,
-                    rate: -amplitude * omega * s,
-                    acceleration: -amplitude * omega * omega * c,
-                }
-            }
+                ..
+            } => ReferenceSample {
+                value: offset + amplitude * c,
+                rate: -amplitude * omega * s,
+                acceleration: -amplitude * omega * omega * c,
+            },
             Reference::Step { from, to, time } => ReferenceSample {
                 value: if t < time { from } else { to },
                 ..Default::default()

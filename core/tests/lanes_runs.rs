@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use quadviz_core::scenario::Scenario;
-use quadviz_core::sim::lanes::{Width, covers, simulate_all, widest};
+use quadviz_core::sim::lanes::{covers, simulate_all_at, widest};
 use quadviz_core::simulate;
 
 fn paper() -> String {
@@ -72,7 +72,7 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     let refs: Vec<&Scenario> = scenarios.iter().collect();
     let mut widths = vec![];
     for width in [1, 4, 8] {
-        let Some(summaries) = simulate_all(&refs, Width::Exactly(width)) else {
+        let Some(summaries) = simulate_all_at(&refs, width) else {
             assert!(width > widest(), "{width} lanes are there, but were not used");
             continue;
         };

@@ -57,6 +57,9 @@ pub struct CampaignReport {
 /// Runs per batch handed to the pool.
 const BATCH: u64 = 256;
 
+/// Consecutive runs a worker takes at once: as many as the widest SIMD lanes step side by side.
+const GROUP: usize = 8;
+
 /// Run this shard of `campaign`, writing its rows to `options.out`.
 pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result<CampaignReport> {
     // Each run is made from the campaign's scenario document, which can hold only the file's
@@ -103,14 +106,21 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     let mut start = runs.start;
     while start < runs.end && !options.stop.load(Ordering::SeqCst) {
         let end = (start + BATCH).min(runs.end);
-        let results: Vec<_> = pool.install(|| {
-            (start..end)
+        let groups: Vec<_> = (start..end)
+            .step_by(GROUP)
+            .map(|from| from..(from + GROUP as u64).min(end))
+            .collect();
+        let results: Vec<Vec<_>> = pool.install(|| {
+            groups
                 .into_par_iter()
-                .map(|index| {
+                .map(|group| {
                     // A stop skips the runs not yet begun; the finished ones are kept.
-                    let result = (!options.stop.load(Ordering::SeqCst)).then(|| campaign.simulate(index));
-                    progress.tick();
-                    result
+                    if options.stop.load(Ordering::SeqCst) {
+                        return Vec::new();
+                    }
+                    let results = campaign.simulate_many(group);
+                    results.iter().for_each(|_| progress.tick());
+                    results
                 })
                 .collect()
         });

@@ -1,6 +1,7 @@
 //! One run of a campaign: its values, drawn from (campaign seed, run index) only, written into
 //! the base scenario, validated and simulated.
 
+use std::ops::Range;
 use std::path::Path;
 
 use rand::{Rng, RngCore, SeedableRng};
@@ -12,6 +13,7 @@ use super::distribution::Distribution;
 use super::spec::Campaign;
 use crate::scenario::Scenario;
 use crate::scenario::fields;
+use crate::sim::lanes;
 use crate::simulate;
 use crate::summary::Summary;
 
@@ -92,14 +94,37 @@ impl Campaign {
     /// as text and parsed again.
     pub fn simulate(&self, index: u64) -> RunResult {
         let spec = self.run_spec(index);
-        let file = format!("{} run {index}", self.name);
-        let outcome = Scenario::from_document(self.scenario_document(&spec), Path::new(&file))
-            .map(|scenario| simulate(&scenario))
-            .map_err(|e| match e.diagnostic() {
-                Some(d) => format!("`{}`: {}", d.field, d.message),
-                None => e.to_string(),
-            });
+        let outcome = self.scenario(&spec).map(|scenario| simulate(&scenario));
         RunResult { spec, outcome }
+    }
+
+    /// Runs `indices`, the runs SIMD lanes cover stepped side by side
+    /// ([`quadviz_core::sim::lanes`]): each result the one [`Self::simulate`] gives it alone.
+    pub fn simulate_many(&self, indices: Range<u64>) -> Vec<RunResult> {
+        let runs: Vec<(RunSpec, Result<Scenario, String>)> = indices
+            .map(|index| {
+                let spec = self.run_spec(index);
+                let scenario = self.scenario(&spec);
+                (spec, scenario)
+            })
+            .collect();
+        let valid: Vec<&Scenario> = runs.iter().filter_map(|(_, s)| s.as_ref().ok()).collect();
+        let mut summaries = lanes::simulate_all(&valid).into_iter();
+        runs.into_iter()
+            .map(|(spec, scenario)| RunResult {
+                spec,
+                outcome: scenario.and_then(|_| summaries.next().ok_or_else(|| "no summary".to_owned())),
+            })
+            .collect()
+    }
+
+    /// Run `spec`'s scenario, validated, or why it was rejected.
+    fn scenario(&self, spec: &RunSpec) -> Result<Scenario, String> {
+        let file = format!("{} run {}", self.name, spec.index);
+        Scenario::from_document(self.scenario_document(spec), Path::new(&file)).map_err(|e| match e.diagnostic() {
+            Some(d) => format!("`{}`: {}", d.field, d.message),
+            None => e.to_string(),
+        })
     }
 }
 

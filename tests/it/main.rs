@@ -10,6 +10,7 @@ mod campaign_controllers;
 mod campaign_distributions;
 mod campaign_fuzz;
 mod campaign_golden;
+mod campaign_lanes;
 mod campaigns;
 mod custom_controller;
 mod deploy;

@@ -146,13 +146,23 @@ impl Frame {
         let altitude = self.trajectory.map_or_else(ReferenceSample::default, |p| p[2]);
         // Under `[position]`, roll's and pitch's are each vehicle's (`Frame::reference`): the
         // frame's are zero, and their corridors do not depend on them (a fixed barrier).
-        self.references = PerChannel::from_fn(|c| match &references[c] {
+        let sampled = PerChannel::from_fn(|c| match &references[c] {
             ChannelReference::Signal(reference) => reference.sample(t),
             ChannelReference::Position if c == Channel::Altitude => altitude,
             ChannelReference::Position => ReferenceSample::default(),
         });
-        let sampled = &self.references;
-        self.corridors = PerChannel::from_fn(|c| constraints[c].at(t, &sampled[c]));
+        self.set_channels(sampled, constraints);
+    }
+
+    /// The frame's references, and the corridors they give at its time.
+    pub(super) fn set_channels(
+        &mut self,
+        references: PerChannel<ReferenceSample>,
+        constraints: &PerChannel<Constraint>,
+    ) {
+        let t = self.time;
+        self.references = references;
+        self.corridors = PerChannel::from_fn(|c| constraints[c].at(t, &references[c]));
     }
 
     /// y_d, ẏ_d and ÿ_d of `channel` for vehicle `i`: the frame's, or under `[position]` the

@@ -13,7 +13,8 @@ use crate::channel::{Channel, PerChannel};
 use crate::constraint::Constraint;
 use crate::control::{Barrier, BarrierFault, Command, Errors, OutsideBarrier, SlidingController, SlidingLaw, Slope};
 use crate::disturbance::DisturbanceSource;
-use crate::integrate::{Stage, StagePoint, rk4_step};
+use crate::integrate::{Dynamics, Stage, StagePoint, rk4_step_of};
+use crate::lanes::sin_cos;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
 use crate::scenario::{ChannelReference, Scenario};
 use crate::summary::{Summary, SummaryBuilder};
@@ -82,13 +83,17 @@ impl Group {
 #[derive(Clone, Copy)]
 struct StateLanes<S: Simd>(S, [S::f64s; 12]);
 
+// Loops, not closures: a closure's body may not be inlined, and outside the lanes' context
+// each SIMD operation would be a call.
 impl<S: Simd> Add for StateLanes<S> {
     type Output = Self;
 
     #[inline(always)]
-    fn add(self, other: Self) -> Self {
-        let simd = self.0;
-        Self(simd, std::array::from_fn(|i| simd.add_f64s(self.1[i], other.1[i])))
+    fn add(mut self, other: Self) -> Self {
+        for (a, b) in self.1.iter_mut().zip(other.1) {
+            *a = self.0.add_f64s(*a, b);
+        }
+        self
     }
 }
 
@@ -96,10 +101,45 @@ impl<S: Simd> Mul<f64> for StateLanes<S> {
     type Output = Self;
 
     #[inline(always)]
-    fn mul(self, k: f64) -> Self {
-        let simd = self.0;
-        let k = simd.splat_f64s(k);
-        Self(simd, std::array::from_fn(|i| simd.mul_f64s(self.1[i], k)))
+    fn mul(mut self, k: f64) -> Self {
+        let k = self.0.splat_f64s(k);
+        for a in &mut self.1 {
+            *a = self.0.mul_f64s(*a, k);
+        }
+        self
+    }
+}
+
+/// One controller's plant over a step, at RK4's stages: its input and Ωr held, the attitude
+/// sensed at the step's start, δ at the stage points.
+struct Step<'a, S: Simd> {
+    simd: S,
+    coefficients: &'a Coefficients<S::f64s>,
+    sensed: Attitude<S::f64s>,
+    input: [S::f64s; 4],
+    omega_r: S::f64s,
+    /// δ at the step's start, middle and end.
+    disturbance: &'a [PerChannel<S::f64s>; 3],
+}
+
+impl<S: Simd> Dynamics<StateLanes<S>> for Step<'_, S> {
+    #[inline(always)]
+    fn derivative(&mut self, stage: Stage, _: f64, x: &StateLanes<S>) -> StateLanes<S> {
+        let simd = self.simd;
+        let attitude = if stage == Stage::First {
+            self.sensed
+        } else {
+            Attitude::from_angles(simd, lanes::angles(&x.1))
+        };
+        let d = &self.disturbance[match stage.point() {
+            StagePoint::Start => 0,
+            StagePoint::Middle => 1,
+            StagePoint::End => 2,
+        }];
+        let dx = self
+            .coefficients
+            .lane_derivative(simd, &x.1, &attitude, &self.input, self.omega_r, d);
+        StateLanes(simd, dx)
     }
 }
 
@@ -201,20 +241,47 @@ impl Group {
     /// Each controller's state, in lanes.
     #[inline(always)]
     fn states<S: Simd>(&self, c: usize) -> [S::f64s; 12] {
-        let states: Vec<[f64; 12]> = self
-            .runs
-            .iter()
-            .map(|run| run.frame.controllers[c].state.to_array())
-            .collect();
-        std::array::from_fn(|i| gather::<S>(|lane| states[lane][i]))
+        let mut states = [[0.0; 12]; MAX];
+        for (state, run) in states.iter_mut().zip(&self.runs) {
+            *state = run.frame.controllers[c].state.to_array();
+        }
+        let mut lanes = [S::as_simd_f64s(&[0.0; MAX]).0[0]; 12];
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            *lane = gather::<S>(|l| states[l][i]);
+        }
+        lanes
     }
 
     /// References, corridors and disturbance now; each running vehicle's checks (as
     /// `ControllerRun::sense` makes them) and attitude.
     #[inline(always)]
     fn sense<S: Simd>(&mut self, simd: S, attitudes: &mut [Attitude<S::f64s>]) {
-        for run in self.runs.iter_mut().filter(|run| !run.done) {
-            run.frame.sample_channels(&run.references, &run.constraints);
+        // The references' sines and cosines over the lanes (for the runs whose are sinusoids).
+        let mut arguments = [PerChannel::<Option<f64>>::default(); MAX];
+        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
+            *arguments = run
+                .references
+                .map(|r| r.signal().and_then(|r| r.argument(run.frame.time)));
+        }
+        let mut trig = [PerChannel::<(f64, f64)>::default(); MAX];
+        for channel in Channel::ALL {
+            if arguments[..self.runs.len()].iter().all(|a| a[channel].is_none()) {
+                continue;
+            }
+            let (s, c) = sin_cos(simd, gather::<S>(|lane| arguments[lane][channel].unwrap_or(0.0)));
+            let (s, c) = (scatter::<S>(s), scatter::<S>(c));
+            for (lane, trig) in trig.iter_mut().enumerate() {
+                trig[channel] = (s[lane], c[lane]);
+            }
+        }
+        for (run, trig) in self.runs.iter_mut().zip(&trig).filter(|(run, _)| !run.done) {
+            let t = run.frame.time;
+            let references = PerChannel::from_fn(|c| {
+                run.references[c]
+                    .signal()
+                    .map_or_else(Default::default, |r| r.sample_from(t, trig[c]))
+            });
+            run.frame.set_channels(references, &run.constraints);
             run.frame.disturbance = run.disturbance.now();
             run.frame.faults.clear();
         }
@@ -334,14 +401,26 @@ impl Group {
     /// Each running plant over one step with its held input, in lanes; then the next step.
     #[inline(always)]
     fn integrate<S: Simd>(&mut self, simd: S, controllers: &[Controller<S>], attitudes: &[Attitude<S::f64s>]) {
-        let steps: Vec<_> = self
-            .runs
-            .iter_mut()
-            .map(|run| {
-                let (t, dt) = (run.frame.time, run.dt);
-                (!run.done).then(|| run.disturbance.step(t, dt))
-            })
-            .collect();
+        // The disturbances' sines at the step's middle and end, over the lanes.
+        let mut arguments = [[PerChannel::<f64>::default(); 2]; MAX];
+        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
+            *arguments = run.disturbance.arguments(run.frame.time, run.dt);
+        }
+        let mut sines = [[PerChannel::<f64>::default(); 2]; MAX];
+        for point in 0..2 {
+            for channel in Channel::ALL {
+                let (s, _) = sin_cos(simd, gather::<S>(|lane| arguments[lane][point][channel]));
+                let s = scatter::<S>(s);
+                for (lane, sines) in sines.iter_mut().enumerate() {
+                    sines[point][channel] = s[lane];
+                }
+            }
+        }
+        let mut steps = [None; MAX];
+        for ((step, run), sines) in steps.iter_mut().zip(&mut self.runs).zip(sines) {
+            let (t, dt) = (run.frame.time, run.dt);
+            *step = (!run.done).then(|| run.disturbance.step_from(t, dt, sines));
+        }
         let (t, dt) = (self.runs[0].frame.time, self.runs[0].dt);
         let disturbance = |point| {
             PerChannel::from_fn(|channel| {
@@ -354,24 +433,15 @@ impl Group {
             let input: [S::f64s; 4] =
                 std::array::from_fn(|k| gather::<S>(|lane| runs[lane].rotors[c].applied.as_array()[k]));
             let omega_r = gather::<S>(|lane| runs[lane].rotors[c].omega_r);
-            let next = rk4_step(t, &StateLanes(simd, self.states::<S>(c)), dt, |stage, _, x| {
-                let attitude = if stage == Stage::First {
-                    *sensed
-                } else {
-                    Attitude::from_angles(simd, lanes::angles(&x.1))
-                };
-                let d = &points[match stage.point() {
-                    StagePoint::Start => 0,
-                    StagePoint::Middle => 1,
-                    StagePoint::End => 2,
-                }];
-                StateLanes(
-                    simd,
-                    controller
-                        .coefficients
-                        .lane_derivative(simd, &x.1, &attitude, &input, omega_r, d),
-                )
-            });
+            let step = Step {
+                simd,
+                coefficients: &controller.coefficients,
+                sensed: *sensed,
+                input,
+                omega_r,
+                disturbance: &points,
+            };
+            let next = rk4_step_of(t, &StateLanes(simd, self.states::<S>(c)), dt, step);
             let components = next.1.map(scatter::<S>);
             for (lane, run) in self.runs.iter_mut().enumerate() {
                 if !run.done && !run.stopped[c] {

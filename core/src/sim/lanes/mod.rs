@@ -16,15 +16,7 @@ use crate::sensors::Sensors;
 use crate::summary::Summary;
 use group::Group;
 
-/// A lane width to step at: the CPU's widest, or one given (for tests and benchmarks).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Width {
-    Widest,
-    /// 1, 4 (AVX2) or 8 (AVX-512) lanes.
-    Exactly(usize),
-}
-
-/// The width [`Width::Widest`] steps at on this CPU.
+/// The width [`simulate_all`] steps at on this CPU: its widest.
 pub fn widest() -> usize {
     match pulp::Arch::new() {
         #[cfg(target_arch = "x86_64")]
@@ -69,13 +61,16 @@ fn key(scenario: &Scenario) -> (u64, u64, Vec<(Law, crate::control::DisturbanceT
     (scenario.dt.to_bits(), scenario.steps, laws)
 }
 
-/// Every scenario's summary, in order: those the lanes cover stepped W at a time (consecutive
-/// runs that can share lanes), the others alone. None if `width` is one this CPU lacks.
-pub fn simulate_all(scenarios: &[&Scenario], width: Width) -> Option<Vec<Summary>> {
-    let lanes = match width {
-        Width::Widest => widest(),
-        Width::Exactly(w) => w,
-    };
+/// Every scenario's summary, in order: those the lanes cover stepped side by side at the widest
+/// lanes this CPU has (consecutive runs that can share lanes), the others alone.
+pub fn simulate_all(scenarios: &[&Scenario]) -> Vec<Summary> {
+    // The widest lanes are there: `widest` found them.
+    simulate_all_at(scenarios, widest()).unwrap_or_else(|| scenarios.iter().map(|s| crate::simulate(s)).collect())
+}
+
+/// [`simulate_all`] at `lanes` lanes (1, 4 with AVX2, 8 with AVX-512); none if this CPU lacks
+/// them.
+pub fn simulate_all_at(scenarios: &[&Scenario], lanes: usize) -> Option<Vec<Summary>> {
     let mut summaries: Vec<Option<Summary>> = vec![None; scenarios.len()];
     let mut pending: Vec<usize> = Vec::new();
     let flush = |pending: &mut Vec<usize>, summaries: &mut Vec<Option<Summary>>| -> Option<()> {
