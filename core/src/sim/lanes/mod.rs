@@ -1,7 +1,7 @@
-//! Runs stepped W at a time in SIMD lanes (W = 1, 4 or 8: the CPU's widest, chosen at run
-//! time): the attitude, the sliding laws, and the plant and its RK4 steps of W runs in each
-//! instruction, one run per lane. What stays per run (references, corridors, disturbance, the
-//! mixer, the summary) is the scalar code itself. A run's summary is the one [`crate::simulate`]
+//! Runs stepped W at a time in SIMD lanes (W = 1, 4 or 8, chosen at run time by the CPU:
+//! [`width`]): the attitude, the sliding laws, the plant and its RK4 steps, and the sines of the
+//! references and disturbances of W runs in each instruction, one run per lane. What stays per
+//! run (corridors, the mixer, the summary) is the scalar code itself. A run's summary is the one [`crate::simulate`]
 //! gives it alone, bit for bit, whatever its lane, its neighbours and the width (tested).
 //!
 //! The lanes cover the paper's case ([`covers`]); any other run is simulated alone.
@@ -16,7 +16,18 @@ use crate::sensors::Sensors;
 use crate::summary::Summary;
 use group::Group;
 
-/// The width [`simulate_all`] steps at on this CPU: its widest.
+/// The lanes [`simulate_all`] steps at on this CPU, found at run time: AVX2's 4 where it has
+/// them, else 1. AVX-512's 8 step the same bits ([`simulate_all_at`], tested), but measured
+/// slower than 4 here (docs/performance.md, bench 8: the CPU lowers its clock for AVX-512).
+pub fn width() -> usize {
+    #[cfg(target_arch = "x86_64")]
+    if pulp::x86::V3::try_new().is_some() {
+        return 4;
+    }
+    1
+}
+
+/// The widest lanes this CPU has: 8 with AVX-512, 4 with AVX2, else 1.
 pub fn widest() -> usize {
     match pulp::Arch::new() {
         #[cfg(target_arch = "x86_64")]
@@ -61,11 +72,11 @@ fn key(scenario: &Scenario) -> (u64, u64, Vec<(Law, crate::control::DisturbanceT
     (scenario.dt.to_bits(), scenario.steps, laws)
 }
 
-/// Every scenario's summary, in order: those the lanes cover stepped side by side at the widest
-/// lanes this CPU has (consecutive runs that can share lanes), the others alone.
+/// Every scenario's summary, in order: those the lanes cover stepped side by side at [`width`]
+/// (consecutive runs that can share lanes), the others alone.
 pub fn simulate_all(scenarios: &[&Scenario]) -> Vec<Summary> {
-    // The widest lanes are there: `widest` found them.
-    simulate_all_at(scenarios, widest()).unwrap_or_else(|| scenarios.iter().map(|s| crate::simulate(s)).collect())
+    // The lanes are there: `width` found them.
+    simulate_all_at(scenarios, width()).unwrap_or_else(|| scenarios.iter().map(|s| crate::simulate(s)).collect())
 }
 
 /// [`simulate_all`] at `lanes` lanes (1, 4 with AVX2, 8 with AVX-512); none if this CPU lacks
