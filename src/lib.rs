@@ -23,8 +23,8 @@ pub mod session;
 
 // The simulation core, under the names it always had here.
 pub use quadviz_core::{
-    channel, constraint, control, disturbance, integrate, motors, plant, reference, scenario, sensors, sim, simulate,
-    summary, trajectory,
+    batch, channel, constraint, control, disturbance, integrate, motors, plant, reference, scenario, sensors, sim,
+    simulate, summary, trajectory,
 };
 
 /// The README's examples, compiled and run as doctests.

@@ -7,8 +7,8 @@
 use std::path::Path;
 use std::time::Instant;
 
+use quadviz_core::batch::{simulate_all_at, widest};
 use quadviz_core::scenario::Scenario;
-use quadviz_core::sim::lanes::{simulate_all_at, widest};
 use quadviz_core::simulate;
 
 #[path = "../../benches/support/plain.rs"]

@@ -38,6 +38,7 @@
 //! - **metrics**: the `--summary` JSON's name for the run's [`summary::Summary`] (a stable key).
 //! - **run**: one simulation of a scenario (every controller, lockstep); a campaign has many.
 
+pub mod batch;
 pub mod channel;
 pub mod constraint;
 pub mod control;

@@ -1,12 +1,14 @@
 //! Runs stepped in SIMD lanes: each run's summary is the one it has alone, bit for bit, at every
 //! lane width the CPU has, whatever its neighbours do (vehicles, gains, initial states and
-//! disturbances of their own, barrier faults, flips and divergence in other lanes, a group short
-//! of its lanes), and runs the lanes do not cover are simulated alone in their place.
+//! disturbances of their own, every realism option, barrier faults, flips and divergence in
+//! other lanes, a group short of its lanes), and runs the lanes do not cover are simulated alone
+//! in their place.
 
 use std::path::Path;
 
+use quadviz_core::batch::{covers, simulate_all_at, widest};
+use quadviz_core::channel::Channel;
 use quadviz_core::scenario::Scenario;
-use quadviz_core::sim::lanes::{covers, simulate_all_at, widest};
 use quadviz_core::simulate;
 
 fn paper() -> String {
@@ -17,7 +19,10 @@ fn paper() -> String {
 }
 
 /// Paper runs of their own: `k` picks the vehicle, gains, initial state and disturbance; some
-/// leave the barrier (SMC-BLF stops), flip or diverge; some draw disturbance noise.
+/// leave the barrier (SMC-BLF stops), flip or diverge; some draw disturbance noise; and some have
+/// every realism option: rotors that lag, saturate and are noisy, sensors with noise, bias and
+/// delay, a controller whose model is not the plant, a slower control rate, an ideal vehicle
+/// beside a real one.
 fn run(k: u64) -> Scenario {
     let unit = |salt: u64| ((k.wrapping_mul(0x9e37_79b9).wrapping_add(salt * 7919)) % 1000) as f64 / 1000.0;
     let amplitude = match k % 9 {
@@ -25,6 +30,7 @@ fn run(k: u64) -> Scenario {
         7 => 400.0, // flips or diverges
         _ => 0.5 + unit(1),
     };
+    let noise = if k.is_multiple_of(3) { 0.3 } else { 0.0 };
     let mut text = paper()
         .replace("kappa = 5.0", &format!("kappa = {}", 4.0 + 2.0 * unit(2)))
         .replace(
@@ -38,19 +44,40 @@ fn run(k: u64) -> Scenario {
         .replace(
             "disturbance = { amplitude = 1.0, omega = 1.0 }                   # δ = sin t, rad/s²",
             &format!(
-                "disturbance = {{ amplitude = {amplitude}, omega = {}, noise = {} }}",
-                0.5 + unit(5),
-                if k.is_multiple_of(3) { 0.3 } else { 0.0 }
+                "disturbance = {{ amplitude = {amplitude}, omega = {}, noise = {noise} }}",
+                0.5 + unit(5)
             ),
         );
+    if k % 4 == 1 {
+        text = text.replace(
+            "constraint = 0.35                                                # h_b = 0.25",
+            "constraint = 0.35\nsensor = { noise = 0.002, rate_noise = 0.02, bias = 0.001, delay = 0.004 }",
+        );
+    }
+    if k % 5 == 2 {
+        text = text.replace(
+            "law = \"smc-blf\"",
+            "law = \"smc-blf\"\nmodel = { mass = 0.7, iz = 0.012 }",
+        );
+    }
+    if k % 6 == 1 {
+        text = text.replace("law = \"smc\"\n", "law = \"smc\"\nideal = true\n");
+    }
+    if k % 2 == 1 {
+        text.push_str(&format!(
+            "\n[motors]\ntime_constant = {}\nmax_speed = 400.0\nnoise = 2.0\n",
+            0.02 * unit(8)
+        ));
+    }
     text.push_str(&format!(
-        "\nseed = {k}\n[vehicle]\nmass = {}\nix = {}\n",
+        "\n[vehicle]\nmass = {}\nix = {}\n",
         0.5 + 0.3 * unit(6),
         6e-3 + 3e-3 * unit(7)
     ));
-    // `seed` belongs before the tables: move it to the top.
-    let text = format!("seed = {k}\n{}", text.replace(&format!("\nseed = {k}\n"), "\n"));
-    Scenario::parse(&text, Path::new("lanes.toml")).expect("a valid run")
+    // Top-level fields come before the tables.
+    let rate = if k % 7 == 3 { "control_rate = 250.0\n" } else { "" };
+    let text = format!("seed = {k}\n{rate}{text}");
+    Scenario::parse(&text, Path::new("lanes.toml")).unwrap_or_else(|e| panic!("run {k}: {e}"))
 }
 
 fn json(summary: &quadviz_core::summary::Summary) -> String {
@@ -59,7 +86,7 @@ fn json(summary: &quadviz_core::summary::Summary) -> String {
 
 #[test]
 fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
-    let mut scenarios: Vec<Scenario> = (0..21).map(run).collect();
+    let mut scenarios: Vec<Scenario> = (0..37).map(run).collect();
     // One the lanes do not cover, between covered ones, and one of other steps.
     let pid = paper().replace("law = \"smc\"", "law = \"pid\"");
     scenarios.insert(5, Scenario::parse(&pid, Path::new("pid.toml")).expect("valid"));
@@ -68,7 +95,26 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     assert!(!covers(&scenarios[5]) && covers(&scenarios[9]) && covers(&scenarios[0]));
     let alone: Vec<String> = scenarios.iter().map(|s| json(&simulate(s))).collect();
     let faults = alone.iter().filter(|s| s.contains("\"fault\":{")).count();
-    assert!(faults >= 3, "the runs include faults: {faults}");
+    assert!(
+        faults >= 3 && faults < alone.len() / 2 + 5,
+        "the runs include faults: {faults}"
+    );
+    assert!(
+        alone.iter().any(|s| s.contains("rotor_saturation")),
+        "runs with [motors]"
+    );
+    assert!(
+        alone.iter().any(|s| s.contains("model_mismatch")),
+        "runs with a model not the plant"
+    );
+    assert!(
+        scenarios.iter().any(|s| s.control_every > 1),
+        "runs at a slower control rate"
+    );
+    assert!(
+        scenarios.iter().any(|s| !s.channels[Channel::Pitch].sensor.is_ideal()),
+        "runs with sensors"
+    );
     let refs: Vec<&Scenario> = scenarios.iter().collect();
     let mut widths = vec![];
     for width in [1, 4, 8] {

@@ -11,9 +11,9 @@ use toml_edit::DocumentMut;
 
 use super::distribution::Distribution;
 use super::spec::Campaign;
+use crate::batch;
 use crate::scenario::Scenario;
 use crate::scenario::fields;
-use crate::sim::lanes;
 use crate::simulate;
 use crate::summary::Summary;
 
@@ -99,7 +99,7 @@ impl Campaign {
     }
 
     /// Runs `indices`, the runs SIMD lanes cover stepped side by side
-    /// ([`quadviz_core::sim::lanes`]): each result the one [`Self::simulate`] gives it alone.
+    /// ([`quadviz_core::batch`]): each result the one [`Self::simulate`] gives it alone.
     pub fn simulate_many(&self, indices: Range<u64>) -> Vec<RunResult> {
         let runs: Vec<(RunSpec, Result<Scenario, String>)> = indices
             .map(|index| {
@@ -109,7 +109,7 @@ impl Campaign {
             })
             .collect();
         let valid: Vec<&Scenario> = runs.iter().filter_map(|(_, s)| s.as_ref().ok()).collect();
-        let mut summaries = lanes::simulate_all(&valid).into_iter();
+        let mut summaries = batch::simulate_all(&valid).into_iter();
         runs.into_iter()
             .map(|(spec, scenario)| RunResult {
                 spec,

@@ -1,9 +1,10 @@
 //! Campaign runs stepped in SIMD lanes (`quadviz_core::sim::lanes`): every run's result is the
 //! one it has stepped alone, and the results are the same at any thread count. The runs differ
-//! in vehicle, gains and disturbance, and some fault (a disturbance beyond κ).
+//! in vehicle, gains, disturbance, rotor lag and SMC-BLF's model of the vehicle, and some fault
+//! (a disturbance beyond κ).
 
+use quadviz::batch::covers;
 use quadviz::campaign::{Campaign, CampaignOptions, Shard, execute};
-use quadviz::sim::lanes::covers;
 
 use crate::common::{scenario, write_campaign};
 
@@ -14,7 +15,9 @@ fn campaign(dir: &std::path::Path) -> Campaign {
         "base = {:?}\nruns = {RUNS}\nseed = 5\n\
          [[vary]]\nfield = \"vehicle.mass\"\nuniform = [0.5, 0.8]\n\
          [[vary]]\nfield = \"channels.*.disturbance.amplitude\"\nuniform = [0.0, 9.0]\n\
-         [[vary]]\nfield = \"channels.roll.gains.kappa\"\nuniform = [3.0, 7.0]\n",
+         [[vary]]\nfield = \"channels.roll.gains.kappa\"\nuniform = [3.0, 7.0]\n\
+         [[vary]]\nfield = \"motors.time_constant\"\nuniform = [0.0, 0.02]\n\
+         [[vary]]\nfield = \"controllers.SMC-BLF.model.mass\"\nuniform = [0.6, 0.7]\n",
         scenario("paper.toml")
     );
     Campaign::load(&write_campaign(dir, "lanes.toml", &text)).expect("a valid campaign")

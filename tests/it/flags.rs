@@ -469,6 +469,7 @@ fn quiet_prints_no_table_and_without_it_the_table_is_printed() {
 /// kubectl, kubernetes-validate, valgrind, examples/figures.py.
 const OTHER_PROGRAMS_FLAGS: &[&str] = &[
     "--release",
+    "--bench",
     "--example",
     "--test",
     "--all-targets",

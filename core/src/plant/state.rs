@@ -4,7 +4,7 @@ use std::ops::{Add, Mul, Sub};
 
 use nalgebra::{SVector, Vector4};
 
-use crate::channel::Channel;
+use crate::channel::{Channel, PerChannel};
 
 /// The 12-state plant state `[φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ]` (rad, m, per s), z down.
 /// A plant's derivative ẋ has the same layout, and the same type.
@@ -128,6 +128,15 @@ impl Inputs {
     /// No thrust, no torque.
     pub fn zeros() -> Self {
         Self::default()
+    }
+
+    /// The inputs the channels' laws set, each its own ([`Self::channel`]).
+    pub fn from_channels(values: PerChannel<f64>) -> Self {
+        let mut inputs = Self::zeros();
+        for (channel, value) in values.iter() {
+            inputs.set_channel(channel, *value);
+        }
+        inputs
     }
 
     /// `[U1, U2, U3, U4]`.

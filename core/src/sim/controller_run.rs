@@ -106,11 +106,7 @@ impl ControllerRun {
             guidance.advance(dt);
         }
         // The input and its Ωr at the step's start, middle and end.
-        let held = if self.exact {
-            [(self.rotors.applied, self.rotors.omega_r); 3]
-        } else {
-            self.felt(plant, dt, noise)
-        };
+        let held = self.rotors.held(self.exact, &plant.vehicle, dt, noise);
         let (attitude, c) = (self.attitude, &plant.coefficients);
         *x = rk4_step(t, x, dt, |stage, _, x| {
             let attitude = if stage == Stage::First {
@@ -127,78 +123,20 @@ impl ControllerRun {
         });
     }
 
-    /// What the plant feels of rotors that are not ideal over the step, at its start, middle and
-    /// end, and the speeds they reach at its end. Under a held command the lag
-    /// Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors need no integration (and no
-    /// step limit).
-    fn felt(&mut self, plant: &Plant, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
-        let (commanded, start, tau) = (
-            self.rotors.commanded,
-            self.rotors.actual,
-            self.rotors.motors.time_constant,
-        );
-        let at = |elapsed: f64| -> [f64; 4] {
-            let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
-            std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
-        };
-        let speeds = [at(0.0), at(0.5 * dt), at(dt)];
-        self.rotors.actual = speeds[2];
-        let noisy = self.rotors.motors.noise > 0.0;
-        // The speed, with its noise, within the rotors' limits.
-        speeds.map(|w| {
-            let speeds = std::array::from_fn(|k| {
-                if noisy {
-                    self.rotors.motors.clip(w[k] + noise[k]).0
-                } else {
-                    w[k]
-                }
-            });
-            let rotors = RotorSpeeds { speeds, clamped: 0 };
-            (
-                plant.vehicle.inputs_from_rotor_speeds(&rotors.speeds),
-                rotors.residual(),
-            )
-        })
-    }
-
     /// Check the state at the frame's time; at a control sample, take what the controller sees
     /// (the vehicle's readings in `frame.measured`) for [`Self::decide`].
     pub fn sense(&mut self, frame: &mut ControllerFrame, control: Option<&ControlSample>) -> Result<(), Fault> {
-        let x = &frame.state;
-        // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
-        if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
-            return Err(if x.components().all(f64::is_finite) {
-                Fault::Diverged
-            } else {
-                Fault::NonFinite
-            });
-        }
-        self.attitude = Attitude::of(x);
-        let tilt_cos = self.attitude.tilt_cos();
-        if tilt_cos < FLIP_TILT_COS {
-            return Err(Fault::Flipped { tilt_cos });
-        }
+        let x = frame.state;
+        self.attitude = Attitude::of(&x);
+        check(&x, self.attitude.tilt_cos())?;
         if let Some(guidance) = &mut self.guidance {
             if let Some(trajectory) = control.and_then(|sample| sample.trajectory) {
-                guidance.steer(x, trajectory, self.model.gravity);
+                guidance.steer(&x, trajectory, self.model.gravity);
             }
             frame.tilt = Some(guidance.references());
         }
         if let Some(sample) = control {
-            self.seen = match sample.sensors.filter(|_| self.sensed) {
-                None => {
-                    frame.measured = true_readings(x);
-                    None
-                }
-                Some((model, offsets)) => {
-                    frame.measured = model.measure(x, offsets, &mut self.history);
-                    let mut seen = *x;
-                    for (channel, [value, rate]) in frame.measured.iter() {
-                        seen.set_output(channel, *value, *rate);
-                    }
-                    Some((seen, Attitude::of(&seen)))
-                }
-            };
+            self.seen = see(&x, sample.sensors.filter(|_| self.sensed), &mut self.history, frame);
         }
         Ok(())
     }
@@ -336,7 +274,40 @@ impl ControllerRun {
     }
 }
 
-/// (y, ẏ) of every channel of `x`: what perfect sensors read.
-fn true_readings(x: &State) -> PerChannel<Reading> {
-    PerChannel::from_fn(|c| [x.output(c), x.rate(c)])
+/// Why a vehicle at `x` must stop, if it must: its state diverged or is not a number, or it
+/// flipped (`tilt_cos`, its cos φ cos θ, below [`FLIP_TILT_COS`]).
+pub(crate) fn check(x: &State, tilt_cos: f64) -> Result<(), Fault> {
+    // One pass on the happy path (NaN fails `<=`); tell the causes apart only on failure.
+    if !x.components().all(|v| v.abs() <= DIVERGENCE_LIMIT) {
+        return Err(if x.components().all(f64::is_finite) {
+            Fault::Diverged
+        } else {
+            Fault::NonFinite
+        });
+    }
+    if tilt_cos < FLIP_TILT_COS {
+        return Err(Fault::Flipped { tilt_cos });
+    }
+    Ok(())
+}
+
+/// What a controller sees of `x` at a control sample, into `frame.measured`: the true state
+/// (none returned) without `sensors`; through them (with this sample's offsets, `history` its
+/// delay line), what they read and its attitude.
+pub(crate) fn see(
+    x: &State,
+    sensors: Option<(&Sensors, &PerChannel<Reading>)>,
+    history: &mut DelayLine,
+    frame: &mut ControllerFrame,
+) -> Option<(State, Attitude)> {
+    let Some((model, offsets)) = sensors else {
+        frame.measured = PerChannel::from_fn(|c| [x.output(c), x.rate(c)]);
+        return None;
+    };
+    frame.measured = model.measure(x, offsets, history);
+    let mut seen = *x;
+    for (channel, [value, rate]) in frame.measured.iter() {
+        seen.set_output(channel, *value, *rate);
+    }
+    Some((seen, Attitude::of(&seen)))
 }

@@ -106,7 +106,7 @@ impl Clone for Frame {
 
 impl Frame {
     /// Frame 0 of `controllers` vehicles at `x0`, before anything is sensed or decided.
-    pub(super) fn initial(x0: State, controllers: usize) -> Self {
+    pub(crate) fn initial(x0: State, controllers: usize) -> Self {
         let vehicle = ControllerFrame {
             state: x0,
             command: Inputs::zeros(),
@@ -155,7 +155,7 @@ impl Frame {
     }
 
     /// The frame's references, and the corridors they give at its time.
-    pub(super) fn set_channels(
+    pub(crate) fn set_channels(
         &mut self,
         references: PerChannel<ReferenceSample>,
         constraints: &PerChannel<Constraint>,
@@ -177,7 +177,7 @@ impl Frame {
 }
 
 /// Every vehicle's state at t = 0: the channels' initial outputs and rates, and the start.
-pub(super) fn initial_state(scenario: &Scenario) -> State {
+pub(crate) fn initial_state(scenario: &Scenario) -> State {
     let mut x0 = State::zeros();
     for (channel, spec) in scenario.channels.iter() {
         let (y, rate) = spec.initial;

@@ -6,14 +6,16 @@ mod controller_run;
 mod fault;
 mod frame;
 mod guidance;
-pub mod lanes;
 mod pacing;
 mod rotors;
 mod thread;
 
+pub(crate) use controller_run::{check, see};
 pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
+pub(crate) use frame::initial_state;
 pub use frame::{ControllerFrame, Frame};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
+pub(crate) use rotors::Rotors;
 pub use thread::{Block, FrameStream, ThreadOutcome, spawn};
 
 use crate::channel::PerChannel;
@@ -73,12 +75,7 @@ impl Simulation {
             coefficients: scenario.vehicle.coefficients(),
             motors: scenario.motors,
         };
-        let sensors = Sensors::new(
-            scenario.channels.map(|c| c.sensor),
-            scenario.channels.map(|c| c.sensor_delay),
-            scenario.seed,
-        );
-        let sensors = (!sensors.is_ideal()).then_some(sensors);
+        let sensors = sensors(scenario);
         let longest_delay = sensors.as_ref().map_or(0, Sensors::longest_delay);
         let controllers: Vec<ControllerRun> = scenario
             .controllers
@@ -88,7 +85,7 @@ impl Simulation {
                 ControllerRun::new(spec, &plant, &x0, longest_delay, position, scenario.inner_loops)
             })
             .collect();
-        let motor_noise = (scenario.motors.noise > 0.0).then(|| MotorNoise::new(&scenario.motors, scenario.seed));
+        let motor_noise = motor_noise(scenario);
         Simulation {
             plant,
             dt: scenario.dt,
@@ -234,4 +231,19 @@ impl Simulation {
             }
         }
     }
+}
+
+/// The scenario's sensors, if they are not perfect.
+pub(crate) fn sensors(scenario: &Scenario) -> Option<Sensors> {
+    let sensors = Sensors::new(
+        scenario.channels.map(|c| c.sensor),
+        scenario.channels.map(|c| c.sensor_delay),
+        scenario.seed,
+    );
+    (!sensors.is_ideal()).then_some(sensors)
+}
+
+/// The rotors' speed noise, if the scenario's rotors have any.
+pub(crate) fn motor_noise(scenario: &Scenario) -> Option<MotorNoise> {
+    (scenario.motors.noise > 0.0).then(|| MotorNoise::new(&scenario.motors, scenario.seed))
 }

@@ -8,7 +8,7 @@ use crate::motors::Motors;
 use crate::plant::{Inputs, RotorSpeeds, Vehicle};
 
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Rotors {
+pub(crate) struct Rotors {
     /// This vehicle's rotors: the scenario's, or ideal ones for a controller that flies the
     /// paper's ideal vehicle.
     pub motors: Motors,
@@ -77,6 +77,45 @@ impl Rotors {
             self.actual = limited.speeds;
         }
         limited
+    }
+
+    /// The input and its Ωr at the step's start, middle and end for the plant `plant`: the held
+    /// input where it is `exact`, else what the rotors give over the step (`noise` their speeds'
+    /// noise held over it).
+    #[inline(always)]
+    pub fn held(&mut self, exact: bool, plant: &Vehicle, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
+        if exact {
+            [(self.applied, self.omega_r); 3]
+        } else {
+            self.felt(plant, dt, noise)
+        }
+    }
+
+    /// What the plant feels of rotors that are not ideal over the step, at its start, middle and
+    /// end, and the speeds they reach at its end. Under a held command the lag
+    /// Ω̇ = (Ω_cmd − Ω)/τ_m has an exact solution, so the rotors need no integration (and no
+    /// step limit).
+    fn felt(&mut self, plant: &Vehicle, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
+        let (commanded, start, tau) = (self.commanded, self.actual, self.motors.time_constant);
+        let at = |elapsed: f64| -> [f64; 4] {
+            let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
+            std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
+        };
+        let speeds = [at(0.0), at(0.5 * dt), at(dt)];
+        self.actual = speeds[2];
+        let noisy = self.motors.noise > 0.0;
+        // The speed, with its noise, within the rotors' limits.
+        speeds.map(|w| {
+            let speeds = std::array::from_fn(|k| {
+                if noisy {
+                    self.motors.clip(w[k] + noise[k]).0
+                } else {
+                    w[k]
+                }
+            });
+            let rotors = RotorSpeeds { speeds, clamped: 0 };
+            (plant.inputs_from_rotor_speeds(&rotors.speeds), rotors.residual())
+        })
     }
 
     /// The speeds, the input the rotors realise now, into the vehicle's frame.

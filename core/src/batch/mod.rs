@@ -1,18 +1,21 @@
-//! Runs stepped W at a time in SIMD lanes (W = 1, 4 or 8, chosen at run time by the CPU:
-//! [`width`]): the attitude, the sliding laws, the plant and its RK4 steps, and the sines of the
-//! references and disturbances of W runs in each instruction, one run per lane. What stays per
-//! run (corridors, the mixer, the summary) is the scalar code itself. A run's summary is the one [`crate::simulate`]
-//! gives it alone, bit for bit, whatever its lane, its neighbours and the width (tested).
+//! Runs stepped side by side in SIMD lanes, one run per lane (W = 1, 4 or 8 lanes, chosen at run
+//! time by the CPU: [`width`]): the attitude, the sliding laws, the plant and its RK4 steps, and
+//! the sines of the references and disturbances of W runs in each instruction. What stays per
+//! run (corridors, rotors and their noise, sensors, the frame and the summary) is the scalar
+//! path's own code. A run's summary is the one [`crate::simulate`] gives it alone, bit for bit,
+//! whatever its lane, its neighbours and the width (tested).
 //!
-//! The lanes cover the paper's case ([`covers`]); any other run is simulated alone.
+//! The lanes cover SMC and SMC-BLF with every realism option ([`covers`]); any other run is
+//! simulated alone.
 
 mod group;
+mod run;
+mod vectors;
 
 use pulp::Simd;
 
 use crate::control::{Equations, Law};
 use crate::scenario::Scenario;
-use crate::sensors::Sensors;
 use crate::summary::Summary;
 use group::Group;
 
@@ -39,22 +42,12 @@ pub fn widest() -> usize {
 }
 
 /// Whether the lanes step `scenario`: every controller SMC or SMC-BLF with the corrected
-/// equations, its model the plant, no safety filter; ideal rotors and sensors; a command at
-/// every step; no `[position]`. (Disturbance noise, moving constraints and any references are
-/// covered: they stay per run.)
+/// equations and no safety filter, and no `[position]`. Rotors, sensors, model mismatch, the
+/// control rate, moving constraints, every reference and disturbance are covered.
 pub fn covers(scenario: &Scenario) -> bool {
-    let sensors = Sensors::new(
-        scenario.channels.map(|c| c.sensor),
-        scenario.channels.map(|c| c.sensor_delay),
-        scenario.seed,
-    );
     scenario.position.is_none()
-        && scenario.control_every == 1
-        && scenario.motors.is_ideal()
-        && sensors.is_ideal()
         && scenario.controllers.iter().all(|spec| {
             spec.safety_filter.is_none()
-                && spec.model == scenario.vehicle
                 && spec
                     .design
                     .sliding()

@@ -1,0 +1,378 @@
+//! One group of runs stepped together, one per lane, in the order of `Simulation`'s steps
+//! (sense, decide, integrate): the attitude, the laws, RK4 and the sines over the lanes, the
+//! rest per run with the scalar path's own code. Every lane's arithmetic is the one its run does
+//! alone, operation for operation.
+
+use pulp::{Simd, WithSimd};
+
+use super::run::Run;
+use super::vectors::{MAX, StateLanes, Step, gather, lanes_set, scatter};
+use crate::channel::{Channel, PerChannel};
+use crate::control::{Barrier, Errors, Gains, SlidingLaw, Slope};
+use crate::integrate::{StagePoint, rk4_step_of};
+use crate::lanes::sin_cos;
+use crate::motors::MotorNoise;
+use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
+use crate::scenario::Scenario;
+use crate::sim::{check, see};
+use crate::summary::Summary;
+
+/// Runs that can share lanes ([`super::key`]), as many as there are lanes.
+pub(super) struct Group {
+    runs: Vec<Run>,
+    controllers: usize,
+}
+
+impl Group {
+    /// `lanes` runs of `group`: a group short of them fills the rest with copies of its last run.
+    pub fn new(group: &[&Scenario], lanes: usize) -> Self {
+        let runs = (0..lanes)
+            .map(|lane| Run::new(group[lane.min(group.len() - 1)]))
+            .collect();
+        Self {
+            runs,
+            controllers: group[0].controllers.len(),
+        }
+    }
+}
+
+/// One controller over the lanes: the coefficients of the vehicle it believes in, and its law
+/// on each channel.
+struct Controller<S: Simd> {
+    model: Coefficients<S::f64s>,
+    laws: PerChannel<SlidingLaw<S::f64s>>,
+}
+
+impl WithSimd for Group {
+    type Output = Vec<Summary>;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(mut self, simd: S) -> Vec<Summary> {
+        assert_eq!(self.runs.len(), S::F64_LANES, "a group fills its lanes");
+        let plant = self.coefficients::<S>(|run| run.vehicle);
+        let controllers: Vec<Controller<S>> = (0..self.controllers)
+            .map(|c| Controller {
+                model: self.coefficients::<S>(|run| run.vehicles[c].model),
+                laws: self.laws::<S>(c),
+            })
+            .collect();
+        let mut attitudes = vec![Attitude::from_angles(simd, [simd.splat_f64s(0.0); 3]); self.controllers];
+        self.sense(simd, &mut attitudes);
+        self.decide(simd, &controllers, &attitudes);
+        loop {
+            for run in self.runs.iter_mut().filter(|run| !run.done) {
+                run.summary.observe(&run.frame);
+                run.done = run.frame.step >= run.steps || run.vehicles.iter().all(|v| v.stopped);
+            }
+            if self.runs.iter().all(|run| run.done) {
+                break;
+            }
+            self.integrate(simd, &plant, &attitudes);
+            self.sense(simd, &mut attitudes);
+            self.decide(simd, &controllers, &attitudes);
+        }
+        self.runs.into_iter().map(|run| run.summary.finish(false)).collect()
+    }
+}
+
+impl Group {
+    /// The coefficients of each run's `vehicle`, in lanes.
+    #[inline(always)]
+    fn coefficients<S: Simd>(&self, vehicle: impl Fn(&Run) -> Vehicle) -> Coefficients<S::f64s> {
+        let each: Vec<Coefficients> = self.runs.iter().map(|run| vehicle(run).coefficients()).collect();
+        let lanes = |f: fn(&Coefficients) -> f64| gather::<S>(|lane| f(&each[lane]));
+        Coefficients {
+            a1: lanes(|k| k.a1),
+            a2: lanes(|k| k.a2),
+            a3: lanes(|k| k.a3),
+            a4: lanes(|k| k.a4),
+            a5: lanes(|k| k.a5),
+            b1: lanes(|k| k.b1),
+            b2: lanes(|k| k.b2),
+            b3: lanes(|k| k.b3),
+            mass: lanes(|k| k.mass),
+            gravity: lanes(|k| k.gravity),
+        }
+    }
+
+    /// Controller `c`'s law on each channel, its gains in lanes (the law and its options are
+    /// the same in every lane: [`super::key`]).
+    #[inline(always)]
+    fn laws<S: Simd>(&self, c: usize) -> PerChannel<SlidingLaw<S::f64s>> {
+        PerChannel::from_fn(|channel| {
+            let each: Vec<SlidingLaw> = self
+                .runs
+                .iter()
+                .map(|run| run.vehicles[c].law.sliding_law(channel))
+                .collect();
+            let lanes = |f: fn(&SlidingLaw) -> f64| gather::<S>(|lane| f(&each[lane]));
+            SlidingLaw {
+                law: each[0].law,
+                gains: Gains {
+                    c1: lanes(|l| l.gains.c1),
+                    kappa: lanes(|l| l.gains.kappa),
+                    l_delta: lanes(|l| l.gains.l_delta),
+                    phi: lanes(|l| l.gains.phi),
+                    k1: lanes(|l| l.gains.k1),
+                    k2: lanes(|l| l.gains.k2),
+                    l_rate: lanes(|l| l.gains.l_rate),
+                    beta: lanes(|l| l.gains.beta),
+                },
+                disturbance_term: each[0].disturbance_term,
+                signed_barrier_term: each[0].signed_barrier_term,
+                twisting: lanes(|l| l.twisting),
+            }
+        })
+    }
+
+    /// `states(lane)` in lanes.
+    #[inline(always)]
+    fn lanes_of<S: Simd>(states: &[State; MAX]) -> [S::f64s; 12] {
+        let arrays = states.map(|x| x.to_array());
+        let mut lanes = [S::as_simd_f64s(&[0.0; MAX]).0[0]; 12];
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            *lane = gather::<S>(|l| arrays[l][i]);
+        }
+        lanes
+    }
+
+    /// Controller `c`'s true states, in lanes.
+    #[inline(always)]
+    fn states<S: Simd>(&self, c: usize) -> [S::f64s; 12] {
+        let mut states = [State::zeros(); MAX];
+        for (state, run) in states.iter_mut().zip(&self.runs) {
+            *state = run.frame.controllers[c].state;
+        }
+        Self::lanes_of::<S>(&states)
+    }
+
+    /// References, corridors and disturbance now, and at a control sample the sensors' draw;
+    /// each running vehicle's checks and attitude, and at a sample what its controller sees.
+    #[inline(always)]
+    fn sense<S: Simd>(&mut self, simd: S, attitudes: &mut [Attitude<S::f64s>]) {
+        // The references' sines and cosines over the lanes (for the runs whose are sinusoids).
+        let mut arguments = [PerChannel::<Option<f64>>::default(); MAX];
+        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
+            *arguments = run
+                .references
+                .map(|r| r.signal().and_then(|r| r.argument(run.frame.time)));
+        }
+        let mut trig = [PerChannel::<(f64, f64)>::default(); MAX];
+        for channel in Channel::ALL {
+            if arguments[..self.runs.len()].iter().all(|a| a[channel].is_none()) {
+                continue;
+            }
+            let (s, c) = sin_cos(simd, gather::<S>(|lane| arguments[lane][channel].unwrap_or(0.0)));
+            let (s, c) = (scatter::<S>(s), scatter::<S>(c));
+            for (lane, trig) in trig.iter_mut().enumerate() {
+                trig[channel] = (s[lane], c[lane]);
+            }
+        }
+        for (run, trig) in self.runs.iter_mut().zip(&trig).filter(|(run, _)| !run.done) {
+            let t = run.frame.time;
+            let references = PerChannel::from_fn(|c| {
+                run.references[c]
+                    .signal()
+                    .map_or_else(Default::default, |r| r.sample_from(t, trig[c]))
+            });
+            run.frame.set_channels(references, &run.constraints);
+            run.frame.disturbance = run.disturbance.now();
+            run.frame.faults.clear();
+            let sample = run.is_control_sample();
+            run.offsets = run.sensors.as_mut().filter(|_| sample).map(|sensors| sensors.draw());
+        }
+        for (c, attitude) in attitudes.iter_mut().enumerate() {
+            *attitude = Attitude::from_angles(simd, lanes::angles(&self.states::<S>(c)));
+            let tilt_cos = scatter::<S>(simd.mul_f64s(attitude.cos_phi, attitude.cos_theta));
+            for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
+                if run.vehicles[c].stopped {
+                    run.frame.controllers[c].active = false;
+                    continue;
+                }
+                let x = run.frame.controllers[c].state;
+                if let Err(fault) = check(&x, tilt_cos[lane]) {
+                    run.stop(c, fault);
+                    continue;
+                }
+                if run.is_control_sample() {
+                    let vehicle = &mut run.vehicles[c];
+                    let sensors = (run.sensors.as_ref().zip(run.offsets.as_ref())).filter(|_| vehicle.sensed);
+                    vehicle.seen = see(&x, sensors, &mut vehicle.history, &mut run.frame.controllers[c]);
+                }
+            }
+        }
+    }
+
+    /// What controller `c` sees, in lanes: each lane's true state and attitude, or what its
+    /// sensors read at the last sample.
+    #[inline(always)]
+    fn seen<S: Simd>(&self, c: usize, attitude: &Attitude<S::f64s>) -> ([S::f64s; 12], Attitude<S::f64s>) {
+        if self.runs.iter().all(|run| run.vehicles[c].seen.is_none()) {
+            return (self.states::<S>(c), *attitude);
+        }
+        let part = |v: S::f64s| scatter::<S>(v);
+        let (sp, cp, st, ct, ss, cs) = (
+            part(attitude.sin_phi),
+            part(attitude.cos_phi),
+            part(attitude.sin_theta),
+            part(attitude.cos_theta),
+            part(attitude.sin_psi),
+            part(attitude.cos_psi),
+        );
+        let mut states = [State::zeros(); MAX];
+        let mut attitudes = [(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); MAX];
+        for (lane, run) in self.runs.iter().enumerate() {
+            let truth = Attitude {
+                sin_phi: sp[lane],
+                cos_phi: cp[lane],
+                sin_theta: st[lane],
+                cos_theta: ct[lane],
+                sin_psi: ss[lane],
+                cos_psi: cs[lane],
+            };
+            let (x, a) = run.vehicles[c].seen.unwrap_or((run.frame.controllers[c].state, truth));
+            states[lane] = x;
+            attitudes[lane] = (a.sin_phi, a.cos_phi, a.sin_theta, a.cos_theta, a.sin_psi, a.cos_psi);
+        }
+        let seen = Attitude {
+            sin_phi: gather::<S>(|l| attitudes[l].0),
+            cos_phi: gather::<S>(|l| attitudes[l].1),
+            sin_theta: gather::<S>(|l| attitudes[l].2),
+            cos_theta: gather::<S>(|l| attitudes[l].3),
+            sin_psi: gather::<S>(|l| attitudes[l].4),
+            cos_psi: gather::<S>(|l| attitudes[l].5),
+        };
+        (Self::lanes_of::<S>(&states), seen)
+    }
+
+    /// At a control sample, each running vehicle's command from its law, in lanes, realised by
+    /// its rotors; then, at every step, its rotors into its frame.
+    #[inline(always)]
+    fn decide<S: Simd>(&mut self, simd: S, controllers: &[Controller<S>], attitudes: &[Attitude<S::f64s>]) {
+        let zero = simd.splat_f64s(0.0);
+        for (c, (controller, attitude)) in controllers.iter().zip(attitudes).enumerate() {
+            let (x, attitude) = self.seen::<S>(c, attitude);
+            let runs = &self.runs;
+            let controller_omega_r = gather::<S>(|lane| runs[lane].vehicles[c].rotors.controller_omega_r);
+            let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
+            let mut inputs = PerChannel::<[f64; MAX]>::default();
+            let mut errors = PerChannel::<[[f64; MAX]; 3]>::default();
+            let mut outside = PerChannel::<[bool; MAX]>::default();
+            for channel in Channel::ALL {
+                let law = &controller.laws[channel];
+                let reference = |lane: usize| &runs[lane].frame.references[channel];
+                let (value, rate) = (gather::<S>(|l| reference(l).value), gather::<S>(|l| reference(l).rate));
+                let acceleration = gather::<S>(|l| reference(l).acceleration);
+                let barrier = Barrier {
+                    below: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.below),
+                    above: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.above),
+                };
+                let slope = Slope {
+                    c1: law.gains.c1,
+                    compensation: zero,
+                    rate: zero,
+                };
+                let slope_value = simd.add_f64s(slope.c1, slope.compensation);
+                let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope_value);
+                let f = controller.model.lane_drift(simd, channel, rates, controller_omega_r);
+                let g = controller.model.lane_input_gain(simd, channel, &attitude);
+                let (u, out) = law.lane_input(simd, &e, &slope, [f, g, acceleration], &barrier);
+                inputs[channel] = scatter::<S>(u);
+                errors[channel] = [scatter::<S>(e.eta1), scatter::<S>(e.eta2), scatter::<S>(e.sigma)];
+                outside[channel] = lanes_set(simd, out);
+            }
+            for (lane, run) in self.runs.iter_mut().enumerate() {
+                if run.done || run.vehicles[c].stopped {
+                    continue;
+                }
+                if run.is_control_sample() {
+                    let errors = PerChannel::from_fn(|channel| {
+                        let [eta1, eta2, sigma] = errors[channel].map(|e| e[lane]);
+                        Errors { eta1, eta2, sigma }
+                    });
+                    let command = Inputs::from_channels(inputs.map(|u| u[lane]));
+                    if let Err(fault) = run.command(c, &errors, outside.map(|o| o[lane]), &command) {
+                        run.stop(c, fault);
+                        continue;
+                    }
+                }
+                let vehicle = &mut run.vehicles[c];
+                vehicle
+                    .rotors
+                    .report(&run.vehicle, vehicle.exact, &mut run.frame.controllers[c]);
+            }
+        }
+    }
+
+    /// Each running plant over one step with what its rotors give, in lanes; then the next step.
+    #[inline(always)]
+    fn integrate<S: Simd>(&mut self, simd: S, plant: &Coefficients<S::f64s>, attitudes: &[Attitude<S::f64s>]) {
+        // The disturbances' sines at the step's middle and end, over the lanes.
+        let mut arguments = [[PerChannel::<f64>::default(); 2]; MAX];
+        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
+            *arguments = run.disturbance.arguments(run.frame.time, run.dt);
+        }
+        let mut sines = [[PerChannel::<f64>::default(); 2]; MAX];
+        for point in 0..2 {
+            for channel in Channel::ALL {
+                let (s, _) = sin_cos(simd, gather::<S>(|lane| arguments[lane][point][channel]));
+                let s = scatter::<S>(s);
+                for (lane, sines) in sines.iter_mut().enumerate() {
+                    sines[point][channel] = s[lane];
+                }
+            }
+        }
+        let mut steps = [None; MAX];
+        let mut noise = [[0.0; 4]; MAX];
+        for (((step, noise), run), sines) in steps.iter_mut().zip(&mut noise).zip(&mut self.runs).zip(sines) {
+            if !run.done {
+                let (t, dt) = (run.frame.time, run.dt);
+                *step = Some(run.disturbance.step_from(t, dt, sines));
+                *noise = run.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
+            }
+        }
+        let disturbance = |point| {
+            PerChannel::from_fn(|channel| {
+                gather::<S>(|lane| steps[lane].as_ref().map_or(0.0, |step| step.at(point)[channel]))
+            })
+        };
+        let points = [StagePoint::Start, StagePoint::Middle, StagePoint::End].map(disturbance);
+        let dt = self.runs[0].dt;
+        for (c, sensed) in attitudes.iter().enumerate() {
+            let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
+            for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(&noise) {
+                let vehicle = &mut run.vehicles[c];
+                if !run.done && !vehicle.stopped {
+                    *held = vehicle.rotors.held(vehicle.exact, &run.vehicle, run.dt, noise);
+                }
+            }
+            let mut inputs = [[simd.splat_f64s(0.0); 4]; 3];
+            let mut omega_r = [simd.splat_f64s(0.0); 3];
+            for point in 0..3 {
+                for (k, input) in inputs[point].iter_mut().enumerate() {
+                    *input = gather::<S>(|lane| held[lane][point].0.as_array()[k]);
+                }
+                omega_r[point] = gather::<S>(|lane| held[lane][point].1);
+            }
+            let step = Step {
+                simd,
+                coefficients: plant,
+                sensed: *sensed,
+                inputs,
+                omega_r,
+                disturbance: &points,
+            };
+            let next = rk4_step_of(0.0, &StateLanes(simd, self.states::<S>(c)), dt, step);
+            let components = next.1.map(scatter::<S>);
+            for (lane, run) in self.runs.iter_mut().enumerate() {
+                if !run.done && !run.vehicles[c].stopped {
+                    run.frame.controllers[c].state = State::from_array(std::array::from_fn(|i| components[i][lane]));
+                }
+            }
+        }
+        for run in self.runs.iter_mut().filter(|run| !run.done) {
+            run.frame.step += 1;
+            run.frame.time = run.frame.step as f64 * run.dt;
+        }
+    }
+}
