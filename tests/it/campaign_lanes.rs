@@ -1,4 +1,4 @@
-//! Campaign runs stepped in SIMD lanes (`quadviz_core::sim::lanes`): every run's result is the
+//! Campaign runs stepped in SIMD lanes (`quadviz_core::batch`): every run's result is the
 //! one it has stepped alone, and the results are the same at any thread count. The runs differ
 //! in vehicle, gains, disturbance, rotor lag and SMC-BLF's model of the vehicle, and some fault
 //! (a disturbance beyond κ).
