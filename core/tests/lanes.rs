@@ -5,6 +5,10 @@
 use pulp::{Simd, WithSimd};
 use quadviz_core::lanes::{sin_cos, sin_cos1};
 
+#[path = "support/widths.rs"]
+mod widths;
+use widths::at_every_width;
+
 /// Distance in units in the last place between `a` and the libm value `b`.
 fn ulps(a: f64, b: f64) -> f64 {
     if a == b {
@@ -75,7 +79,7 @@ fn sin_and_cos_of_non_finite_values_are_nan() {
 struct AtWidth<'a>(&'a [f64]);
 
 impl WithSimd for AtWidth<'_> {
-    type Output = (usize, Vec<(f64, f64)>);
+    type Output = Vec<(f64, f64)>;
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
@@ -88,7 +92,7 @@ impl WithSimd for AtWidth<'_> {
             out.extend(s.iter().copied().zip(c.iter().copied()));
         }
         out.extend(tail.iter().map(|x| sin_cos1(*x)));
-        (S::F64_LANES, out)
+        out
     }
 }
 
@@ -96,40 +100,14 @@ impl WithSimd for AtWidth<'_> {
 fn every_lane_width_gives_the_same_bits() {
     let values = samples();
     let one: Vec<(f64, f64)> = values.iter().map(|x| sin_cos1(*x)).collect();
-    let mut widths = vec![1];
-    #[cfg(target_arch = "x86_64")]
-    {
-        // Where the CPU has them, the wide lanes must be there to compare.
-        assert_eq!(
-            pulp::x86::V3::try_new().is_some(),
-            is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+    let same = |a: &(f64, f64), b: &(f64, f64)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits();
+    let mut widths = Vec::new();
+    for (width, got) in at_every_width(|| AtWidth(&values)) {
+        assert!(
+            got.iter().zip(&one).all(|(a, b)| same(a, b)),
+            "{width} lanes differ from one value at a time"
         );
-        if is_x86_feature_detected!("avx512f") {
-            assert!(
-                pulp::x86::V4::try_new().is_some(),
-                "AVX-512 detected, but no 8-lane arithmetic"
-            );
-        }
-        if let Some(v3) = pulp::x86::V3::try_new() {
-            let (width, got) = Simd::vectorize(v3, AtWidth(&values));
-            assert_eq!(width, 4);
-            assert!(
-                got.iter()
-                    .zip(&one)
-                    .all(|(a, b)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits())
-            );
-            widths.push(width);
-        }
-        if let Some(v4) = pulp::x86::V4::try_new() {
-            let (width, got) = Simd::vectorize(v4, AtWidth(&values));
-            assert_eq!(width, 8);
-            assert!(
-                got.iter()
-                    .zip(&one)
-                    .all(|(a, b)| a.0.to_bits() == b.0.to_bits() && a.1.to_bits() == b.1.to_bits())
-            );
-            widths.push(width);
-        }
+        widths.push(width);
     }
     eprintln!("lane widths compared with one lane: {widths:?}");
 }

@@ -6,6 +6,10 @@ use pulp::{Simd, WithSimd};
 use quadviz_core::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, Slope};
 use quadviz_core::reference::ReferenceSample;
 
+#[path = "support/widths.rs"]
+mod widths;
+use widths::at_every_width;
+
 /// One run's channel at one sample.
 #[derive(Clone, Copy)]
 struct Case {
@@ -99,7 +103,7 @@ struct InLanes<'a> {
 }
 
 impl WithSimd for InLanes<'_> {
-    type Output = (usize, Vec<Option<u64>>);
+    type Output = Vec<Option<u64>>;
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
@@ -153,7 +157,7 @@ impl WithSimd for InLanes<'_> {
             let outside: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&outside));
             out.extend((0..width).map(|lane| (outside[lane] == 0.0).then(|| u[lane].to_bits())));
         }
-        (width, out)
+        out
     }
 }
 
@@ -181,26 +185,10 @@ fn every_lane_width_gives_each_run_its_own_input_bit_for_bit_and_its_own_barrier
                 signed,
                 cases,
             };
-            let (width, scalar) = Simd::vectorize(pulp::Scalar::new(), lanes(&cases));
-            assert_eq!(
-                (width, &scalar),
-                (1, &one),
-                "{kind:?}: one lane differs from the law alone"
-            );
-            widths = vec![1];
-            #[cfg(target_arch = "x86_64")]
-            {
-                if let Some(v3) = pulp::x86::V3::try_new() {
-                    let (width, got) = Simd::vectorize(v3, lanes(&cases));
-                    assert_eq!((width, &got), (4, &one), "{kind:?}, {term:?}: 4 lanes differ");
-                    widths.push(width);
-                }
-                if is_x86_feature_detected!("avx512f") {
-                    let v4 = pulp::x86::V4::try_new().expect("AVX-512 detected, but no 8-lane arithmetic");
-                    let (width, got) = Simd::vectorize(v4, lanes(&cases));
-                    assert_eq!((width, &got), (8, &one), "{kind:?}, {term:?}: 8 lanes differ");
-                    widths.push(width);
-                }
+            widths.clear();
+            for (width, got) in at_every_width(|| lanes(&cases)) {
+                assert_eq!(got, one, "{kind:?}, {term:?}: {width} lanes differ from the law alone");
+                widths.push(width);
             }
         }
     }

@@ -6,6 +6,10 @@ use pulp::{Simd, WithSimd};
 use quadviz_core::channel::PerChannel;
 use quadviz_core::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 
+#[path = "support/widths.rs"]
+mod widths;
+use widths::at_every_width;
+
 /// One vehicle's case: its coefficients, state, input, Ωr and disturbance.
 #[derive(Clone, Copy)]
 struct Case {
@@ -85,7 +89,7 @@ fn alone(case: &Case) -> [f64; 12] {
 struct InLanes<'a>(&'a [Case]);
 
 impl WithSimd for InLanes<'_> {
-    type Output = (usize, Vec<[f64; 12]>);
+    type Output = Vec<[f64; 12]>;
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
@@ -119,7 +123,7 @@ impl WithSimd for InLanes<'_> {
                 .collect();
             out.extend((0..width).map(|lane| std::array::from_fn(|i| components[i][lane])));
         }
-        (width, out)
+        out
     }
 }
 
@@ -135,25 +139,10 @@ fn same_bits(a: &[[f64; 12]], b: &[[f64; 12]]) -> bool {
 fn every_lane_width_gives_each_vehicle_its_own_derivative_bit_for_bit() {
     let cases = cases(1024);
     let one: Vec<[f64; 12]> = cases.iter().map(alone).collect();
-    let (width, scalar) = Simd::vectorize(pulp::Scalar::new(), InLanes(&cases));
-    assert_eq!(width, 1);
-    assert!(same_bits(&scalar, &one), "one lane differs from the plant alone");
-    let mut widths = vec![1];
-    #[cfg(target_arch = "x86_64")]
-    {
-        if let Some(v3) = pulp::x86::V3::try_new() {
-            let (width, got) = Simd::vectorize(v3, InLanes(&cases));
-            assert_eq!(width, 4);
-            assert!(same_bits(&got, &one), "4 lanes differ from the plant alone");
-            widths.push(width);
-        }
-        if is_x86_feature_detected!("avx512f") {
-            let v4 = pulp::x86::V4::try_new().expect("AVX-512 detected, but no 8-lane arithmetic");
-            let (width, got) = Simd::vectorize(v4, InLanes(&cases));
-            assert_eq!(width, 8);
-            assert!(same_bits(&got, &one), "8 lanes differ from the plant alone");
-            widths.push(width);
-        }
+    let mut widths = Vec::new();
+    for (width, got) in at_every_width(|| InLanes(&cases)) {
+        assert!(same_bits(&got, &one), "{width} lanes differ from the plant alone");
+        widths.push(width);
     }
     eprintln!("lane widths compared with the plant alone: {widths:?}");
 }
