@@ -44,17 +44,12 @@ pub struct Gust {
 impl Disturbance {
     /// The deterministic part of δ at time `t` (s): everything but the noise.
     pub fn deterministic(&self, t: f64) -> f64 {
-        let sine = if self.amplitude == 0.0 {
-            0.0
-        } else {
-            sin1(self.argument(t))
-        };
-        self.compose(t, sine)
+        self.compose(t, self.argument(t).map_or(0.0, sin1))
     }
 
-    /// ω t + φ: the argument of the sinusoid at `t`, rad.
-    pub fn argument(&self, t: f64) -> f64 {
-        self.omega * t + self.phase
+    /// ω t + φ: the argument of the sinusoid at `t`, rad; none without a sinusoid (amplitude 0).
+    pub fn argument(&self, t: f64) -> Option<f64> {
+        (self.amplitude != 0.0).then_some(self.omega * t + self.phase)
     }
 
     /// The deterministic part of δ at `t` from the sine of [`Self::argument`], taken elsewhere
@@ -128,20 +123,14 @@ impl DisturbanceSource {
     /// evaluated once and shared by every controller's plant. Then moves to `t + dt` and draws
     /// the noise held over the next step.
     pub fn step(&mut self, t: f64, dt: f64) -> StepDisturbance {
-        let sines = self.arguments(t, dt).map(|arguments| {
-            PerChannel::from_fn(|c| {
-                if self.channels[c].amplitude == 0.0 {
-                    0.0
-                } else {
-                    sin1(arguments[c])
-                }
-            })
-        });
+        let sines = self
+            .arguments(t, dt)
+            .map(|arguments| arguments.map(|a| a.map_or(0.0, sin1)));
         self.step_from(t, dt, sines)
     }
 
     /// Each channel's [`Disturbance::argument`] at the step's middle and end.
-    pub fn arguments(&self, t: f64, dt: f64) -> [PerChannel<f64>; 2] {
+    pub fn arguments(&self, t: f64, dt: f64) -> [PerChannel<Option<f64>>; 2] {
         [StagePoint::Middle, StagePoint::End].map(|point| self.channels.map(|c| c.argument(point.time(t, dt))))
     }
 

@@ -14,6 +14,7 @@ use crate::lanes::sin_cos;
 use crate::motors::MotorNoise;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
 use crate::scenario::Scenario;
+use crate::sensors::Sensors;
 use crate::sim::{check, see};
 use crate::summary::Summary;
 
@@ -56,20 +57,23 @@ impl WithSimd for Group {
                 laws: self.laws::<S>(c),
             })
             .collect();
-        let mut attitudes = vec![Attitude::from_angles(simd, [simd.splat_f64s(0.0); 3]); self.controllers];
-        self.sense(simd, &mut attitudes);
-        self.decide(simd, &controllers, &attitudes);
+        // Each controller's true states and attitudes in lanes, as sensed at the current step.
+        let zero = simd.splat_f64s(0.0);
+        let mut states = vec![[zero; 12]; self.controllers];
+        let mut attitudes = vec![Attitude::from_angles(simd, [zero; 3]); self.controllers];
+        self.sense(simd, &mut states, &mut attitudes);
+        self.decide(simd, &controllers, &states, &attitudes);
         loop {
             for run in self.runs.iter_mut().filter(|run| !run.done) {
                 run.summary.observe(&run.frame);
-                run.done = run.frame.step >= run.steps || run.vehicles.iter().all(|v| v.stopped);
+                run.done = run.is_done();
             }
             if self.runs.iter().all(|run| run.done) {
                 break;
             }
-            self.integrate(simd, &plant, &attitudes);
-            self.sense(simd, &mut attitudes);
-            self.decide(simd, &controllers, &attitudes);
+            self.integrate(simd, &plant, &states, &attitudes);
+            self.sense(simd, &mut states, &mut attitudes);
+            self.decide(simd, &controllers, &states, &attitudes);
         }
         self.runs.into_iter().map(|run| run.summary.finish(false)).collect()
     }
@@ -136,20 +140,11 @@ impl Group {
         lanes
     }
 
-    /// Controller `c`'s true states, in lanes.
-    #[inline(always)]
-    fn states<S: Simd>(&self, c: usize) -> [S::f64s; 12] {
-        let mut states = [State::zeros(); MAX];
-        for (state, run) in states.iter_mut().zip(&self.runs) {
-            *state = run.frame.controllers[c].state;
-        }
-        Self::lanes_of::<S>(&states)
-    }
-
     /// References, corridors and disturbance now, and at a control sample the sensors' draw;
-    /// each running vehicle's checks and attitude, and at a sample what its controller sees.
+    /// each running vehicle's checks, its state and attitude in lanes, and at a sample what its
+    /// controller sees.
     #[inline(always)]
-    fn sense<S: Simd>(&mut self, simd: S, attitudes: &mut [Attitude<S::f64s>]) {
+    fn sense<S: Simd>(&mut self, simd: S, states: &mut [[S::f64s; 12]], attitudes: &mut [Attitude<S::f64s>]) {
         // The references' sines and cosines over the lanes (for the runs whose are sinusoids).
         let mut arguments = [PerChannel::<Option<f64>>::default(); MAX];
         for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
@@ -179,10 +174,15 @@ impl Group {
             run.frame.disturbance = run.disturbance.now();
             run.frame.faults.clear();
             let sample = run.is_control_sample();
-            run.offsets = run.sensors.as_mut().filter(|_| sample).map(|sensors| sensors.draw());
+            run.offsets = run.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
         }
-        for (c, attitude) in attitudes.iter_mut().enumerate() {
-            *attitude = Attitude::from_angles(simd, lanes::angles(&self.states::<S>(c)));
+        for (c, (x, attitude)) in states.iter_mut().zip(attitudes.iter_mut()).enumerate() {
+            let mut each = [State::zeros(); MAX];
+            for (state, run) in each.iter_mut().zip(&self.runs) {
+                *state = run.frame.controllers[c].state;
+            }
+            *x = Self::lanes_of::<S>(&each);
+            *attitude = Attitude::from_angles(simd, lanes::angles(x));
             let tilt_cos = scatter::<S>(simd.mul_f64s(attitude.cos_phi, attitude.cos_theta));
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
                 if run.vehicles[c].stopped {
@@ -203,12 +203,17 @@ impl Group {
         }
     }
 
-    /// What controller `c` sees, in lanes: each lane's true state and attitude, or what its
-    /// sensors read at the last sample.
+    /// What controller `c` sees, in lanes: each lane's true state `x` and `attitude`, or what
+    /// its sensors read at the last sample.
     #[inline(always)]
-    fn seen<S: Simd>(&self, c: usize, attitude: &Attitude<S::f64s>) -> ([S::f64s; 12], Attitude<S::f64s>) {
+    fn seen<S: Simd>(
+        &self,
+        c: usize,
+        x: &[S::f64s; 12],
+        attitude: &Attitude<S::f64s>,
+    ) -> ([S::f64s; 12], Attitude<S::f64s>) {
         if self.runs.iter().all(|run| run.vehicles[c].seen.is_none()) {
-            return (self.states::<S>(c), *attitude);
+            return (*x, *attitude);
         }
         let part = |v: S::f64s| scatter::<S>(v);
         let (sp, cp, st, ct, ss, cs) = (
@@ -248,10 +253,16 @@ impl Group {
     /// At a control sample, each running vehicle's command from its law, in lanes, realised by
     /// its rotors; then, at every step, its rotors into its frame.
     #[inline(always)]
-    fn decide<S: Simd>(&mut self, simd: S, controllers: &[Controller<S>], attitudes: &[Attitude<S::f64s>]) {
+    fn decide<S: Simd>(
+        &mut self,
+        simd: S,
+        controllers: &[Controller<S>],
+        states: &[[S::f64s; 12]],
+        attitudes: &[Attitude<S::f64s>],
+    ) {
         let zero = simd.splat_f64s(0.0);
-        for (c, (controller, attitude)) in controllers.iter().zip(attitudes).enumerate() {
-            let (x, attitude) = self.seen::<S>(c, attitude);
+        for (c, ((controller, x), attitude)) in controllers.iter().zip(states).zip(attitudes).enumerate() {
+            let (x, attitude) = self.seen::<S>(c, x, attitude);
             let runs = &self.runs;
             let controller_omega_r = gather::<S>(|lane| runs[lane].vehicles[c].rotors.controller_omega_r);
             let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
@@ -272,8 +283,7 @@ impl Group {
                     compensation: zero,
                     rate: zero,
                 };
-                let slope_value = simd.add_f64s(slope.c1, slope.compensation);
-                let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope_value);
+                let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope.lane_value(simd));
                 let f = controller.model.lane_drift(simd, channel, rates, controller_omega_r);
                 let g = controller.model.lane_input_gain(simd, channel, &attitude);
                 let (u, out) = law.lane_input(simd, &e, &slope, [f, g, acceleration], &barrier);
@@ -306,16 +316,22 @@ impl Group {
 
     /// Each running plant over one step with what its rotors give, in lanes; then the next step.
     #[inline(always)]
-    fn integrate<S: Simd>(&mut self, simd: S, plant: &Coefficients<S::f64s>, attitudes: &[Attitude<S::f64s>]) {
+    fn integrate<S: Simd>(
+        &mut self,
+        simd: S,
+        plant: &Coefficients<S::f64s>,
+        states: &[[S::f64s; 12]],
+        attitudes: &[Attitude<S::f64s>],
+    ) {
         // The disturbances' sines at the step's middle and end, over the lanes.
-        let mut arguments = [[PerChannel::<f64>::default(); 2]; MAX];
+        let mut arguments = [[PerChannel::<Option<f64>>::default(); 2]; MAX];
         for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
             *arguments = run.disturbance.arguments(run.frame.time, run.dt);
         }
         let mut sines = [[PerChannel::<f64>::default(); 2]; MAX];
         for point in 0..2 {
             for channel in Channel::ALL {
-                let (s, _) = sin_cos(simd, gather::<S>(|lane| arguments[lane][point][channel]));
+                let (s, _) = sin_cos(simd, gather::<S>(|lane| arguments[lane][point][channel].unwrap_or(0.0)));
                 let s = scatter::<S>(s);
                 for (lane, sines) in sines.iter_mut().enumerate() {
                     sines[point][channel] = s[lane];
@@ -338,7 +354,7 @@ impl Group {
         };
         let points = [StagePoint::Start, StagePoint::Middle, StagePoint::End].map(disturbance);
         let dt = self.runs[0].dt;
-        for (c, sensed) in attitudes.iter().enumerate() {
+        for (c, (x, sensed)) in states.iter().zip(attitudes).enumerate() {
             let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
             for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(&noise) {
                 let vehicle = &mut run.vehicles[c];
@@ -362,7 +378,7 @@ impl Group {
                 omega_r,
                 disturbance: &points,
             };
-            let next = rk4_step_of(0.0, &StateLanes(simd, self.states::<S>(c)), dt, step);
+            let next = rk4_step_of(0.0, &StateLanes(simd, *x), dt, step);
             let components = next.1.map(scatter::<S>);
             for (lane, run) in self.runs.iter_mut().enumerate() {
                 if !run.done && !run.vehicles[c].stopped {

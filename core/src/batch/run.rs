@@ -91,6 +91,12 @@ impl Run {
         }
     }
 
+    /// True once the frame at the final time has been computed, or every controller stopped (as
+    /// `Simulation::is_done`).
+    pub fn is_done(&self) -> bool {
+        self.frame.step >= self.steps || self.vehicles.iter().all(|v| v.stopped)
+    }
+
     /// Whether the current step is a control sample.
     pub fn is_control_sample(&self) -> bool {
         self.frame.step.is_multiple_of(self.control_every)
@@ -114,9 +120,7 @@ impl Run {
         command: &Inputs,
     ) -> Result<(), Fault> {
         if let Some(channel) = Channel::ALL.into_iter().find(|ch| outside[*ch]) {
-            let eta1 = errors[channel].eta1;
-            let barrier = self.frame.corridors[channel].barrier.for_error(eta1);
-            let outside = OutsideBarrier { eta1, barrier };
+            let outside = OutsideBarrier::at(errors[channel].eta1, &self.frame.corridors[channel].barrier);
             return Err(Fault::Barrier(BarrierFault { channel, outside }));
         }
         if !command.is_finite() {

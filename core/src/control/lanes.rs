@@ -38,6 +38,14 @@ impl<V: Copy> Errors<V> {
     }
 }
 
+impl<V: Copy> Slope<V> {
+    /// c1 + k̄ in each lane, 1/s.
+    #[inline(always)]
+    pub fn lane_value<S: Simd<f64s = V>>(&self, simd: S) -> V {
+        simd.add_f64s(self.c1, self.compensation)
+    }
+}
+
 impl<V: Copy> Barrier<V> {
     /// k for an error η1 in each lane: k_b where η1 > 0, k_a otherwise.
     #[inline(always)]
@@ -114,7 +122,7 @@ impl<V: Copy> SlidingLaw<V> {
         barrier: &Barrier<V>,
     ) -> (V, S::m64s) {
         let (v, outside) = self.lane_robust_term(simd, e, barrier);
-        let value = simd.add_f64s(slope.c1, slope.compensation);
+        let value = slope.lane_value(simd);
         let mut u = simd.mul_f64s(simd.neg_f64s(value), e.eta2);
         u = simd.add_f64s(simd.sub_f64s(u, f), ddy_d);
         u = simd.sub_f64s(simd.sub_f64s(u, v), simd.mul_f64s(slope.rate, e.eta1));

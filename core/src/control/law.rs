@@ -167,7 +167,7 @@ pub struct Slope<V = f64> {
 impl Slope {
     /// c1 + k̄, 1/s (exactly c1 for a constant surface).
     pub fn value(&self) -> f64 {
-        self.c1 + self.compensation
+        self.lane_value(Scalar::new())
     }
 }
 
@@ -224,6 +224,25 @@ pub struct OutsideBarrier {
     pub barrier: f64,
 }
 
+impl OutsideBarrier {
+    /// The error `eta1` outside `barrier` (its side's k).
+    pub fn at(eta1: f64, barrier: &Barrier) -> Self {
+        Self {
+            eta1,
+            barrier: barrier.for_error(eta1),
+        }
+    }
+}
+
+/// `value`, or the barrier `e` left where `outside`.
+fn inside(value: f64, outside: bool, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
+    if outside {
+        Err(OutsideBarrier::at(e.eta1, barrier))
+    } else {
+        Ok(value)
+    }
+}
+
 /// sgn with sgn(0) = 0 (docs/model.md), unlike `f64::signum`.
 pub fn sgn(v: f64) -> f64 {
     lanes::sgn(Scalar::new(), v)
@@ -270,13 +289,7 @@ impl SlidingLaw {
     /// none (it is not a sliding law): 0.
     pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
         let (v, outside) = self.lane_robust_term(Scalar::new(), e, barrier);
-        if outside {
-            return Err(OutsideBarrier {
-                eta1: e.eta1,
-                barrier: barrier.for_error(e.eta1),
-            });
-        }
-        Ok(v)
+        inside(v, outside, e, barrier)
     }
 
     /// The surface this law slides on.
@@ -299,13 +312,7 @@ impl SlidingLaw {
         barrier: &Barrier,
     ) -> Result<f64, OutsideBarrier> {
         let (u, outside) = self.lane_input(Scalar::new(), e, slope, [f, g, ddy_d], barrier);
-        if outside {
-            return Err(OutsideBarrier {
-                eta1: e.eta1,
-                barrier: barrier.for_error(e.eta1),
-            });
-        }
-        Ok(u)
+        inside(u, outside, e, barrier)
     }
 
     /// The rate of super-twisting's w at this sample: −k2 sgn σ, channel acceleration units per s.

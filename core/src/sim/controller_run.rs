@@ -12,7 +12,7 @@ use crate::control::{
 use crate::disturbance::StepDisturbance;
 use crate::integrate::{Stage, StagePoint, rk4_step};
 use crate::motors::Motors;
-use crate::plant::{Attitude, Coefficients, Inputs, RotorSpeeds, State, Vehicle};
+use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::reference::ReferenceSample;
 use crate::scenario::{ControllerSpec, PositionSpec};
 use crate::sensors::{DelayLine, Reading, Sensors};
@@ -180,7 +180,12 @@ impl ControllerRun {
     #[inline(never)]
     fn fly(&mut self, plant: &Plant, frame: &mut ControllerFrame, sample: bool) -> Option<Inputs> {
         let inputs = match self.held {
-            Command::RotorSpeeds(speeds) if sample => return Some(self.spin(plant, &speeds, frame)),
+            Command::RotorSpeeds(speeds) if sample => {
+                return Some(
+                    self.rotors
+                        .spin(&self.model, &plant.vehicle, self.exact, &speeds, frame),
+                );
+            }
             held => {
                 let now = LoopState {
                     state: &frame.state,
@@ -252,25 +257,6 @@ impl ControllerRun {
     fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut ControllerFrame) {
         self.rotors
             .apply(&self.model, &plant.vehicle, self.exact, inputs, frame);
-    }
-
-    /// Rotor speeds commanded straight, within the limits, held until the next sample; the
-    /// wrench they stand for through the controller's model.
-    fn spin(&mut self, plant: &Plant, speeds: &[f64; 4], frame: &mut ControllerFrame) -> Inputs {
-        frame.clamped = 0;
-        let limited = self.rotors.limit(
-            &RotorSpeeds {
-                speeds: *speeds,
-                clamped: 0,
-            },
-            frame,
-        );
-        if self.exact {
-            self.rotors.applied = plant.vehicle.inputs_from_rotor_speeds(&limited.speeds);
-            self.rotors.omega_r = limited.residual();
-            self.rotors.actual = limited.speeds;
-        }
-        self.model.inputs_from_rotor_speeds(&limited.speeds)
     }
 }
 

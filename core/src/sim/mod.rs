@@ -185,10 +185,8 @@ impl Simulation {
         self.frame.sample_channels(&self.references, &self.constraints);
         self.frame.disturbance = self.disturbance.now();
         self.frame.faults.clear();
-        self.offsets = match &mut self.sensors {
-            Some(sensors) if self.frame.step.is_multiple_of(self.control_every) => Some(sensors.draw()),
-            _ => None,
-        };
+        let sample = self.is_control_sample();
+        self.offsets = self.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
         self.for_each_running(|run, _, vehicle, control| run.sense(vehicle, control));
         self.decided = false;
     }
@@ -213,7 +211,7 @@ impl Simulation {
             sensors: self.sensors.as_ref().zip(self.offsets.as_ref()),
             trajectory: self.frame.trajectory.as_ref(),
         };
-        let control = self.frame.step.is_multiple_of(self.control_every).then_some(&sample);
+        let control = self.is_control_sample().then_some(&sample);
         for (i, (run, vehicle)) in self
             .controllers
             .iter_mut()

@@ -51,14 +51,45 @@ impl Rotors {
         frame.clamped = rotors.clamped;
         self.limit(&rotors, frame);
         if exact {
-            self.applied = if rotors.clamped == 0 {
+            let applied = if rotors.clamped == 0 {
                 *inputs
             } else {
                 plant.inputs_from_rotor_speeds(&rotors.speeds)
             };
-            self.omega_r = rotors.residual();
-            self.actual = rotors.speeds;
+            self.hold(applied, &rotors);
         }
+    }
+
+    /// Rotor speeds commanded straight, within the limits, held until the next sample; the
+    /// wrench they stand for through the controller's `model` (and, with `exact`, the input the
+    /// plant feels from them).
+    pub fn spin(
+        &mut self,
+        model: &Vehicle,
+        plant: &Vehicle,
+        exact: bool,
+        speeds: &[f64; 4],
+        frame: &mut ControllerFrame,
+    ) -> Inputs {
+        frame.clamped = 0;
+        let limited = self.limit(
+            &RotorSpeeds {
+                speeds: *speeds,
+                clamped: 0,
+            },
+            frame,
+        );
+        if exact {
+            self.hold(plant.inputs_from_rotor_speeds(&limited.speeds), &limited);
+        }
+        model.inputs_from_rotor_speeds(&limited.speeds)
+    }
+
+    /// The exact path: the plant feels `applied` over the coming steps, from rotors at `speeds`.
+    fn hold(&mut self, applied: Inputs, speeds: &RotorSpeeds) {
+        self.applied = applied;
+        self.omega_r = speeds.residual();
+        self.actual = speeds.speeds;
     }
 
     /// Command `rotors` within the limits (marking the rotors that saturate) and return what
