@@ -6,7 +6,7 @@
 use pulp::{Simd, WithSimd};
 
 use super::run::Run;
-use super::vectors::{MAX, StateLanes, Step, gather, lanes_set, scatter};
+use super::vectors::{MAX, StateLanes, Step, gather, lane_of, lanes_set, mask, scatter, states_of};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw, Slope};
 use crate::integrate::{StagePoint, rk4_step_of};
@@ -14,14 +14,12 @@ use crate::lanes::sin_cos;
 use crate::motors::MotorNoise;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
 use crate::scenario::Scenario;
-use crate::sensors::Sensors;
-use crate::sim::{check, see};
-use crate::summary::Summary;
+use crate::summary::{ChannelFigures, Summary};
 
 /// Runs that can share lanes ([`super::key`]), as many as there are lanes.
 pub(super) struct Group {
-    runs: Vec<Run>,
-    controllers: usize,
+    pub runs: Vec<Run>,
+    pub controllers: usize,
 }
 
 impl Group {
@@ -37,11 +35,32 @@ impl Group {
     }
 }
 
+/// What the channels' figures are observed with, in lanes: the settling bands, the start of the
+/// steady-state window (s) and the step (s).
+pub(super) struct Windows<V> {
+    pub bands: PerChannel<V>,
+    pub steady_from: V,
+    pub dt: V,
+}
+
 /// One controller over the lanes: the coefficients of the vehicle it believes in, and its law
 /// on each channel.
-struct Controller<S: Simd> {
+pub(super) struct Controller<S: Simd> {
     model: Coefficients<S::f64s>,
     laws: PerChannel<SlidingLaw<S::f64s>>,
+}
+
+impl<S: Simd> Controller<S> {
+    /// The slope of `channel`'s surface: c1, constant for SMC and SMC-BLF.
+    #[inline(always)]
+    pub fn slope(&self, simd: S, channel: Channel) -> Slope<S::f64s> {
+        let zero = simd.splat_f64s(0.0);
+        Slope {
+            c1: self.laws[channel].gains.c1,
+            compensation: zero,
+            rate: zero,
+        }
+    }
 }
 
 impl WithSimd for Group {
@@ -59,23 +78,42 @@ impl WithSimd for Group {
             .collect();
         // Each controller's true states and attitudes in lanes, as sensed at the current step.
         let zero = simd.splat_f64s(0.0);
-        let mut states = vec![[zero; 12]; self.controllers];
+        // Each controller's true states in lanes, from frame 0 on; a run's frame is given its
+        // state only where it stops (the summary counts it there).
+        let mut states: Vec<[S::f64s; 12]> = (0..self.controllers)
+            .map(|c| {
+                Self::lanes_of::<S>(&std::array::from_fn(|lane| {
+                    self.runs[lane.min(self.runs.len() - 1)].frame.controllers[c].state
+                }))
+            })
+            .collect();
         let mut attitudes = vec![Attitude::from_angles(simd, [zero; 3]); self.controllers];
-        self.sense(simd, &mut states, &mut attitudes);
+        let mut figures = vec![PerChannel::from_fn(|_| ChannelFigures::new(simd)); self.controllers];
+        let windows = self.windows(simd);
+        self.sense(simd, &states, &mut attitudes);
         self.decide(simd, &controllers, &states, &attitudes);
         loop {
+            self.observe(simd, &mut figures, &controllers, &states, &windows);
             for run in self.runs.iter_mut().filter(|run| !run.done) {
-                run.summary.observe(&run.frame);
+                run.summary.observe_but_figures(&run.frame);
                 run.done = run.is_done();
             }
             if self.runs.iter().all(|run| run.done) {
                 break;
             }
-            self.integrate(simd, &plant, &states, &attitudes);
-            self.sense(simd, &mut states, &mut attitudes);
+            self.integrate(simd, &plant, &mut states, &attitudes);
+            self.sense(simd, &states, &mut attitudes);
             self.decide(simd, &controllers, &states, &attitudes);
         }
-        self.runs.into_iter().map(|run| run.summary.finish(false)).collect()
+        let lanes = self.runs.into_iter().enumerate();
+        lanes
+            .map(|(lane, mut run)| {
+                for (c, figures) in figures.iter().enumerate() {
+                    run.summary.set_figures(c, figures.map(|f| lane_of::<S>(&f, lane)));
+                }
+                run.summary.finish(false)
+            })
+            .collect()
     }
 }
 
@@ -131,123 +169,13 @@ impl Group {
 
     /// `states(lane)` in lanes.
     #[inline(always)]
-    fn lanes_of<S: Simd>(states: &[State; MAX]) -> [S::f64s; 12] {
+    pub fn lanes_of<S: Simd>(states: &[State; MAX]) -> [S::f64s; 12] {
         let arrays = states.map(|x| x.to_array());
         let mut lanes = [S::as_simd_f64s(&[0.0; MAX]).0[0]; 12];
         for (i, lane) in lanes.iter_mut().enumerate() {
             *lane = gather::<S>(|l| arrays[l][i]);
         }
         lanes
-    }
-
-    /// References, corridors and disturbance now, and at a control sample the sensors' draw;
-    /// each running vehicle's checks, its state and attitude in lanes, and at a sample what its
-    /// controller sees.
-    #[inline(always)]
-    fn sense<S: Simd>(&mut self, simd: S, states: &mut [[S::f64s; 12]], attitudes: &mut [Attitude<S::f64s>]) {
-        // The references' sines and cosines over the lanes (for the runs whose are sinusoids).
-        let mut arguments = [PerChannel::<Option<f64>>::default(); MAX];
-        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
-            *arguments = run
-                .references
-                .map(|r| r.signal().and_then(|r| r.argument(run.frame.time)));
-        }
-        let mut trig = [PerChannel::<(f64, f64)>::default(); MAX];
-        for channel in Channel::ALL {
-            if arguments[..self.runs.len()].iter().all(|a| a[channel].is_none()) {
-                continue;
-            }
-            let (s, c) = sin_cos(simd, gather::<S>(|lane| arguments[lane][channel].unwrap_or(0.0)));
-            let (s, c) = (scatter::<S>(s), scatter::<S>(c));
-            for (lane, trig) in trig.iter_mut().enumerate() {
-                trig[channel] = (s[lane], c[lane]);
-            }
-        }
-        for (run, trig) in self.runs.iter_mut().zip(&trig).filter(|(run, _)| !run.done) {
-            let t = run.frame.time;
-            let references = PerChannel::from_fn(|c| {
-                run.references[c]
-                    .signal()
-                    .map_or_else(Default::default, |r| r.sample_from(t, trig[c]))
-            });
-            run.frame.set_channels(references, &run.constraints);
-            run.frame.disturbance = run.disturbance.now();
-            run.frame.faults.clear();
-            let sample = run.is_control_sample();
-            run.offsets = run.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
-        }
-        for (c, (x, attitude)) in states.iter_mut().zip(attitudes.iter_mut()).enumerate() {
-            let mut each = [State::zeros(); MAX];
-            for (state, run) in each.iter_mut().zip(&self.runs) {
-                *state = run.frame.controllers[c].state;
-            }
-            *x = Self::lanes_of::<S>(&each);
-            *attitude = Attitude::from_angles(simd, lanes::angles(x));
-            let tilt_cos = scatter::<S>(simd.mul_f64s(attitude.cos_phi, attitude.cos_theta));
-            for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
-                if run.vehicles[c].stopped {
-                    run.frame.controllers[c].active = false;
-                    continue;
-                }
-                let x = run.frame.controllers[c].state;
-                if let Err(fault) = check(&x, tilt_cos[lane]) {
-                    run.stop(c, fault);
-                    continue;
-                }
-                if run.is_control_sample() {
-                    let vehicle = &mut run.vehicles[c];
-                    let sensors = (run.sensors.as_ref().zip(run.offsets.as_ref())).filter(|_| vehicle.sensed);
-                    vehicle.seen = see(&x, sensors, &mut vehicle.history, &mut run.frame.controllers[c]);
-                }
-            }
-        }
-    }
-
-    /// What controller `c` sees, in lanes: each lane's true state `x` and `attitude`, or what
-    /// its sensors read at the last sample.
-    #[inline(always)]
-    fn seen<S: Simd>(
-        &self,
-        c: usize,
-        x: &[S::f64s; 12],
-        attitude: &Attitude<S::f64s>,
-    ) -> ([S::f64s; 12], Attitude<S::f64s>) {
-        if self.runs.iter().all(|run| run.vehicles[c].seen.is_none()) {
-            return (*x, *attitude);
-        }
-        let part = |v: S::f64s| scatter::<S>(v);
-        let (sp, cp, st, ct, ss, cs) = (
-            part(attitude.sin_phi),
-            part(attitude.cos_phi),
-            part(attitude.sin_theta),
-            part(attitude.cos_theta),
-            part(attitude.sin_psi),
-            part(attitude.cos_psi),
-        );
-        let mut states = [State::zeros(); MAX];
-        let mut attitudes = [(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); MAX];
-        for (lane, run) in self.runs.iter().enumerate() {
-            let truth = Attitude {
-                sin_phi: sp[lane],
-                cos_phi: cp[lane],
-                sin_theta: st[lane],
-                cos_theta: ct[lane],
-                sin_psi: ss[lane],
-                cos_psi: cs[lane],
-            };
-            let (x, a) = run.vehicles[c].seen.unwrap_or((run.frame.controllers[c].state, truth));
-            states[lane] = x;
-            attitudes[lane] = (a.sin_phi, a.cos_phi, a.sin_theta, a.cos_theta, a.sin_psi, a.cos_psi);
-        }
-        let seen = Attitude {
-            sin_phi: gather::<S>(|l| attitudes[l].0),
-            cos_phi: gather::<S>(|l| attitudes[l].1),
-            sin_theta: gather::<S>(|l| attitudes[l].2),
-            cos_theta: gather::<S>(|l| attitudes[l].3),
-            sin_psi: gather::<S>(|l| attitudes[l].4),
-            cos_psi: gather::<S>(|l| attitudes[l].5),
-        };
-        (Self::lanes_of::<S>(&states), seen)
     }
 
     /// At a control sample, each running vehicle's command from its law, in lanes, realised by
@@ -260,14 +188,14 @@ impl Group {
         states: &[[S::f64s; 12]],
         attitudes: &[Attitude<S::f64s>],
     ) {
-        let zero = simd.splat_f64s(0.0);
         for (c, ((controller, x), attitude)) in controllers.iter().zip(states).zip(attitudes).enumerate() {
+            let truth = x;
             let (x, attitude) = self.seen::<S>(c, x, attitude);
             let runs = &self.runs;
             let controller_omega_r = gather::<S>(|lane| runs[lane].vehicles[c].rotors.controller_omega_r);
             let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
             let mut inputs = PerChannel::<[f64; MAX]>::default();
-            let mut errors = PerChannel::<[[f64; MAX]; 3]>::default();
+            let mut errors = PerChannel::<[f64; MAX]>::default();
             let mut outside = PerChannel::<[bool; MAX]>::default();
             for channel in Channel::ALL {
                 let law = &controller.laws[channel];
@@ -278,17 +206,13 @@ impl Group {
                     below: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.below),
                     above: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.above),
                 };
-                let slope = Slope {
-                    c1: law.gains.c1,
-                    compensation: zero,
-                    rate: zero,
-                };
+                let slope = controller.slope(simd, channel);
                 let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope.lane_value(simd));
                 let f = controller.model.lane_drift(simd, channel, rates, controller_omega_r);
                 let g = controller.model.lane_input_gain(simd, channel, &attitude);
                 let (u, out) = law.lane_input(simd, &e, &slope, [f, g, acceleration], &barrier);
                 inputs[channel] = scatter::<S>(u);
-                errors[channel] = [scatter::<S>(e.eta1), scatter::<S>(e.eta2), scatter::<S>(e.sigma)];
+                errors[channel] = scatter::<S>(e.eta1);
                 outside[channel] = lanes_set(simd, out);
             }
             for (lane, run) in self.runs.iter_mut().enumerate() {
@@ -296,12 +220,9 @@ impl Group {
                     continue;
                 }
                 if run.is_control_sample() {
-                    let errors = PerChannel::from_fn(|channel| {
-                        let [eta1, eta2, sigma] = errors[channel].map(|e| e[lane]);
-                        Errors { eta1, eta2, sigma }
-                    });
                     let command = Inputs::from_channels(inputs.map(|u| u[lane]));
-                    if let Err(fault) = run.command(c, &errors, outside.map(|o| o[lane]), &command) {
+                    if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
+                        run.frame.controllers[c].state = states_of::<S>(truth)[lane];
                         run.stop(c, fault);
                         continue;
                     }
@@ -320,7 +241,7 @@ impl Group {
         &mut self,
         simd: S,
         plant: &Coefficients<S::f64s>,
-        states: &[[S::f64s; 12]],
+        states: &mut [[S::f64s; 12]],
         attitudes: &[Attitude<S::f64s>],
     ) {
         // The disturbances' sines at the step's middle and end, over the lanes.
@@ -354,7 +275,7 @@ impl Group {
         };
         let points = [StagePoint::Start, StagePoint::Middle, StagePoint::End].map(disturbance);
         let dt = self.runs[0].dt;
-        for (c, (x, sensed)) in states.iter().zip(attitudes).enumerate() {
+        for (c, (x, sensed)) in states.iter_mut().zip(attitudes).enumerate() {
             let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
             for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(&noise) {
                 let vehicle = &mut run.vehicles[c];
@@ -379,11 +300,14 @@ impl Group {
                 disturbance: &points,
             };
             let next = rk4_step_of(0.0, &StateLanes(simd, *x), dt, step);
-            let components = next.1.map(scatter::<S>);
-            for (lane, run) in self.runs.iter_mut().enumerate() {
-                if !run.done && !run.vehicles[c].stopped {
-                    run.frame.controllers[c].state = State::from_array(std::array::from_fn(|i| components[i][lane]));
-                }
+            let flying: [bool; MAX] = std::array::from_fn(|lane| {
+                self.runs
+                    .get(lane)
+                    .is_some_and(|run| !run.done && !run.vehicles[c].stopped)
+            });
+            let flying = mask::<S>(simd, &flying);
+            for (v, next) in x.iter_mut().zip(next.1) {
+                *v = simd.select_f64s(flying, next, *v);
             }
         }
         for run in self.runs.iter_mut().filter(|run| !run.done) {

@@ -9,7 +9,9 @@
 //! simulated alone.
 
 mod group;
+mod observe;
 mod run;
+mod sense;
 mod vectors;
 
 use pulp::Simd;

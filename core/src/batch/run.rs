@@ -4,7 +4,7 @@
 
 use crate::channel::{Channel, PerChannel};
 use crate::constraint::Constraint;
-use crate::control::{BarrierFault, Command, Errors, OutsideBarrier, SlidingController};
+use crate::control::{BarrierFault, OutsideBarrier, SlidingController};
 use crate::disturbance::DisturbanceSource;
 use crate::motors::{MotorNoise, Motors};
 use crate::plant::{Attitude, Inputs, State, Vehicle};
@@ -109,18 +109,20 @@ impl Run {
         self.frame.faults.push((c, fault));
     }
 
-    /// Fly controller `c`'s `command` at a sample, from its law with `errors` (and the channels
-    /// `outside` their barrier), as `SlidingController::command` and `ControllerRun::decide` do:
-    /// the first channel outside stops it, then a command not finite.
+    /// Fly controller `c`'s `command` at a sample, from its law with errors `eta1` (η1 per channel;
+    /// the channels `outside` their barrier), as `SlidingController::command` and `ControllerRun::decide` do:
+    /// the first channel outside stops it, then a command not finite. The frame's signals and
+    /// level command are left alone: only a recording shows them, and runs in lanes give
+    /// summaries.
     pub fn command(
         &mut self,
         c: usize,
-        errors: &PerChannel<Errors>,
+        eta1: PerChannel<f64>,
         outside: PerChannel<bool>,
         command: &Inputs,
     ) -> Result<(), Fault> {
         if let Some(channel) = Channel::ALL.into_iter().find(|ch| outside[*ch]) {
-            let outside = OutsideBarrier::at(errors[channel].eta1, &self.frame.corridors[channel].barrier);
+            let outside = OutsideBarrier::at(eta1[channel], &self.frame.corridors[channel].barrier);
             return Err(Fault::Barrier(BarrierFault { channel, outside }));
         }
         if !command.is_finite() {
@@ -128,15 +130,6 @@ impl Run {
         }
         let vehicle = &mut self.vehicles[c];
         let frame = &mut self.frame.controllers[c];
-        frame.level_command = Command::Inputs(*command);
-        frame.signals = PerChannel::from_fn(|channel| {
-            let e = &errors[channel];
-            let v = vehicle
-                .law
-                .sliding_law(channel)
-                .lyapunov(e, &self.frame.corridors[channel].barrier);
-            [e.sigma, v, 0.0, 0.0]
-        });
         vehicle
             .rotors
             .apply(&vehicle.model, &self.vehicle, vehicle.exact, command, frame);

@@ -1,21 +1,25 @@
 //! The summary of a run: a [`SummaryBuilder`] fed every frame by whoever drives the simulation,
 //! in O(1) memory per controller and channel, that finishes into a [`Summary`].
 
+mod figures;
 mod filter;
 mod position;
+mod sample;
 mod table;
 
+pub use figures::{ChannelFigures, StateSample};
 pub use filter::FilterSummary;
 pub use position::PositionSummary;
 
+use pulp::Scalar;
 use serde::Serialize;
 
-use crate::channel::{Channel, PerChannel};
-use crate::constraint::Corridor;
-use crate::control::{Controller, Errors, FilterTotals, Surface};
+use crate::channel::PerChannel;
+use crate::control::{Controller, FilterTotals, Surface};
 use crate::scenario::{PositionBox, Scenario};
 use crate::sim::Frame;
 use position::PositionAccumulator;
+use sample::Sample;
 
 /// One channel of one controller, over the run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -109,16 +113,10 @@ pub struct Summary {
     pub steady_from: f64,
 }
 
-/// What a channel's figures are derived from at the end.
+/// A controller's samples of its state over the run: how many, and when.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct Accumulator {
+struct Span {
     samples: u64,
-    sum_sq_error: f64,
-    total_variation: f64,
-    steady_variation: f64,
-    previous_input: Option<f64>,
-    previous_sigma: Option<f64>,
-    last_outside_band: Option<f64>,
     first_time: f64,
     /// The last sample of the state, and of the input (one step earlier at a fault: no input is
     /// computed from the state that faulted), s.
@@ -131,7 +129,10 @@ pub struct SummaryBuilder {
     /// The figures that are final as they are observed (maxima, times); the rest is derived
     /// from the accumulators by [`Self::finish`].
     summary: Summary,
-    accumulators: Vec<PerChannel<Accumulator>>,
+    spans: Vec<Span>,
+    /// Each controller's channels' running figures (unless its caller keeps them in lanes:
+    /// [`Self::observe_but_figures`]).
+    figures: Vec<PerChannel<ChannelFigures<f64>>>,
     positions: Vec<PositionAccumulator>,
     /// The box `[position]` reports against.
     position_box: Option<PositionBox>,
@@ -203,7 +204,8 @@ impl SummaryBuilder {
                 controllers,
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
-            accumulators: vec![PerChannel::default(); scenario.controllers.len()],
+            spans: vec![Span::default(); scenario.controllers.len()],
+            figures: vec![PerChannel::from_fn(|_| ChannelFigures::new(Scalar::new())); scenario.controllers.len()],
             positions: vec![PositionAccumulator::default(); scenario.controllers.len()],
             position_box: scenario.position.as_ref().and_then(|p| p.bounds),
             filters: vec![None; scenario.controllers.len()],
@@ -220,6 +222,30 @@ impl SummaryBuilder {
 
     /// Take one frame into account.
     pub fn observe(&mut self, frame: &Frame) {
+        self.observe_in(frame, true);
+    }
+
+    /// [`Self::observe`] but for the channels' running figures, which runs stepped in lanes
+    /// keep in lanes and hand over with [`Self::set_figures`] before [`Self::finish`].
+    pub fn observe_but_figures(&mut self, frame: &Frame) {
+        self.observe_in(frame, false);
+    }
+
+    /// The settling band on |η1| per channel, channel units, and the start of the steady-state
+    /// window, s: what [`ChannelFigures`] kept elsewhere are observed with.
+    pub fn windows(&self) -> (PerChannel<f64>, f64) {
+        let bands = (self.summary.controllers.first()).map_or_else(PerChannel::default, |c| {
+            PerChannel::from_fn(|ch| c.channels[ch].settling_band)
+        });
+        (bands, self.summary.steady_from)
+    }
+
+    /// Controller `i`'s channels' running figures, kept elsewhere, as they are at the last frame.
+    pub fn set_figures(&mut self, i: usize, figures: PerChannel<ChannelFigures<f64>>) {
+        self.figures[i] = figures;
+    }
+
+    fn observe_in(&mut self, frame: &Frame, figures: bool) {
         let t = frame.time;
         let steady_from = self.summary.steady_from;
         self.summary.simulated_time = t;
@@ -241,12 +267,13 @@ impl SummaryBuilder {
                     frame,
                     dt: self.dt,
                 };
-                sample.observe(summary, &mut self.accumulators[*i], &self.controllers[*i]);
+                let channels = figures.then_some(&mut self.figures[*i]);
+                sample.observe(summary, &mut self.spans[*i], channels, &self.controllers[*i]);
                 self.positions[*i].observe(summary, frame, *i, self.position_box.as_ref(), self.dt);
             }
         }
-        let controllers = self.summary.controllers.iter_mut().zip(&mut self.accumulators);
-        for (i, (((summary, accumulators), filter), (vehicle, controller))) in controllers
+        let controllers = self.summary.controllers.iter_mut().zip(&mut self.spans);
+        for (i, (((summary, span), filter), (vehicle, controller))) in controllers
             .zip(&mut self.filters)
             .zip(frame.controllers.iter().zip(&self.controllers))
             .enumerate()
@@ -269,20 +296,15 @@ impl SummaryBuilder {
                 frame,
                 dt: self.dt,
             };
-            sample.observe(summary, accumulators, controller);
+            let channels = figures.then_some(&mut self.figures[i]);
+            sample.observe(summary, span, channels, controller);
             self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), self.dt);
-            for channel in Channel::ALL {
-                let acc = &mut accumulators[channel];
-                let input = vehicle.command.channel(channel);
-                if let Some(previous) = acc.previous_input {
-                    let variation = (input - previous).abs();
-                    acc.total_variation += variation;
-                    if t > steady_from {
-                        acc.steady_variation += variation;
-                    }
+            span.last_input_time = t;
+            if figures {
+                for (channel, figures) in self.figures[i].iter_mut() {
+                    let input = vehicle.command.channel(channel);
+                    figures.observe_input(Scalar::new(), true, input, t, steady_from);
                 }
-                acc.previous_input = Some(input);
-                acc.last_input_time = t;
             }
         }
     }
@@ -301,90 +323,37 @@ impl SummaryBuilder {
                 acc.finish(position);
             }
         }
-        for (controller, accumulators) in summary.controllers.iter_mut().zip(&self.accumulators) {
-            for (m, acc) in controller.channels.values_mut().zip(accumulators.values()) {
-                if acc.samples == 0 {
-                    continue;
-                }
-                m.rms_error = (acc.sum_sq_error / acc.samples as f64).sqrt();
-                let span = acc.last_input_time - acc.first_time;
-                m.chattering = if span > 0.0 { acc.total_variation / span } else { 0.0 };
-                let steady_span = acc.last_input_time - steady_from;
-                m.steady_chattering = if steady_span > 0.0 {
-                    acc.steady_variation / steady_span
+        for ((controller, span), figures) in summary.controllers.iter_mut().zip(&self.spans).zip(&self.figures) {
+            if span.samples == 0 {
+                continue;
+            }
+            let input_span = span.last_input_time - span.first_time;
+            let steady_span = span.last_input_time - steady_from;
+            for (m, f) in controller.channels.values_mut().zip(figures.values()) {
+                m.max_abs_output = f.max_abs_output;
+                m.margin = f.margin;
+                m.time_outside_constraint = f.time_outside;
+                m.constraint_held = f.time_outside == 0.0;
+                m.max_abs_error = f.max_abs_error;
+                m.reaching_time = Some(f.reaching_time).filter(|t| !t.is_nan());
+                m.rms_error = (f.sum_sq_error / span.samples as f64).sqrt();
+                m.chattering = if input_span > 0.0 {
+                    f.total_variation / input_span
                 } else {
                     0.0
                 };
-                m.settling_time = match acc.last_outside_band {
-                    None => Some(acc.first_time),
-                    Some(last) if last < acc.last_time => Some(last + self.dt),
-                    Some(_) => None,
+                m.steady_chattering = if steady_span > 0.0 {
+                    f.steady_variation / steady_span
+                } else {
+                    0.0
+                };
+                m.settling_time = match f.last_outside_band {
+                    last if last.is_nan() => Some(span.first_time),
+                    last if last < span.last_time => Some(last + self.dt),
+                    _ => None,
                 };
             }
         }
         summary
-    }
-}
-
-/// One sample of a controller's state: what every figure of the state (all but the input's)
-/// is made of.
-struct Sample<'a> {
-    /// The controller's, in the frame.
-    index: usize,
-    frame: &'a Frame,
-    dt: f64,
-}
-
-impl Sample<'_> {
-    fn observe(
-        &self,
-        summary: &mut ControllerSummary,
-        accumulators: &mut PerChannel<Accumulator>,
-        declared: &Declared,
-    ) {
-        let (x, t) = (&self.frame.controllers[self.index].state, self.frame.time);
-        let surface = declared.surface;
-        for channel in Channel::ALL {
-            let m = &mut summary.channels[channel];
-            let acc = &mut accumulators[channel];
-            // The true errors: the controller's own may come from noisy or delayed sensors.
-            let reference = self.frame.reference(self.index, channel);
-            let corridor = &self.frame.corridors[channel];
-            let slope = surface.map_or(0.0, |s| s[channel].slope(corridor).value());
-            let e = Errors::new(x.output(channel), x.rate(channel), reference, slope);
-            if m.observe_output(x.output(channel), corridor) {
-                m.time_outside_constraint += self.dt;
-            }
-            if acc.samples == 0 {
-                acc.first_time = t;
-                m.reaching_bound = declared.controller.reaching_bound(channel, &e, &corridor.barrier);
-            }
-            m.max_abs_error = m.max_abs_error.max(e.eta1.abs());
-            if surface.is_some() && m.reaching_time.is_none() {
-                match acc.previous_sigma {
-                    _ if e.sigma == 0.0 => m.reaching_time = Some(t),
-                    Some(previous) if previous.signum() != e.sigma.signum() => m.reaching_time = Some(t),
-                    _ => {}
-                }
-            }
-            acc.previous_sigma = Some(e.sigma);
-            if e.eta1.abs() > m.settling_band {
-                acc.last_outside_band = Some(t);
-            }
-            acc.samples += 1;
-            acc.sum_sq_error += e.eta1 * e.eta1;
-            acc.last_time = t;
-        }
-    }
-}
-
-impl ChannelSummary {
-    /// Take output `y` into max|y| and the constraint; true when it is outside its bounds.
-    fn observe_output(&mut self, y: f64, corridor: &Corridor) -> bool {
-        self.max_abs_output = self.max_abs_output.max(y.abs());
-        self.margin = self.margin.min((corridor.upper - y).min(y - corridor.lower));
-        let outside = corridor.excludes(y);
-        self.constraint_held &= !outside;
-        outside
     }
 }
