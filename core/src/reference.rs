@@ -3,6 +3,9 @@
 
 use serde::Deserialize;
 
+use pulp::Scalar;
+use pulp::Simd;
+
 use crate::lanes::sin_cos1;
 
 /// y_d, ẏ_d, ÿ_d at one instant (units of the channel: rad or m, per s, per s²).
@@ -11,6 +14,43 @@ pub struct ReferenceSample {
     pub value: f64,
     pub rate: f64,
     pub acceleration: f64,
+}
+
+/// offset + amplitude · sin(ω t + φ), or · cos, as a sine or cosine reference has it (or bound):
+/// one run's (`V = f64`) or, over lanes, W runs' (`pulp::Simd::f64s`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sinusoid<V = f64> {
+    /// Channel units.
+    pub offset: V,
+    /// Channel units.
+    pub amplitude: V,
+    /// rad/s.
+    pub omega: V,
+    /// rad.
+    pub phase: V,
+    /// Its value follows the cosine (else the sine).
+    pub cosine: bool,
+}
+
+impl<V: Copy> Sinusoid<V> {
+    /// ω t + φ (rad) in each lane.
+    #[inline(always)]
+    pub fn lane_argument<S: Simd<f64s = V>>(&self, simd: S, t: V) -> V {
+        simd.add_f64s(simd.mul_f64s(self.omega, t), self.phase)
+    }
+
+    /// y_d, ẏ_d and ÿ_d in each lane from the sine `s` and cosine `c` of the argument: with f the
+    /// sine (f′ = cos) or the cosine (f′ = −sin), offset + a f, a ω f′ and −a ω² f.
+    #[inline(always)]
+    pub fn lane_sample<S: Simd<f64s = V>>(&self, simd: S, s: V, c: V) -> [V; 3] {
+        let (f, slope) = if self.cosine { (c, simd.neg_f64s(s)) } else { (s, c) };
+        let (a, omega) = (self.amplitude, self.omega);
+        [
+            simd.add_f64s(self.offset, simd.mul_f64s(a, f)),
+            simd.mul_f64s(simd.mul_f64s(a, omega), slope),
+            simd.mul_f64s(simd.mul_f64s(simd.mul_f64s(simd.neg_f64s(a), omega), omega), f),
+        ]
+    }
 }
 
 /// A reference trajectory for one channel. In a scenario: `reference = { kind = "...", ... }`.
@@ -95,8 +135,36 @@ impl Reference {
     /// ω t + φ of a sinusoid (rad), whose sine and cosine [`Self::sample_from`] takes; none for
     /// the other kinds.
     pub fn argument(&self, t: f64) -> Option<f64> {
+        self.sinusoid().map(|s| s.lane_argument(Scalar::new(), t))
+    }
+
+    /// Its sinusoid, if it is a sine or a cosine.
+    pub fn sinusoid(&self) -> Option<Sinusoid> {
         match *self {
-            Reference::Sine { omega, phase, .. } | Reference::Cosine { omega, phase, .. } => Some(omega * t + phase),
+            Reference::Sine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            } => Some(Sinusoid {
+                offset,
+                amplitude,
+                omega,
+                phase,
+                cosine: false,
+            }),
+            Reference::Cosine {
+                offset,
+                amplitude,
+                omega,
+                phase,
+            } => Some(Sinusoid {
+                offset,
+                amplitude,
+                omega,
+                phase,
+                cosine: true,
+            }),
             _ => None,
         }
     }
@@ -109,26 +177,15 @@ impl Reference {
                 value,
                 ..Default::default()
             },
-            Reference::Sine {
-                offset,
-                amplitude,
-                omega,
-                ..
-            } => ReferenceSample {
-                value: offset + amplitude * s,
-                rate: amplitude * omega * c,
-                acceleration: -amplitude * omega * omega * s,
-            },
-            Reference::Cosine {
-                offset,
-                amplitude,
-                omega,
-                ..
-            } => ReferenceSample {
-                value: offset + amplitude * c,
-                rate: -amplitude * omega * s,
-                acceleration: -amplitude * omega * omega * c,
-            },
+            Reference::Sine { .. } | Reference::Cosine { .. } => {
+                let sinusoid = self.sinusoid().expect("a sine or a cosine is a sinusoid");
+                let [value, rate, acceleration] = sinusoid.lane_sample(Scalar::new(), s, c);
+                ReferenceSample {
+                    value,
+                    rate,
+                    acceleration,
+                }
+            }
             Reference::Step { from, to, time } => ReferenceSample {
                 value: if t < time { from } else { to },
                 ..Default::default()

@@ -22,7 +22,8 @@ fn paper() -> String {
 /// leave the barrier (SMC-BLF stops), flip or diverge; some draw disturbance noise; and some have
 /// every realism option: rotors that lag, saturate and are noisy, sensors with noise, bias and
 /// delay, a controller whose model is not the plant, a slower control rate, an ideal vehicle
-/// beside a real one.
+/// beside a real one; references of other kinds than their neighbours' (a sine among cosines, a
+/// funnel), and bounds that move.
 fn run(k: u64) -> Scenario {
     let unit = |salt: u64| ((k.wrapping_mul(0x9e37_79b9).wrapping_add(salt * 7919)) % 1000) as f64 / 1000.0;
     let amplitude = match k % 9 {
@@ -62,6 +63,26 @@ fn run(k: u64) -> Scenario {
     }
     if k % 6 == 1 {
         text = text.replace("law = \"smc\"\n", "law = \"smc\"\nideal = true\n");
+    }
+    let altitude = "reference = { kind = \"cosine\", offset = 1.0, amplitude = 0.2, omega = 1.0 }";
+    if k % 8 == 5 {
+        // A sine beside its neighbours' cosines.
+        text = text.replace(
+            altitude,
+            "reference = { kind = \"sine\", offset = 1.0, amplitude = 0.2, omega = 1.3, phase = 1.5 }",
+        );
+    }
+    if k % 8 == 3 {
+        let yaw = "reference = { kind = \"cosine\", amplitude = 0.2, omega = 0.5 }";
+        text = text.replace(
+            yaw,
+            "reference = { kind = \"funnel\", from = 0.2, to = 0.0, rate = 2.0 }",
+        );
+    }
+    if k % 10 == 7 {
+        // A ceiling that comes down: the corridor moves.
+        let bounds = "lower = { kind = \"funnel\", from = 0.5, to = 0.7, rate = 1.0 }\nupper = 1.5";
+        text = text.replace("constraint = 1.40 ", &format!("{bounds}\n# "));
     }
     if k % 2 == 1 {
         text.push_str(&format!(
@@ -114,6 +135,12 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     assert!(
         scenarios.iter().any(|s| !s.channels[Channel::Pitch].sensor.is_ideal()),
         "runs with sensors"
+    );
+    assert!(
+        scenarios
+            .iter()
+            .any(|s| s.channels[Channel::Altitude].constraint.varies()),
+        "runs whose bounds move"
     );
     let refs: Vec<&Scenario> = scenarios.iter().collect();
     let mut widths = vec![];

@@ -5,6 +5,7 @@
 
 use pulp::{Simd, WithSimd};
 
+use super::channels::Channels;
 use super::run::Run;
 use super::vectors::{MAX, StateLanes, Step, gather, lane_of, lanes_set, mask, scatter, states_of};
 use crate::channel::{Channel, PerChannel};
@@ -90,10 +91,11 @@ impl WithSimd for Group {
         let mut attitudes = vec![Attitude::from_angles(simd, [zero; 3]); self.controllers];
         let mut figures = vec![PerChannel::from_fn(|_| ChannelFigures::new(simd)); self.controllers];
         let windows = self.windows(simd);
-        self.sense(simd, &states, &mut attitudes);
-        self.decide(simd, &controllers, &states, &attitudes);
+        let mut channels = self.channels(simd);
+        self.sense(simd, &mut channels, &states, &mut attitudes);
+        self.decide(simd, &channels, &controllers, &states, &attitudes);
         loop {
-            self.observe(simd, &mut figures, &controllers, &states, &windows);
+            self.observe(simd, &channels, &mut figures, &controllers, &states, &windows);
             for run in self.runs.iter_mut().filter(|run| !run.done) {
                 run.summary.observe_but_figures(&run.frame);
                 run.done = run.is_done();
@@ -102,8 +104,8 @@ impl WithSimd for Group {
                 break;
             }
             self.integrate(simd, &plant, &mut states, &attitudes);
-            self.sense(simd, &states, &mut attitudes);
-            self.decide(simd, &controllers, &states, &attitudes);
+            self.sense(simd, &mut channels, &states, &mut attitudes);
+            self.decide(simd, &channels, &controllers, &states, &attitudes);
         }
         let lanes = self.runs.into_iter().enumerate();
         lanes
@@ -184,6 +186,7 @@ impl Group {
     fn decide<S: Simd>(
         &mut self,
         simd: S,
+        channels: &Channels<S>,
         controllers: &[Controller<S>],
         states: &[[S::f64s; 12]],
         attitudes: &[Attitude<S::f64s>],
@@ -199,12 +202,11 @@ impl Group {
             let mut outside = PerChannel::<[bool; MAX]>::default();
             for channel in Channel::ALL {
                 let law = &controller.laws[channel];
-                let reference = |lane: usize| &runs[lane].frame.references[channel];
-                let (value, rate) = (gather::<S>(|l| reference(l).value), gather::<S>(|l| reference(l).rate));
-                let acceleration = gather::<S>(|l| reference(l).acceleration);
+                let now = &channels.now[channel];
+                let [value, rate, acceleration] = now.reference;
                 let barrier = Barrier {
-                    below: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.below),
-                    above: gather::<S>(|lane| runs[lane].frame.corridors[channel].barrier.above),
+                    below: now.below,
+                    above: now.above,
                 };
                 let slope = controller.slope(simd, channel);
                 let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope.lane_value(simd));

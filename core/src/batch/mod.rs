@@ -8,6 +8,7 @@
 //! The lanes cover SMC and SMC-BLF with every realism option ([`covers`]); any other run is
 //! simulated alone.
 
+mod channels;
 mod group;
 mod observe;
 mod run;

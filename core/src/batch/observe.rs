@@ -2,6 +2,7 @@
 
 use pulp::Simd;
 
+use super::channels::Channels;
 use super::group::{Controller, Group, Windows};
 use super::vectors::{MAX, gather, mask};
 use crate::channel::PerChannel;
@@ -28,6 +29,7 @@ impl Group {
     pub fn observe<S: Simd>(
         &self,
         simd: S,
+        channels: &Channels<S>,
         figures: &mut [PerChannel<ChannelFigures<S::f64s>>],
         controllers: &[Controller<S>],
         states: &[[S::f64s; 12]],
@@ -52,9 +54,8 @@ impl Group {
             let (counted, flown) = (mask::<S>(simd, &counted), mask::<S>(simd, &flown));
             for (channel, figures) in figures.iter_mut() {
                 let [y, rate] = lanes::output(x, channel);
-                let reference = |lane: usize| &runs[lane].frame.references[channel];
-                let corridor = |lane: usize| &runs[lane].frame.corridors[channel];
-                let references = [gather::<S>(|l| reference(l).value), gather::<S>(|l| reference(l).rate)];
+                let now = &channels.now[channel];
+                let references = [now.reference[0], now.reference[1]];
                 let slope = controller.slope(simd, channel).lane_value(simd);
                 let e = Errors::lanes(simd, [y, rate], references, slope);
                 let sample = StateSample {
@@ -62,8 +63,8 @@ impl Group {
                     output: y,
                     eta1: e.eta1,
                     sigma: e.sigma,
-                    lower: gather::<S>(|l| corridor(l).lower),
-                    upper: gather::<S>(|l| corridor(l).upper),
+                    lower: now.lower,
+                    upper: now.upper,
                     band: windows.bands[channel],
                 };
                 figures.observe_state(simd, counted, &sample, windows.dt, true);

@@ -1,49 +1,29 @@
-//! What the runs in a group sense at each step: their references, corridors and disturbance,
-//! their vehicles' checks and attitudes over the lanes, and what their controllers see.
+//! What the runs in a group sense at each step: their channels, their vehicles' checks and
+//! attitudes over the lanes, and what their controllers see.
 
 use pulp::Simd;
 
+use super::channels::Channels;
 use super::group::Group;
 use super::vectors::{MAX, gather, lanes_set, scatter, states_of};
-use crate::channel::{Channel, PerChannel};
-use crate::lanes::sin_cos;
 use crate::plant::{Attitude, State, lanes};
 use crate::sensors::Sensors;
 use crate::sim::{DIVERGENCE_LIMIT, FLIP_TILT_COS, check, see};
 
 impl Group {
-    /// References, corridors and disturbance now, and at a control sample the sensors' draw;
-    /// each running vehicle's checks, its state and attitude in lanes, and at a sample what its
-    /// controller sees.
+    /// The channels now ([`Group::sample_channels`]), and at a control sample the sensors' draw;
+    /// each running vehicle's checks and attitude in lanes, and at a sample what its controller
+    /// sees.
     #[inline(always)]
-    pub fn sense<S: Simd>(&mut self, simd: S, states: &[[S::f64s; 12]], attitudes: &mut [Attitude<S::f64s>]) {
-        // The references' sines and cosines over the lanes (for the runs whose are sinusoids).
-        let mut arguments = [PerChannel::<Option<f64>>::default(); MAX];
-        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
-            *arguments = run
-                .references
-                .map(|r| r.signal().and_then(|r| r.argument(run.frame.time)));
-        }
-        let mut trig = [PerChannel::<(f64, f64)>::default(); MAX];
-        for channel in Channel::ALL {
-            if arguments[..self.runs.len()].iter().all(|a| a[channel].is_none()) {
-                continue;
-            }
-            let (s, c) = sin_cos(simd, gather::<S>(|lane| arguments[lane][channel].unwrap_or(0.0)));
-            let (s, c) = (scatter::<S>(s), scatter::<S>(c));
-            for (lane, trig) in trig.iter_mut().enumerate() {
-                trig[channel] = (s[lane], c[lane]);
-            }
-        }
-        for (run, trig) in self.runs.iter_mut().zip(&trig).filter(|(run, _)| !run.done) {
-            let t = run.frame.time;
-            let references = PerChannel::from_fn(|c| {
-                run.references[c]
-                    .signal()
-                    .map_or_else(Default::default, |r| r.sample_from(t, trig[c]))
-            });
-            run.frame.set_channels(references, &run.constraints);
-            run.frame.disturbance = run.disturbance.now();
+    pub fn sense<S: Simd>(
+        &mut self,
+        simd: S,
+        channels: &mut Channels<S>,
+        states: &[[S::f64s; 12]],
+        attitudes: &mut [Attitude<S::f64s>],
+    ) {
+        self.sample_channels(simd, channels);
+        for run in self.runs.iter_mut().filter(|run| !run.done) {
             run.frame.faults.clear();
             let sample = run.is_control_sample();
             run.offsets = run.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
