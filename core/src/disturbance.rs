@@ -1,5 +1,6 @@
 //! Disturbances δ(t) per channel: a sum of a constant, a sinusoid, a gust and seeded noise.
 
+use pulp::{Scalar, Simd};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -44,27 +45,29 @@ pub struct Gust {
 impl Disturbance {
     /// The deterministic part of δ at time `t` (s): everything but the noise.
     pub fn deterministic(&self, t: f64) -> f64 {
-        self.compose(t, self.argument(t).map_or(0.0, sin1))
+        let sine = self.argument(t).map_or(0.0, sin1);
+        self.parts().lane_compose(Scalar::new(), t, sine)
     }
 
     /// ω t + φ: the argument of the sinusoid at `t`, rad; none without a sinusoid (amplitude 0).
     pub fn argument(&self, t: f64) -> Option<f64> {
-        (self.amplitude != 0.0).then_some(self.omega * t + self.phase)
+        (self.amplitude != 0.0).then(|| self.parts().lane_argument(Scalar::new(), t))
     }
 
-    /// The deterministic part of δ at `t` from the sine of [`Self::argument`], taken elsewhere
-    /// (by lanes, for many runs at once).
-    pub fn compose(&self, t: f64, sine: f64) -> f64 {
-        let sine = if self.amplitude == 0.0 {
-            0.0
-        } else {
-            self.amplitude * sine
-        };
-        let gust = match self.gust {
-            Some(g) if t >= g.start && t < g.start + g.duration => g.magnitude,
-            _ => 0.0,
-        };
-        self.constant + sine + gust
+    /// Its deterministic parts as numbers ([`DisturbanceParts`]).
+    pub fn parts(&self) -> DisturbanceParts {
+        let (gust_start, gust_end, gust_magnitude) = self.gust.map_or((f64::INFINITY, f64::INFINITY, 0.0), |g| {
+            (g.start, g.start + g.duration, g.magnitude)
+        });
+        DisturbanceParts {
+            constant: self.constant,
+            amplitude: self.amplitude,
+            omega: self.omega,
+            phase: self.phase,
+            gust_start,
+            gust_end,
+            gust_magnitude,
+        }
     }
 
     /// sup |δ(t)| over all t: what Assumption 1's L_δ must cover for the guarantees to hold.
@@ -79,6 +82,45 @@ impl Disturbance {
         } else {
             (self.amplitude * self.omega).abs()
         }
+    }
+}
+
+/// A disturbance's deterministic parts as numbers: one run's (`V = f64`) or, over lanes, W runs'
+/// (`pulp::Simd::f64s`). The gust is its window [start, end) (s) and magnitude; without one, an
+/// empty window at +∞.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisturbanceParts<V = f64> {
+    pub constant: V,
+    pub amplitude: V,
+    /// rad/s.
+    pub omega: V,
+    /// rad.
+    pub phase: V,
+    pub gust_start: V,
+    pub gust_end: V,
+    pub gust_magnitude: V,
+}
+
+impl<V: Copy> DisturbanceParts<V> {
+    /// ω t + φ (rad) in each lane.
+    #[inline(always)]
+    pub fn lane_argument<S: Simd<f64s = V>>(&self, simd: S, t: V) -> V {
+        simd.add_f64s(simd.mul_f64s(self.omega, t), self.phase)
+    }
+
+    /// constant + amplitude · `sine` (none where the amplitude is 0) + the gust at `t`, in each
+    /// lane.
+    #[inline(always)]
+    pub fn lane_compose<S: Simd<f64s = V>>(&self, simd: S, t: V, sine: V) -> V {
+        let zero = simd.splat_f64s(0.0);
+        let wave = simd.mul_f64s(self.amplitude, sine);
+        let wave = simd.select_f64s(simd.equal_f64s(self.amplitude, zero), zero, wave);
+        let gusting = simd.and_m64s(
+            simd.not_m64s(simd.less_than_f64s(t, self.gust_start)),
+            simd.less_than_f64s(t, self.gust_end),
+        );
+        let gust = simd.select_f64s(gusting, self.gust_magnitude, zero);
+        simd.add_f64s(simd.add_f64s(self.constant, wave), gust)
     }
 }
 
@@ -123,32 +165,30 @@ impl DisturbanceSource {
     /// evaluated once and shared by every controller's plant. Then moves to `t + dt` and draws
     /// the noise held over the next step.
     pub fn step(&mut self, t: f64, dt: f64) -> StepDisturbance {
-        let sines = self
-            .arguments(t, dt)
-            .map(|arguments| arguments.map(|a| a.map_or(0.0, sin1)));
-        self.step_from(t, dt, sines)
-    }
-
-    /// Each channel's [`Disturbance::argument`] at the step's middle and end.
-    pub fn arguments(&self, t: f64, dt: f64) -> [PerChannel<Option<f64>>; 2] {
-        [StagePoint::Middle, StagePoint::End].map(|point| self.channels.map(|c| c.argument(point.time(t, dt))))
-    }
-
-    /// [`Self::step`] with the sines of [`Self::arguments`] taken elsewhere (by lanes).
-    pub fn step_from(&mut self, t: f64, dt: f64, [middle, end]: [PerChannel<f64>; 2]) -> StepDisturbance {
-        let at = |point: StagePoint, sines: PerChannel<f64>| {
-            PerChannel::from_fn(|c| self.channels[c].compose(point.time(t, dt), sines[c]))
-        };
-        let (middle, end) = (at(StagePoint::Middle, middle), at(StagePoint::End, end));
-        let held = |values: PerChannel<f64>| PerChannel::from_fn(|c| values[c] + self.held_noise[c]);
+        let at = |point: StagePoint| PerChannel::from_fn(|c| self.channels[c].deterministic(point.time(t, dt)));
+        let (middle, end) = (at(StagePoint::Middle), at(StagePoint::End));
+        let noise = self.take_noise();
+        let held = |values: PerChannel<f64>| PerChannel::from_fn(|c| values[c] + noise[c]);
         let step = StepDisturbance {
             start: held(self.deterministic),
             middle: held(middle),
             end: held(end),
         };
         self.deterministic = end;
-        self.draw_noise();
         step
+    }
+
+    /// Each channel's disturbance.
+    pub fn channels(&self) -> &PerChannel<Disturbance> {
+        &self.channels
+    }
+
+    /// The noise held over the current step, per channel; then the next step's is drawn (as
+    /// [`Self::step`] does; runs in lanes compose the rest over the lanes).
+    pub fn take_noise(&mut self) -> PerChannel<f64> {
+        let held = self.held_noise;
+        self.draw_noise();
+        held
     }
 
     fn draw_noise(&mut self) {

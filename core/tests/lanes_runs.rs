@@ -23,7 +23,7 @@ fn paper() -> String {
 /// every realism option: rotors that lag, saturate and are noisy, sensors with noise, bias and
 /// delay, a controller whose model is not the plant, a slower control rate, an ideal vehicle
 /// beside a real one; references of other kinds than their neighbours' (a sine among cosines, a
-/// funnel), and bounds that move.
+/// funnel), a gust, and bounds that move.
 fn run(k: u64) -> Scenario {
     let unit = |salt: u64| ((k.wrapping_mul(0x9e37_79b9).wrapping_add(salt * 7919)) % 1000) as f64 / 1000.0;
     let amplitude = match k % 9 {
@@ -78,6 +78,12 @@ fn run(k: u64) -> Scenario {
             yaw,
             "reference = { kind = \"funnel\", from = 0.2, to = 0.0, rate = 2.0 }",
         );
+    }
+    if k % 7 == 5 {
+        // A constant push and a gust on the altitude, beside neighbours without.
+        let altitude = "disturbance = { amplitude = 1.0, omega = 1.0 }                                # m/s²";
+        let gust = "disturbance = { constant = 0.3, amplitude = 0.5, omega = 2.0, gust = { start = 0.4, duration = 0.3, magnitude = -0.8 } }";
+        text = text.replace(altitude, gust);
     }
     if k % 10 == 7 {
         // A ceiling that comes down: the corridor moves.

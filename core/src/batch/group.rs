@@ -6,12 +6,12 @@
 use pulp::{Simd, WithSimd};
 
 use super::channels::Channels;
+use super::disturbances::Disturbances;
 use super::run::Run;
 use super::vectors::{MAX, StateLanes, Step, gather, lane_of, lanes_set, mask, scatter, states_of};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw, Slope};
-use crate::integrate::{StagePoint, rk4_step_of};
-use crate::lanes::sin_cos;
+use crate::integrate::rk4_step_of;
 use crate::motors::MotorNoise;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
 use crate::scenario::Scenario;
@@ -92,6 +92,7 @@ impl WithSimd for Group {
         let mut figures = vec![PerChannel::from_fn(|_| ChannelFigures::new(simd)); self.controllers];
         let windows = self.windows(simd);
         let mut channels = self.channels(simd);
+        let mut disturbances = self.disturbances(simd);
         self.sense(simd, &mut channels, &states, &mut attitudes);
         self.decide(simd, &channels, &controllers, &states, &attitudes);
         loop {
@@ -103,7 +104,7 @@ impl WithSimd for Group {
             if self.runs.iter().all(|run| run.done) {
                 break;
             }
-            self.integrate(simd, &plant, &mut states, &attitudes);
+            self.integrate(simd, &plant, &mut disturbances, &mut states, &attitudes);
             self.sense(simd, &mut channels, &states, &mut attitudes);
             self.decide(simd, &channels, &controllers, &states, &attitudes);
         }
@@ -243,39 +244,15 @@ impl Group {
         &mut self,
         simd: S,
         plant: &Coefficients<S::f64s>,
+        disturbances: &mut Disturbances<S>,
         states: &mut [[S::f64s; 12]],
         attitudes: &[Attitude<S::f64s>],
     ) {
-        // The disturbances' sines at the step's middle and end, over the lanes.
-        let mut arguments = [[PerChannel::<Option<f64>>::default(); 2]; MAX];
-        for (arguments, run) in arguments.iter_mut().zip(&self.runs) {
-            *arguments = run.disturbance.arguments(run.frame.time, run.dt);
-        }
-        let mut sines = [[PerChannel::<f64>::default(); 2]; MAX];
-        for point in 0..2 {
-            for channel in Channel::ALL {
-                let (s, _) = sin_cos(simd, gather::<S>(|lane| arguments[lane][point][channel].unwrap_or(0.0)));
-                let s = scatter::<S>(s);
-                for (lane, sines) in sines.iter_mut().enumerate() {
-                    sines[point][channel] = s[lane];
-                }
-            }
-        }
-        let mut steps = [None; MAX];
+        let points = self.disturb(simd, disturbances);
         let mut noise = [[0.0; 4]; MAX];
-        for (((step, noise), run), sines) in steps.iter_mut().zip(&mut noise).zip(&mut self.runs).zip(sines) {
-            if !run.done {
-                let (t, dt) = (run.frame.time, run.dt);
-                *step = Some(run.disturbance.step_from(t, dt, sines));
-                *noise = run.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
-            }
+        for (noise, run) in noise.iter_mut().zip(&mut self.runs).filter(|(_, run)| !run.done) {
+            *noise = run.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
         }
-        let disturbance = |point| {
-            PerChannel::from_fn(|channel| {
-                gather::<S>(|lane| steps[lane].as_ref().map_or(0.0, |step| step.at(point)[channel]))
-            })
-        };
-        let points = [StagePoint::Start, StagePoint::Middle, StagePoint::End].map(disturbance);
         let dt = self.runs[0].dt;
         for (c, (x, sensed)) in states.iter_mut().zip(attitudes).enumerate() {
             let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];

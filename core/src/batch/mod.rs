@@ -9,6 +9,7 @@
 //! simulated alone.
 
 mod channels;
+mod disturbances;
 mod group;
 mod observe;
 mod run;
