@@ -182,7 +182,7 @@ impl Group {
     }
 
     /// At a control sample, each running vehicle's command from its law, in lanes, realised by
-    /// its rotors; then, at every step, its rotors into its frame.
+    /// its rotors (their speeds are not reported into the frames: only a recording shows them).
     #[inline(always)]
     fn decide<S: Simd>(
         &mut self,
@@ -218,22 +218,13 @@ impl Group {
                 errors[channel] = scatter::<S>(e.eta1);
                 outside[channel] = lanes_set(simd, out);
             }
-            for (lane, run) in self.runs.iter_mut().enumerate() {
-                if run.done || run.vehicles[c].stopped {
-                    continue;
+            let flying = self.runs.iter_mut().enumerate();
+            for (lane, run) in flying.filter(|(_, run)| !run.done && !run.vehicles[c].stopped && run.is_control_sample()) {
+                let command = Inputs::from_channels(inputs.map(|u| u[lane]));
+                if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
+                    run.frame.controllers[c].state = states_of::<S>(truth)[lane];
+                    run.stop(c, fault);
                 }
-                if run.is_control_sample() {
-                    let command = Inputs::from_channels(inputs.map(|u| u[lane]));
-                    if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
-                        run.frame.controllers[c].state = states_of::<S>(truth)[lane];
-                        run.stop(c, fault);
-                        continue;
-                    }
-                }
-                let vehicle = &mut run.vehicles[c];
-                vehicle
-                    .rotors
-                    .report(&run.vehicle, vehicle.exact, &mut run.frame.controllers[c]);
             }
         }
     }
