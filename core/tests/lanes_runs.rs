@@ -1,7 +1,7 @@
 //! Runs stepped in SIMD lanes: each run's summary is the one it has alone, bit for bit, at every
 //! lane width the CPU has, whatever its neighbours do (vehicles, gains, initial states and
 //! disturbances of their own, every realism option, barrier faults, flips and divergence in
-//! other lanes, a group short of its lanes), and runs the lanes do not cover are simulated alone
+//! other lanes, a group short of its lanes, whole groups of exact vehicles), and runs the lanes do not cover are simulated alone
 //! in their place.
 
 use std::path::Path;
@@ -114,6 +114,9 @@ fn json(summary: &quadviz_core::summary::Summary) -> String {
 #[test]
 fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     let mut scenarios: Vec<Scenario> = (0..37).map(run).collect();
+    // Then runs without [motors], so that whole groups fly exact vehicles (the model the plant,
+    // ideal rotors: their rotors go over the lanes), some of them clamping rotors or faulting.
+    scenarios.extend((40..72).step_by(2).map(run));
     // One the lanes do not cover, between covered ones, and one of other steps.
     let pid = paper().replace("law = \"smc\"", "law = \"pid\"");
     scenarios.insert(5, Scenario::parse(&pid, Path::new("pid.toml")).expect("valid"));
@@ -148,6 +151,11 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
             .any(|s| s.channels[Channel::Altitude].constraint.varies()),
         "runs whose bounds move"
     );
+    let clamped = alone
+        .iter()
+        .filter(|s| s.contains("\"clamped_steps\":") && !s.contains("\"clamped_steps\":0,"))
+        .count();
+    assert!(clamped > 0, "runs whose rotors clamp");
     let refs: Vec<&Scenario> = scenarios.iter().collect();
     let mut widths = vec![];
     for width in [1, 4, 8] {

@@ -5,15 +5,15 @@
 
 use pulp::{Simd, WithSimd};
 
-use super::channels::Channels;
 use super::disturbances::Disturbances;
+use super::rotors::ExactRotors;
 use super::run::Run;
-use super::vectors::{MAX, StateLanes, Step, gather, lane_of, lanes_set, mask, scatter, states_of};
+use super::vectors::{MAX, StateLanes, Step, gather, lane_of, mask};
 use crate::channel::{Channel, PerChannel};
-use crate::control::{Barrier, Errors, Gains, SlidingLaw, Slope};
+use crate::control::{Gains, SlidingLaw, Slope};
 use crate::integrate::rk4_step_of;
 use crate::motors::MotorNoise;
-use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle, lanes};
+use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::scenario::Scenario;
 use crate::summary::{ChannelFigures, Summary};
 
@@ -47,8 +47,8 @@ pub(super) struct Windows<V> {
 /// One controller over the lanes: the coefficients of the vehicle it believes in, and its law
 /// on each channel.
 pub(super) struct Controller<S: Simd> {
-    model: Coefficients<S::f64s>,
-    laws: PerChannel<SlidingLaw<S::f64s>>,
+    pub model: Coefficients<S::f64s>,
+    pub laws: PerChannel<SlidingLaw<S::f64s>>,
 }
 
 impl<S: Simd> Controller<S> {
@@ -93,8 +93,9 @@ impl WithSimd for Group {
         let windows = self.windows(simd);
         let mut channels = self.channels(simd);
         let mut disturbances = self.disturbances(simd);
+        let mut rotors: Vec<_> = (0..self.controllers).map(|c| self.exact_rotors(simd, c)).collect();
         self.sense(simd, &mut channels, &states, &mut attitudes);
-        self.decide(simd, &channels, &controllers, &states, &attitudes);
+        self.decide(simd, &channels, &controllers, &mut rotors, &states, &attitudes);
         loop {
             self.observe(simd, &channels, &mut figures, &controllers, &states, &windows);
             for run in self.runs.iter_mut().filter(|run| !run.done) {
@@ -104,9 +105,9 @@ impl WithSimd for Group {
             if self.runs.iter().all(|run| run.done) {
                 break;
             }
-            self.integrate(simd, &plant, &mut disturbances, &mut states, &attitudes);
+            self.integrate(simd, &plant, &mut disturbances, &rotors, &mut states, &attitudes);
             self.sense(simd, &mut channels, &states, &mut attitudes);
-            self.decide(simd, &channels, &controllers, &states, &attitudes);
+            self.decide(simd, &channels, &controllers, &mut rotors, &states, &attitudes);
         }
         let lanes = self.runs.into_iter().enumerate();
         lanes
@@ -181,54 +182,6 @@ impl Group {
         lanes
     }
 
-    /// At a control sample, each running vehicle's command from its law, in lanes, realised by
-    /// its rotors (their speeds are not reported into the frames: only a recording shows them).
-    #[inline(always)]
-    fn decide<S: Simd>(
-        &mut self,
-        simd: S,
-        channels: &Channels<S>,
-        controllers: &[Controller<S>],
-        states: &[[S::f64s; 12]],
-        attitudes: &[Attitude<S::f64s>],
-    ) {
-        for (c, ((controller, x), attitude)) in controllers.iter().zip(states).zip(attitudes).enumerate() {
-            let truth = x;
-            let (x, attitude) = self.seen::<S>(c, x, attitude);
-            let runs = &self.runs;
-            let controller_omega_r = gather::<S>(|lane| runs[lane].vehicles[c].rotors.controller_omega_r);
-            let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
-            let mut inputs = PerChannel::<[f64; MAX]>::default();
-            let mut errors = PerChannel::<[f64; MAX]>::default();
-            let mut outside = PerChannel::<[bool; MAX]>::default();
-            for channel in Channel::ALL {
-                let law = &controller.laws[channel];
-                let now = &channels.now[channel];
-                let [value, rate, acceleration] = now.reference;
-                let barrier = Barrier {
-                    below: now.below,
-                    above: now.above,
-                };
-                let slope = controller.slope(simd, channel);
-                let e = Errors::lanes(simd, lanes::output(&x, channel), [value, rate], slope.lane_value(simd));
-                let f = controller.model.lane_drift(simd, channel, rates, controller_omega_r);
-                let g = controller.model.lane_input_gain(simd, channel, &attitude);
-                let (u, out) = law.lane_input(simd, &e, &slope, [f, g, acceleration], &barrier);
-                inputs[channel] = scatter::<S>(u);
-                errors[channel] = scatter::<S>(e.eta1);
-                outside[channel] = lanes_set(simd, out);
-            }
-            let flying = self.runs.iter_mut().enumerate();
-            for (lane, run) in flying.filter(|(_, run)| !run.done && !run.vehicles[c].stopped && run.is_control_sample()) {
-                let command = Inputs::from_channels(inputs.map(|u| u[lane]));
-                if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
-                    run.frame.controllers[c].state = states_of::<S>(truth)[lane];
-                    run.stop(c, fault);
-                }
-            }
-        }
-    }
-
     /// Each running plant over one step with what its rotors give, in lanes; then the next step.
     #[inline(always)]
     fn integrate<S: Simd>(
@@ -236,6 +189,7 @@ impl Group {
         simd: S,
         plant: &Coefficients<S::f64s>,
         disturbances: &mut Disturbances<S>,
+        rotors: &[Option<ExactRotors<S::f64s>>],
         states: &mut [[S::f64s; 12]],
         attitudes: &[Attitude<S::f64s>],
     ) {
@@ -245,22 +199,11 @@ impl Group {
             *noise = run.motor_noise.as_mut().map_or([0.0; 4], MotorNoise::draw);
         }
         let dt = self.runs[0].dt;
-        for (c, (x, sensed)) in states.iter_mut().zip(attitudes).enumerate() {
-            let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
-            for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(&noise) {
-                let vehicle = &mut run.vehicles[c];
-                if !run.done && !vehicle.stopped {
-                    *held = vehicle.rotors.held(vehicle.exact, &run.vehicle, run.dt, noise);
-                }
-            }
-            let mut inputs = [[simd.splat_f64s(0.0); 4]; 3];
-            let mut omega_r = [simd.splat_f64s(0.0); 3];
-            for point in 0..3 {
-                for (k, input) in inputs[point].iter_mut().enumerate() {
-                    *input = gather::<S>(|lane| held[lane][point].0.as_array()[k]);
-                }
-                omega_r[point] = gather::<S>(|lane| held[lane][point].1);
-            }
+        for (c, ((x, sensed), exact)) in states.iter_mut().zip(attitudes).zip(rotors).enumerate() {
+            let (inputs, omega_r) = match exact {
+                Some(exact) => ([exact.applied; 3], [exact.omega_r; 3]),
+                None => self.held(simd, c, &noise),
+            };
             let step = Step {
                 simd,
                 coefficients: plant,
@@ -284,5 +227,27 @@ impl Group {
             run.frame.step += 1;
             run.frame.time = run.frame.step as f64 * run.dt;
         }
+    }
+
+    /// What each running run's rotors of controller `c` give its plant at the step's start,
+    /// middle and end (`noise`: each run's rotor noise), in lanes.
+    #[inline(always)]
+    fn held<S: Simd>(&mut self, simd: S, c: usize, noise: &[[f64; 4]; MAX]) -> ([[S::f64s; 4]; 3], [S::f64s; 3]) {
+        let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
+        for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(noise) {
+            let vehicle = &mut run.vehicles[c];
+            if !run.done && !vehicle.stopped {
+                *held = vehicle.rotors.held(vehicle.exact, &run.vehicle, run.dt, noise);
+            }
+        }
+        let mut inputs = [[simd.splat_f64s(0.0); 4]; 3];
+        let mut omega_r = [simd.splat_f64s(0.0); 3];
+        for point in 0..3 {
+            for (k, input) in inputs[point].iter_mut().enumerate() {
+                *input = gather::<S>(|lane| held[lane][point].0.as_array()[k]);
+            }
+            omega_r[point] = gather::<S>(|lane| held[lane][point].1);
+        }
+        (inputs, omega_r)
     }
 }

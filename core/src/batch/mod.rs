@@ -9,9 +9,11 @@
 //! simulated alone.
 
 mod channels;
+mod decide;
 mod disturbances;
 mod group;
 mod observe;
+mod rotors;
 mod run;
 mod sense;
 mod vectors;

@@ -1,5 +1,7 @@
 //! The rotor mixer, eqs. 7–10: inputs U1..U4 from rotor speeds, and its inverse.
 
+use pulp::{Scalar, Simd};
+
 use super::{Inputs, Vehicle};
 
 /// Rotor speeds from the mixer, with how many rotors had to be clamped at Ω = 0.
@@ -14,8 +16,7 @@ pub struct RotorSpeeds {
 impl RotorSpeeds {
     /// The gyroscopic rotor speed Ωr = −Ω1 + Ω2 − Ω3 + Ω4, rad/s.
     pub fn residual(&self) -> f64 {
-        let [w1, w2, w3, w4] = self.speeds;
-        -w1 + w2 - w3 + w4
+        lane_residual(Scalar::new(), self.speeds)
     }
 }
 
@@ -38,29 +39,63 @@ impl Vehicle {
     /// Ω1²..Ω4² (rad²/s²) that realise `u`, eqs. 7–10 inverted: linear in `u`, and negative
     /// where no rotor speed can realise it.
     pub fn rotor_speeds_squared(&self, u: &Inputs) -> [f64; 4] {
-        let (b, d) = (self.thrust_coefficient, self.drag_coefficient);
-        let [u1, u2, u3, u4] = u.as_array();
-        let thrust = u1 / (4.0 * b);
-        let (roll, pitch, yaw) = (u2 / (2.0 * b), u3 / (2.0 * b), u4 / (4.0 * d));
-        [
-            thrust + pitch - yaw,
-            thrust - roll + yaw,
-            thrust - pitch - yaw,
-            thrust + roll + yaw,
-        ]
+        let coefficients = [self.thrust_coefficient, self.drag_coefficient];
+        lane_rotor_speeds_squared(Scalar::new(), coefficients, u.as_array())
     }
 
     /// The inputs U1..U4 that rotor speeds Ω1..Ω4 (rad/s) produce, eqs. 7–10.
     pub fn inputs_from_rotor_speeds(&self, speeds: &[f64; 4]) -> Inputs {
-        let [w1, w2, w3, w4] = speeds.map(|w| w * w);
-        let (b, d) = (self.thrust_coefficient, self.drag_coefficient);
-        Inputs::new(
-            b * (w1 + w2 + w3 + w4),
-            b * (w4 - w2),
-            b * (w1 - w3),
-            d * (-w1 + w2 - w3 + w4),
-        )
+        let coefficients = [self.thrust_coefficient, self.drag_coefficient];
+        let [u1, u2, u3, u4] = lane_inputs_from_rotor_speeds(Scalar::new(), coefficients, *speeds);
+        Inputs::new(u1, u2, u3, u4)
     }
+}
+
+/// Ωr = −Ω1 + Ω2 − Ω3 + Ω4 (rad/s) in each lane.
+#[inline(always)]
+pub fn lane_residual<S: Simd>(simd: S, [w1, w2, w3, w4]: [S::f64s; 4]) -> S::f64s {
+    simd.add_f64s(simd.sub_f64s(simd.add_f64s(simd.neg_f64s(w1), w2), w3), w4)
+}
+
+/// Ω1²..Ω4² that realise U1..U4 (eqs. 7–10 inverted) in each lane, for thrust and drag
+/// coefficients `[b, d]`.
+#[inline(always)]
+pub fn lane_rotor_speeds_squared<S: Simd>(
+    simd: S,
+    [b, d]: [S::f64s; 2],
+    [u1, u2, u3, u4]: [S::f64s; 4],
+) -> [S::f64s; 4] {
+    let (two, four) = (simd.splat_f64s(2.0), simd.splat_f64s(4.0));
+    let thrust = simd.div_f64s(u1, simd.mul_f64s(four, b));
+    let roll = simd.div_f64s(u2, simd.mul_f64s(two, b));
+    let pitch = simd.div_f64s(u3, simd.mul_f64s(two, b));
+    let yaw = simd.div_f64s(u4, simd.mul_f64s(four, d));
+    [
+        simd.sub_f64s(simd.add_f64s(thrust, pitch), yaw),
+        simd.add_f64s(simd.sub_f64s(thrust, roll), yaw),
+        simd.sub_f64s(simd.sub_f64s(thrust, pitch), yaw),
+        simd.add_f64s(simd.add_f64s(thrust, roll), yaw),
+    ]
+}
+
+/// U1..U4 from rotor speeds Ω1..Ω4 (eqs. 7–10) in each lane, for coefficients `[b, d]`.
+#[inline(always)]
+pub fn lane_inputs_from_rotor_speeds<S: Simd>(simd: S, [b, d]: [S::f64s; 2], speeds: [S::f64s; 4]) -> [S::f64s; 4] {
+    let [w1, w2, w3, w4] = speeds;
+    let [w1, w2, w3, w4] = [
+        simd.mul_f64s(w1, w1),
+        simd.mul_f64s(w2, w2),
+        simd.mul_f64s(w3, w3),
+        simd.mul_f64s(w4, w4),
+    ];
+    let sum = simd.add_f64s(simd.add_f64s(simd.add_f64s(w1, w2), w3), w4);
+    let yaw = simd.add_f64s(simd.sub_f64s(simd.add_f64s(simd.neg_f64s(w1), w2), w3), w4);
+    [
+        simd.mul_f64s(b, sum),
+        simd.mul_f64s(b, simd.sub_f64s(w4, w2)),
+        simd.mul_f64s(b, simd.sub_f64s(w1, w3)),
+        simd.mul_f64s(d, yaw),
+    ]
 }
 
 #[cfg(test)]

@@ -11,8 +11,9 @@ mod preset;
 mod state;
 
 pub use attitude::Attitude;
-pub use mixer::RotorSpeeds;
+pub use mixer::{RotorSpeeds, lane_inputs_from_rotor_speeds, lane_residual, lane_rotor_speeds_squared};
 pub use preset::Preset;
+pub(crate) use state::input_index;
 pub use state::{Inputs, State};
 
 use pulp::Scalar;

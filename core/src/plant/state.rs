@@ -166,7 +166,7 @@ impl Inputs {
 }
 
 /// Index of the input a channel's law sets, in U1..U4.
-pub(super) fn input_index(channel: Channel) -> usize {
+pub(crate) fn input_index(channel: Channel) -> usize {
     match channel {
         Channel::Altitude => 0,
         Channel::Roll => 1,
