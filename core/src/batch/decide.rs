@@ -63,34 +63,24 @@ impl Group {
                 let finite = simd.less_than_f64s(simd.abs_f64s(u), infinite);
                 sound = simd.and_m64s(sound, simd.and_m64s(finite, simd.not_m64s(out)));
             }
-            // Not `Option::map`: a closure's body is compiled outside the lanes' target
-            // features, where each SIMD operation is a call (measured: 9.4 against 3.6 M
-            // controller-steps/s at 4 lanes).
-            #[expect(clippy::manual_map, reason = "SIMD operations inside a closure are not inlined")]
-            let clamped = match &mut rotors[c] {
-                Some(exact) => Some(scatter::<S>(exact.apply(simd, sound, commands))),
-                None => None,
-            };
+            let exact = rotors[c].is_some();
+            if let Some(exact) = &mut rotors[c] {
+                exact.apply(simd, sound, commands);
+            }
             let sound = lanes_set(simd, sound);
+            // The lanes the exact rotors took need nothing per run; the others' commands are
+            // realised (or found unsound) per run.
+            let alone: [bool; MAX] = std::array::from_fn(|lane| sampling[lane] && !(exact && sound[lane]));
+            if !alone.iter().any(|a| *a) {
+                continue;
+            }
             let mut each = [[0.0; MAX]; 4];
             for (each, command) in each.iter_mut().zip(commands) {
                 *each = scatter::<S>(command);
             }
-            let commands = each;
-            let flying = self.runs.iter_mut().enumerate().filter(|(lane, _)| sampling[*lane]);
-            for (lane, run) in flying {
-                let command = Inputs::new(
-                    commands[0][lane],
-                    commands[1][lane],
-                    commands[2][lane],
-                    commands[3][lane],
-                );
-                if let (Some(clamped), true) = (&clamped, sound[lane]) {
-                    // Realised over the lanes: the frame takes what the summary reads.
-                    let frame = &mut run.frame.controllers[c];
-                    frame.command = command;
-                    frame.clamped = clamped[lane] as u32;
-                } else if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
+            for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
+                let command = Inputs::new(each[0][lane], each[1][lane], each[2][lane], each[3][lane]);
+                if let Err(fault) = run.command(c, errors.map(|e| e[lane]), outside.map(|o| o[lane]), &command) {
                     run.frame.controllers[c].state = states_of::<S>(truth)[lane];
                     run.stop(c, fault);
                 }

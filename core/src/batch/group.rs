@@ -8,14 +8,14 @@ use pulp::{Simd, WithSimd};
 use super::disturbances::Disturbances;
 use super::rotors::ExactRotors;
 use super::run::Run;
-use super::vectors::{MAX, StateLanes, Step, gather, lane_of, mask};
+use super::vectors::{MAX, StateLanes, Step, gather, mask};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Gains, SlidingLaw, Slope};
 use crate::integrate::rk4_step_of;
 use crate::motors::MotorNoise;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::scenario::Scenario;
-use crate::summary::{ChannelFigures, Summary};
+use crate::summary::Summary;
 
 /// Runs that can share lanes ([`super::key`]), as many as there are lanes.
 pub(super) struct Group {
@@ -89,7 +89,7 @@ impl WithSimd for Group {
             })
             .collect();
         let mut attitudes = vec![Attitude::from_angles(simd, [zero; 3]); self.controllers];
-        let mut figures = vec![PerChannel::from_fn(|_| ChannelFigures::new(simd)); self.controllers];
+        let mut kept = self.kept(simd);
         let windows = self.windows(simd);
         let mut channels = self.channels(simd);
         let mut disturbances = self.disturbances(simd);
@@ -97,9 +97,8 @@ impl WithSimd for Group {
         self.sense(simd, &mut channels, &states, &mut attitudes);
         self.decide(simd, &channels, &controllers, &mut rotors, &states, &attitudes);
         loop {
-            self.observe(simd, &channels, &mut figures, &controllers, &states, &windows);
+            self.observe(simd, &channels, &mut kept, &controllers, &rotors, &states, &windows);
             for run in self.runs.iter_mut().filter(|run| !run.done) {
-                run.summary.observe_but_figures(&run.frame);
                 run.done = run.is_done();
             }
             if self.runs.iter().all(|run| run.done) {
@@ -112,9 +111,7 @@ impl WithSimd for Group {
         let lanes = self.runs.into_iter().enumerate();
         lanes
             .map(|(lane, mut run)| {
-                for (c, figures) in figures.iter().enumerate() {
-                    run.summary.set_figures(c, figures.map(|f| lane_of::<S>(&f, lane)));
-                }
+                run.summary.keep(run.frame.time, kept.iter().map(|k| k.lane::<S>(lane)));
                 run.summary.finish(false)
             })
             .collect()

@@ -20,6 +20,9 @@ pub(super) struct ExactRotors<V> {
     pub omega_r: V,
     /// The Ωr of the speeds last commanded, for the controller's next sample, rad/s.
     pub controller_omega_r: V,
+    /// The last command U1..U4, and how many rotors it clamped at Ω = 0.
+    pub command: [V; 4],
+    pub clamped: V,
 }
 
 impl Group {
@@ -38,15 +41,16 @@ impl Group {
             applied: [zero; 4],
             omega_r: zero,
             controller_omega_r: zero,
+            command: [zero; 4],
+            clamped: zero,
         })
     }
 }
 
 impl<V: Copy> ExactRotors<V> {
-    /// Realise U1..U4 `inputs` in the lanes of `flown`; returns how many rotors clamped at Ω = 0
-    /// in each lane.
+    /// Realise U1..U4 `inputs` in the lanes of `flown`.
     #[inline(always)]
-    pub fn apply<S: Simd<f64s = V>>(&mut self, simd: S, flown: S::m64s, inputs: [V; 4]) -> V {
+    pub fn apply<S: Simd<f64s = V>>(&mut self, simd: S, flown: S::m64s, inputs: [V; 4]) {
         let (zero, one) = (simd.splat_f64s(0.0), simd.splat_f64s(1.0));
         let squared = lane_rotor_speeds_squared(simd, self.coefficients, inputs);
         let mut speeds = squared;
@@ -64,10 +68,11 @@ impl<V: Copy> ExactRotors<V> {
         for k in 0..4 {
             let applied = simd.select_f64s(none, inputs[k], mixed[k]);
             self.applied[k] = simd.select_f64s(flown, applied, self.applied[k]);
+            self.command[k] = simd.select_f64s(flown, inputs[k], self.command[k]);
         }
+        self.clamped = simd.select_f64s(flown, clamped, self.clamped);
         self.omega_r = simd.select_f64s(flown, lane_residual(simd, speeds), self.omega_r);
         let commanded = lane_residual(simd, limited);
         self.controller_omega_r = simd.select_f64s(flown, commanded, self.controller_omega_r);
-        clamped
     }
 }

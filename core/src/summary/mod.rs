@@ -6,10 +6,12 @@ mod filter;
 mod position;
 mod sample;
 mod table;
+mod tally;
 
 pub use figures::{ChannelFigures, StateSample};
 pub use filter::FilterSummary;
 pub use position::PositionSummary;
+pub use tally::{Moment, Tally};
 
 use pulp::Scalar;
 use serde::Serialize;
@@ -17,7 +19,7 @@ use serde::Serialize;
 use crate::channel::PerChannel;
 use crate::control::{Controller, FilterTotals, Surface};
 use crate::scenario::{PositionBox, Scenario};
-use crate::sim::Frame;
+use crate::sim::{Fault, Frame};
 use position::PositionAccumulator;
 use sample::Sample;
 
@@ -113,26 +115,17 @@ pub struct Summary {
     pub steady_from: f64,
 }
 
-/// A controller's samples of its state over the run: how many, and when.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct Span {
-    samples: u64,
-    first_time: f64,
-    /// The last sample of the state, and of the input (one step earlier at a fault: no input is
-    /// computed from the state that faulted), s.
-    last_time: f64,
-    last_input_time: f64,
-}
-
 /// A summary being accumulated, frame by frame.
 pub struct SummaryBuilder {
     /// The figures that are final as they are observed (maxima, times); the rest is derived
     /// from the accumulators by [`Self::finish`].
     summary: Summary,
-    spans: Vec<Span>,
-    /// Each controller's channels' running figures (unless its caller keeps them in lanes:
-    /// [`Self::observe_but_figures`]).
+    /// Each controller's tally and its channels' running figures (or, for runs in lanes, what
+    /// they kept: [`Self::keep`]).
+    tallies: Vec<Tally<f64>>,
     figures: Vec<PerChannel<ChannelFigures<f64>>>,
+    /// The settling bands on |η1| per channel, channel units.
+    bands: PerChannel<f64>,
     positions: Vec<PositionAccumulator>,
     /// The box `[position]` reports against.
     position_box: Option<PositionBox>,
@@ -155,6 +148,7 @@ struct Declared {
 
 impl SummaryBuilder {
     pub fn new(scenario: &Scenario) -> Self {
+        let bands = PerChannel::from_fn(|c| scenario.metrics.settling_band * scenario.channels[c].narrowest_barrier);
         let declared: Vec<Box<dyn Controller>> = scenario.controllers.iter().map(|c| c.design.build()).collect();
         let controllers = scenario
             .controllers
@@ -178,7 +172,7 @@ impl SummaryBuilder {
                         reaching_time: None,
                         reaching_bound: None,
                         settling_time: None,
-                        settling_band: scenario.metrics.settling_band * c.narrowest_barrier,
+                        settling_band: bands[channel],
                         rms_error: 0.0,
                         chattering: 0.0,
                         steady_chattering: 0.0,
@@ -204,7 +198,8 @@ impl SummaryBuilder {
                 controllers,
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
-            spans: vec![Span::default(); scenario.controllers.len()],
+            tallies: vec![Tally::new(Scalar::new()); scenario.controllers.len()],
+            bands,
             figures: vec![PerChannel::from_fn(|_| ChannelFigures::new(Scalar::new())); scenario.controllers.len()],
             positions: vec![PositionAccumulator::default(); scenario.controllers.len()],
             position_box: scenario.position.as_ref().and_then(|p| p.bounds),
@@ -222,90 +217,92 @@ impl SummaryBuilder {
 
     /// Take one frame into account.
     pub fn observe(&mut self, frame: &Frame) {
-        self.observe_in(frame, true);
-    }
-
-    /// [`Self::observe`] but for the channels' running figures, which runs stepped in lanes
-    /// keep in lanes and hand over with [`Self::set_figures`] before [`Self::finish`].
-    pub fn observe_but_figures(&mut self, frame: &Frame) {
-        self.observe_in(frame, false);
-    }
-
-    /// The settling band on |η1| per channel, channel units, and the start of the steady-state
-    /// window, s: what [`ChannelFigures`] kept elsewhere are observed with.
-    pub fn windows(&self) -> (PerChannel<f64>, f64) {
-        let bands = (self.summary.controllers.first()).map_or_else(PerChannel::default, |c| {
-            PerChannel::from_fn(|ch| c.channels[ch].settling_band)
-        });
-        (bands, self.summary.steady_from)
-    }
-
-    /// Controller `i`'s channels' running figures, kept elsewhere, as they are at the last frame.
-    pub fn set_figures(&mut self, i: usize, figures: PerChannel<ChannelFigures<f64>>) {
-        self.figures[i] = figures;
-    }
-
-    fn observe_in(&mut self, frame: &Frame, figures: bool) {
-        let t = frame.time;
+        let (t, dt) = (frame.time, self.dt);
         let steady_from = self.summary.steady_from;
         self.summary.simulated_time = t;
-        for (i, fault) in &frame.faults {
-            let state = &frame.controllers[*i].state;
+        for (i, vehicle) in frame.controllers.iter().enumerate() {
+            let fault = frame.faults.iter().find(|(j, _)| *j == i).map(|(_, fault)| fault);
             // The state at which the fault was detected still happened: it counts like any other
             // sample, unless it is not a number (a NaN has no size to count).
-            let counted = state.components().all(f64::is_finite);
-            let summary = &mut self.summary.controllers[*i];
-            summary.fault = Some(FaultRecord {
+            let counted = vehicle.active || (fault.is_some() && vehicle.state.components().all(f64::is_finite));
+            if let Some(fault) = fault {
+                let figures_to = if counted { t } else { self.tallies[i].end_time };
+                self.record_fault(i, t, fault, figures_to);
+            }
+            if counted && self.tallies[i].samples == 0.0 {
+                self.first_sample(i, frame);
+            }
+            let moment = Moment {
                 time: t,
-                cause: fault.to_string(),
-                figures_to: if counted { t } else { summary.end_time },
-            });
-            summary.end_time = t;
+                counted,
+                flown: vehicle.active,
+                stopped: fault.is_some(),
+                clamped: vehicle.clamped > 0,
+                saturated: vehicle.saturated,
+            };
+            self.tallies[i].observe(Scalar::new(), &moment, dt);
+            if let Some(filtering) = vehicle.filter.as_ref().filter(|_| vehicle.active) {
+                self.filters[i] = Some(filtering.totals);
+            }
             if counted {
                 let sample = Sample {
-                    index: *i,
+                    index: i,
                     frame,
-                    dt: self.dt,
+                    declared: &self.controllers[i],
                 };
-                let channels = figures.then_some(&mut self.figures[*i]);
-                sample.observe(summary, &mut self.spans[*i], channels, &self.controllers[*i]);
-                self.positions[*i].observe(summary, frame, *i, self.position_box.as_ref(), self.dt);
+                sample.observe(&mut self.figures[i], &self.bands, dt);
+                let summary = &mut self.summary.controllers[i];
+                self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), dt);
             }
-        }
-        let controllers = self.summary.controllers.iter_mut().zip(&mut self.spans);
-        for (i, (((summary, span), filter), (vehicle, controller))) in controllers
-            .zip(&mut self.filters)
-            .zip(frame.controllers.iter().zip(&self.controllers))
-            .enumerate()
-        {
-            if !vehicle.active {
-                continue;
-            }
-            summary.end_time = t;
-            summary.clamped_steps += u64::from(vehicle.clamped > 0);
-            if let Some(filtering) = &vehicle.filter {
-                *filter = Some(filtering.totals);
-            }
-            if let Some(saturation) = &mut summary.rotor_saturation {
-                for (time, saturated) in saturation.iter_mut().zip(vehicle.saturated) {
-                    *time += if saturated { self.dt } else { 0.0 };
-                }
-            }
-            let sample = Sample {
-                index: i,
-                frame,
-                dt: self.dt,
-            };
-            let channels = figures.then_some(&mut self.figures[i]);
-            sample.observe(summary, span, channels, controller);
-            self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), self.dt);
-            span.last_input_time = t;
-            if figures {
+            if vehicle.active {
                 for (channel, figures) in self.figures[i].iter_mut() {
                     let input = vehicle.command.channel(channel);
                     figures.observe_input(Scalar::new(), true, input, t, steady_from);
                 }
             }
+        }
+    }
+
+    /// Controller `i` stopped on `fault` at `time` (s), its figures covering the run to
+    /// `figures_to` (s).
+    pub fn record_fault(&mut self, i: usize, time: f64, fault: &Fault, figures_to: f64) {
+        self.summary.controllers[i].fault = Some(FaultRecord {
+            time,
+            cause: fault.to_string(),
+            figures_to,
+        });
+    }
+
+    /// Controller `i`'s first sample of its state, in `frame`: it declares its reaching bounds.
+    pub fn first_sample(&mut self, i: usize, frame: &Frame) {
+        let sample = Sample {
+            index: i,
+            frame,
+            declared: &self.controllers[i],
+        };
+        sample.reaching_bounds(&mut self.summary.controllers[i]);
+    }
+
+    /// The settling bands on |η1| per channel, channel units, and the start of the steady-state
+    /// window, s: what [`ChannelFigures`] kept elsewhere are observed with.
+    pub fn windows(&self) -> (PerChannel<f64>, f64) {
+        (self.bands, self.summary.steady_from)
+    }
+
+    /// What runs in lanes kept of every frame in place of [`Self::observe`], but for faults
+    /// ([`Self::record_fault`]) and the first sample ([`Self::first_sample`]): the time the run
+    /// reached (s), and each controller's tally and channels' figures.
+    pub fn keep(
+        &mut self,
+        simulated_time: f64,
+        kept: impl IntoIterator<Item = (Tally<f64>, PerChannel<ChannelFigures<f64>>)>,
+    ) {
+        self.summary.simulated_time = simulated_time;
+        for ((tally, figures), (into_tally, into_figures)) in
+            kept.into_iter().zip(self.tallies.iter_mut().zip(&mut self.figures))
+        {
+            *into_tally = tally;
+            *into_figures = figures;
         }
     }
 
@@ -323,8 +320,13 @@ impl SummaryBuilder {
                 acc.finish(position);
             }
         }
-        for ((controller, span), figures) in summary.controllers.iter_mut().zip(&self.spans).zip(&self.figures) {
-            if span.samples == 0 {
+        for ((controller, span), figures) in summary.controllers.iter_mut().zip(&self.tallies).zip(&self.figures) {
+            controller.end_time = span.end_time;
+            controller.clamped_steps = span.clamped_steps as u64;
+            if let Some(saturation) = &mut controller.rotor_saturation {
+                *saturation = span.saturation;
+            }
+            if span.samples == 0.0 {
                 continue;
             }
             let input_span = span.last_input_time - span.first_time;
@@ -336,7 +338,7 @@ impl SummaryBuilder {
                 m.constraint_held = f.time_outside == 0.0;
                 m.max_abs_error = f.max_abs_error;
                 m.reaching_time = Some(f.reaching_time).filter(|t| !t.is_nan());
-                m.rms_error = (f.sum_sq_error / span.samples as f64).sqrt();
+                m.rms_error = (f.sum_sq_error / span.samples).sqrt();
                 m.chattering = if input_span > 0.0 {
                     f.total_variation / input_span
                 } else {
