@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use quadviz_core::batch::{covers, simulate_all_at, widest};
+use quadviz_core::batch::{covers, simulate_all_at, width};
 use quadviz_core::channel::Channel;
 use quadviz_core::scenario::Scenario;
 use quadviz_core::simulate;
@@ -158,16 +158,16 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     assert!(clamped > 0, "runs whose rotors clamp");
     let refs: Vec<&Scenario> = scenarios.iter().collect();
     let mut widths = vec![];
-    for width in [1, 4, 8] {
-        let Some(summaries) = simulate_all_at(&refs, width) else {
-            assert!(width > widest(), "{width} lanes are there, but were not used");
+    for lanes in [1, 4, 8] {
+        let Some(summaries) = simulate_all_at(&refs, lanes) else {
+            assert!(lanes > width(), "{lanes} lanes are there, but were not used");
             continue;
         };
         for (i, (lanes, alone)) in summaries.iter().map(json).zip(&alone).enumerate() {
-            assert_eq!(&lanes, alone, "run {i} at {width} lanes");
+            assert_eq!(&lanes, alone, "run {i} at {lanes} lanes");
         }
-        widths.push(width);
+        widths.push(lanes);
     }
-    assert_eq!(widths.last(), Some(&widest()), "the widest lanes were compared");
+    assert_eq!(widths.last(), Some(&width()), "the widest lanes were compared");
     eprintln!("lane widths compared with runs alone: {widths:?} ({faults} runs with a fault)");
 }

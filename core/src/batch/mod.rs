@@ -25,19 +25,10 @@ use crate::scenario::Scenario;
 use crate::summary::Summary;
 use group::Group;
 
-/// The lanes [`simulate_all`] steps at on this CPU, found at run time: AVX2's 4 where it has
-/// them, else 1. AVX-512's 8 step the same bits ([`simulate_all_at`], tested), but measured
-/// slower than 4 here (docs/performance.md, bench 8: the CPU lowers its clock for AVX-512).
+/// The widest lanes this CPU has, found at run time, which [`simulate_all`] steps at: 8 with
+/// AVX-512, 4 with AVX2, else 1. The widest are the fastest here (docs/performance.md, bench 8),
+/// and every width gives the same bits.
 pub fn width() -> usize {
-    #[cfg(target_arch = "x86_64")]
-    if pulp::x86::V3::try_new().is_some() {
-        return 4;
-    }
-    1
-}
-
-/// The widest lanes this CPU has: 8 with AVX-512, 4 with AVX2, else 1.
-pub fn widest() -> usize {
     match pulp::Arch::new() {
         #[cfg(target_arch = "x86_64")]
         pulp::Arch::V4(_) => 8,
