@@ -140,33 +140,28 @@ impl Reference {
 
     /// Its sinusoid, if it is a sine or a cosine.
     pub fn sinusoid(&self) -> Option<Sinusoid> {
-        match *self {
+        let (cosine, [offset, amplitude, omega, phase]) = match *self {
             Reference::Sine {
                 offset,
                 amplitude,
                 omega,
                 phase,
-            } => Some(Sinusoid {
-                offset,
-                amplitude,
-                omega,
-                phase,
-                cosine: false,
-            }),
+            } => (false, [offset, amplitude, omega, phase]),
             Reference::Cosine {
                 offset,
                 amplitude,
                 omega,
                 phase,
-            } => Some(Sinusoid {
-                offset,
-                amplitude,
-                omega,
-                phase,
-                cosine: true,
-            }),
-            _ => None,
-        }
+            } => (true, [offset, amplitude, omega, phase]),
+            _ => return None,
+        };
+        Some(Sinusoid {
+            offset,
+            amplitude,
+            omega,
+            phase,
+            cosine,
+        })
     }
 
     /// [`Self::sample`] with the sine and cosine of [`Self::argument`] taken elsewhere (by lanes,
