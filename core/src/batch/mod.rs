@@ -12,6 +12,7 @@ mod channels;
 mod decide;
 mod disturbances;
 mod group;
+mod integrate;
 mod observe;
 mod rotors;
 mod run;
