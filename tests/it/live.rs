@@ -224,9 +224,14 @@ type Gate = Arc<(Mutex<bool>, Condvar)>;
 /// A live stream as quadviz opens one (its batcher), into a [`GatedSink`] writing `path`; and
 /// the gate, open.
 fn gated_live_stream(path: &Path) -> (rerun::RecordingStream, Gate) {
+    gated_stream(path, LIVE_BATCHER)
+}
+
+/// [`gated_live_stream`] with the batcher `batcher`.
+fn gated_stream(path: &Path, batcher: rerun::log::ChunkBatcherConfig) -> (rerun::RecordingStream, Gate) {
     let gate: Gate = Arc::new((Mutex::new(true), Condvar::new()));
     let rec = rerun::RecordingStreamBuilder::new("quadviz")
-        .batcher_config(LIVE_BATCHER)
+        .batcher_config(batcher)
         .buffered()
         .unwrap();
     rec.set_sink(Box::new(GatedSink {
@@ -306,37 +311,51 @@ fn a_fault_in_a_stretch_the_viewer_was_not_sent_still_reaches_its_events() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = paper_live_at_1khz(dir.path(), 8.0);
     let path = dir.path().join("live.rrd");
-    let (rec, gate) = gated_live_stream(&path);
+    // A viewer that does not read, and a stream that lets nothing wait inside Rerun: the viewer's
+    // thread blocks at its first send (at the latest 50 ms in), and from then on nothing leaves
+    // the queue. (With quadviz's own batcher it would first fill a MiB, racing this thread for
+    // the queue's slots: a race a busy machine once lost.)
+    let batcher = rerun::log::ChunkBatcherConfig {
+        max_bytes_in_flight: 1,
+        ..LIVE_BATCHER
+    };
+    let (rec, gate) = gated_stream(&path, batcher);
     let recorder = Recorder::new(rec, &scenario, Density::Live, quadviz::record::DEFAULT_FLUSH_ROWS).unwrap();
     let mut feed = LiveFeed::spawn(recorder).unwrap();
     set_gate(&gate, false);
-    // Offered far faster than the viewer's thread takes them, to a viewer that does not read:
-    // once 1000 frames have not been sent, the queue is full, and the one block with SMC's
-    // fault in it is not sent either (asserted below).
     let mut simulation = Simulation::new(&scenario);
-    let mut fault_thinned = false;
-    while !simulation.is_done() && !fault_thinned {
+    let mut next_block = || {
         let mut block: Vec<Frame> = Vec::with_capacity(10);
         while block.len() < 10 && !simulation.is_done() {
             block.push(simulation.frame().clone());
             simulation.advance();
         }
+        assert!(!block.is_empty(), "the run ended before the viewer's queue filled");
+        block
+    };
+    // Offered far faster than the viewer's thread takes them: soon one is not sent.
+    while feed.report().frames_thinned == 0 {
+        feed.offer(&next_block());
+    }
+    // Once the viewer's thread has blocked, and one more block found the queue full, every
+    // block is thinned: the one with SMC's fault in it too (asserted).
+    std::thread::sleep(Duration::from_millis(200));
+    loop {
         let before = feed.report().frames_thinned;
-        let stuck = before > 1000;
-        if stuck {
-            block[5].faults.push((0, Fault::Diverged));
-        }
-        feed.offer(&block);
-        if stuck {
-            assert!(
-                feed.report().frames_thinned > before,
-                "the faulted block was sent: {:?}",
-                feed.report()
-            );
-            fault_thinned = true;
+        feed.offer(&next_block());
+        if feed.report().frames_thinned > before {
+            break;
         }
     }
-    assert!(fault_thinned, "the faulted block was not sent: {:?}", feed.report());
+    let mut block = next_block();
+    block[5].faults.push((0, Fault::Diverged));
+    let before = feed.report().frames_thinned;
+    feed.offer(&block);
+    assert!(
+        feed.report().frames_thinned > before,
+        "the faulted block was sent: {:?}",
+        feed.report()
+    );
     set_gate(&gate, true);
     let (rec, report) = feed.finish(Duration::from_secs(5));
     drop(rec.expect("the viewer took the rest"));
