@@ -1,7 +1,8 @@
 //! Runs stepped side by side in SIMD lanes, one run per lane (W = 1, 4 or 8 lanes, chosen at run
-//! time by the CPU: [`width`]): the attitude, the sliding laws, the plant and its RK4 steps, and
-//! the sines of the references and disturbances of W runs in each instruction. What stays per
-//! run (corridors, rotors and their noise, sensors, the frame and the summary) is the scalar
+//! time by the CPU: [`width`]). In each instruction, W runs' states and checks, attitude, sliding
+//! laws, plant and RK4 steps, references and fixed corridors, disturbances, exact rotors and
+//! summary figures. What stays per run (rotors that lag or are noisy, sensors, the noise drawn
+//! from each run's streams, other references, moving corridors, a fault's record) is the scalar
 //! path's own code. A run's summary is the one [`crate::simulate`] gives it alone, bit for bit,
 //! whatever its lane, its neighbours and the width (tested).
 //!
