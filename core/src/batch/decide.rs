@@ -36,15 +36,15 @@ impl Group {
             };
             let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
             let mut commands = [zero; 4];
-            let mut errors = PerChannel::<[f64; MAX]>::default();
-            let mut outside = PerChannel::<[bool; MAX]>::default();
+            let mut eta1 = [zero; 4];
+            let mut outs = [simd.less_than_f64s(zero, zero); 4];
             let sampling: [bool; MAX] = std::array::from_fn(|lane| {
-                (runs.get(lane)).is_some_and(|run| !run.done && !run.vehicles[c].stopped && run.is_control_sample())
+                (runs.get(lane)).is_some_and(|run| !run.done && run.flies(c) && run.is_control_sample())
             });
             // The lanes whose command is sound: inside every barrier, and finite.
             let mut sound = mask::<S>(simd, &sampling);
             let infinite = simd.splat_f64s(f64::INFINITY);
-            for channel in Channel::ALL {
+            for (i, channel) in Channel::ALL.into_iter().enumerate() {
                 let law = &controller.laws[channel];
                 let now = &channels.now[channel];
                 let [value, rate, acceleration] = now.reference;
@@ -58,8 +58,7 @@ impl Group {
                 let g = controller.model.lane_input_gain(simd, channel, &attitude);
                 let (u, out) = law.lane_input(simd, &e, &slope, [f, g, acceleration], &barrier);
                 commands[input_index(channel)] = u;
-                errors[channel] = scatter::<S>(e.eta1);
-                outside[channel] = lanes_set(simd, out);
+                (eta1[i], outs[i]) = (e.eta1, out);
                 let finite = simd.less_than_f64s(simd.abs_f64s(u), infinite);
                 sound = simd.and_m64s(sound, simd.and_m64s(finite, simd.not_m64s(out)));
             }
@@ -77,6 +76,13 @@ impl Group {
             let mut each = [[0.0; MAX]; 4];
             for (each, command) in each.iter_mut().zip(commands) {
                 *each = scatter::<S>(command);
+            }
+            // η1 and the channels outside their barrier, for the faults' causes.
+            let mut errors = PerChannel::<[f64; MAX]>::default();
+            let mut outside = PerChannel::<[bool; MAX]>::default();
+            for (i, channel) in Channel::ALL.into_iter().enumerate() {
+                errors[channel] = scatter::<S>(eta1[i]);
+                outside[channel] = lanes_set(simd, outs[i]);
             }
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
                 let command = Inputs::new(each[0][lane], each[1][lane], each[2][lane], each[3][lane]);

@@ -44,11 +44,8 @@ impl Group {
                 disturbance: &points,
             };
             let next = rk4_step_of(0.0, &StateLanes(simd, *x), dt, step);
-            let flying: [bool; MAX] = std::array::from_fn(|lane| {
-                self.runs
-                    .get(lane)
-                    .is_some_and(|run| !run.done && !run.vehicles[c].stopped)
-            });
+            let flying: [bool; MAX] =
+                std::array::from_fn(|lane| self.runs.get(lane).is_some_and(|run| !run.done && run.flies(c)));
             let flying = mask::<S>(simd, &flying);
             for (v, next) in x.iter_mut().zip(next.1) {
                 *v = simd.select_f64s(flying, next, *v);
@@ -66,8 +63,8 @@ impl Group {
     fn held<S: Simd>(&mut self, simd: S, c: usize, noise: &[[f64; 4]; MAX]) -> ([[S::f64s; 4]; 3], [S::f64s; 3]) {
         let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
         for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(noise) {
-            let vehicle = &mut run.vehicles[c];
-            if !run.done && !vehicle.stopped {
+            if !run.done && run.flies(c) {
+                let vehicle = &mut run.vehicles[c];
                 *held = vehicle.rotors.held(vehicle.exact, &run.vehicle, run.dt, noise);
             }
         }

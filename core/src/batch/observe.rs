@@ -7,7 +7,7 @@ use pulp::Simd;
 use super::channels::Channels;
 use super::group::{Controller, Group, Windows};
 use super::rotors::ExactRotors;
-use super::vectors::{MAX, gather, lane_of, mask, scatter};
+use super::vectors::{MAX, gather, mask, scatter};
 use crate::channel::PerChannel;
 use crate::control::Errors;
 use crate::plant::{input_index, lanes};
@@ -34,6 +34,24 @@ impl<V: Copy> Kept<V> {
             saturation: t.saturation.map(part),
         };
         (tally, self.figures.map(|f| lane_of::<S>(&f, lane)))
+    }
+}
+
+/// Lane `lane`'s channel figures, as its run's alone.
+fn lane_of<S: Simd>(figures: &ChannelFigures<S::f64s>, lane: usize) -> ChannelFigures<f64> {
+    let part = |v: S::f64s| scatter::<S>(v)[lane];
+    ChannelFigures {
+        max_abs_output: part(figures.max_abs_output),
+        margin: part(figures.margin),
+        time_outside: part(figures.time_outside),
+        max_abs_error: part(figures.max_abs_error),
+        sum_sq_error: part(figures.sum_sq_error),
+        reaching_time: part(figures.reaching_time),
+        previous_sigma: part(figures.previous_sigma),
+        last_outside_band: part(figures.last_outside_band),
+        total_variation: part(figures.total_variation),
+        steady_variation: part(figures.steady_variation),
+        previous_input: part(figures.previous_input),
     }
 }
 

@@ -47,7 +47,6 @@ pub(super) struct Flown {
     pub history: DelayLine,
     /// What it saw at its last sample, if not the true state.
     pub seen: Option<(State, Attitude)>,
-    pub stopped: bool,
 }
 
 impl Run {
@@ -69,7 +68,6 @@ impl Run {
                     rotors: Rotors::new(motors),
                     history: DelayLine::new(longest_delay),
                     seen: None,
-                    stopped: false,
                 })
             })
             .collect();
@@ -94,7 +92,12 @@ impl Run {
     /// True once the frame at the final time has been computed, or every controller stopped (as
     /// `Simulation::is_done`).
     pub fn is_done(&self) -> bool {
-        self.frame.step >= self.steps || self.vehicles.iter().all(|v| v.stopped)
+        self.frame.step >= self.steps || (0..self.vehicles.len()).all(|c| !self.flies(c))
+    }
+
+    /// Whether controller `c` still flies: its frame is active until it stops.
+    pub fn flies(&self, c: usize) -> bool {
+        self.frame.controllers[c].active
     }
 
     /// Whether the current step is a control sample.
@@ -104,7 +107,6 @@ impl Run {
 
     /// Controller `c` stops on `fault` at this frame.
     pub fn stop(&mut self, c: usize, fault: Fault) {
-        self.vehicles[c].stopped = true;
         self.frame.controllers[c].active = false;
         self.frame.faults.push((c, fault));
     }

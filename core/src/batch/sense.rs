@@ -47,8 +47,7 @@ impl Group {
             let each = (sensing || unsound).then(|| states_of::<S>(x));
             let tilt_cos = scatter::<S>(tilt_cos);
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
-                if run.vehicles[c].stopped {
-                    run.frame.controllers[c].active = false;
+                if !run.flies(c) {
                     continue;
                 }
                 if let Some(each) = &each {

@@ -9,7 +9,6 @@ use pulp::Simd;
 use crate::channel::PerChannel;
 use crate::integrate::{Dynamics, Stage, StagePoint};
 use crate::plant::{Attitude, Coefficients, State, lanes};
-use crate::summary::ChannelFigures;
 
 /// The widest lanes there are.
 pub(super) const MAX: usize = 8;
@@ -46,24 +45,6 @@ pub(super) fn mask<S: Simd>(simd: S, set: &[bool; MAX]) -> S::m64s {
 pub(super) fn states_of<S: Simd>(x: &[S::f64s; 12]) -> [State; MAX] {
     let components = x.map(scatter::<S>);
     std::array::from_fn(|lane| State::from_array(std::array::from_fn(|i| components[i][lane])))
-}
-
-/// Lane `lane`'s channel figures, as its run's alone.
-pub(super) fn lane_of<S: Simd>(figures: &ChannelFigures<S::f64s>, lane: usize) -> ChannelFigures<f64> {
-    let part = |v: S::f64s| scatter::<S>(v)[lane];
-    ChannelFigures {
-        max_abs_output: part(figures.max_abs_output),
-        margin: part(figures.margin),
-        time_outside: part(figures.time_outside),
-        max_abs_error: part(figures.max_abs_error),
-        sum_sq_error: part(figures.sum_sq_error),
-        reaching_time: part(figures.reaching_time),
-        previous_sigma: part(figures.previous_sigma),
-        last_outside_band: part(figures.last_outside_band),
-        total_variation: part(figures.total_variation),
-        steady_variation: part(figures.steady_variation),
-        previous_input: part(figures.previous_input),
-    }
 }
 
 /// W plants' states in lanes, with the sums and scalings RK4 takes: each component as a run's
