@@ -115,13 +115,22 @@ pub fn run_observed(
     observe: &mut dyn FnMut(&sim::Frame) -> Result<(), String>,
 ) -> Result<(RunReport, Option<RecordingStream>), RunError> {
     let started = Instant::now();
-    // Real time wants small blocks (low latency); as fast as possible, large ones (low overhead).
-    let block_len = if matches!(options.pacing, Pacing::RealTime { .. }) {
-        10
+    // Real time wants small blocks (low latency) and room for 0.64 s of them, so that a slow
+    // moment here never holds the simulation back. As fast as possible wants large blocks (low
+    // overhead) and few of them: the simulation then refills the blocks handed back, whose
+    // memory is warm, instead of faulting in fresh pages for every frame of the run.
+    let (block_len, blocks_in_flight) = if matches!(options.pacing, Pacing::RealTime { .. }) {
+        (10, 64)
     } else {
-        500
+        (500, 2)
     };
-    let (stream, handle) = sim::spawn(scenario.clone(), options.pacing, options.stop.clone(), block_len, 64)?;
+    let (stream, handle) = sim::spawn(
+        scenario.clone(),
+        options.pacing,
+        options.stop.clone(),
+        block_len,
+        blocks_in_flight,
+    )?;
     let mut complete = recordings
         .complete
         .map(|rec| Recorder::new(rec, scenario, Density::Complete, options.flush_rows))
