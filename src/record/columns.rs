@@ -1,12 +1,20 @@
 //! Column buffers: rows gathered per entity, sent in one `send_columns` call.
 
+use std::sync::Arc;
+
+use arrow_array::Float64Array;
 use nalgebra::UnitQuaternion;
-use rerun::{Quaternion, RecordingStream, Scalars, TimeColumn, Transform3D};
+use rerun::{Quaternion, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn, Timeline, Transform3D};
 
 use super::{RecordResult, TIMELINE};
 
 pub(super) fn nanos(time: f64) -> i64 {
     (time * 1e9).round() as i64
+}
+
+/// The buffered times, ns, as the timeline's column (the buffer moves into it).
+fn time_column(times: &mut Vec<i64>) -> TimeColumn {
+    TimeColumn::new(None, Timeline::new_duration(TIMELINE), std::mem::take(times).into())
 }
 
 /// One entity's scalar columns: `width` values per row.
@@ -40,9 +48,12 @@ impl ScalarColumn {
         }
         let rows = self.times.len();
         let values = self.values.len() as u64;
-        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
-        let scalars = Scalars::new(self.values.drain(..)).columns(std::iter::repeat_n(self.width, rows))?;
-        rec.send_columns(self.entity.as_str(), [times], scalars)?;
+        // The buffers become Arrow's as they are (`Scalars::new` would copy each value twice).
+        let times = time_column(&mut self.times);
+        let array = Arc::new(Float64Array::from(std::mem::take(&mut self.values)));
+        let scalars = SerializedComponentBatch::new(array, Scalars::descriptor_scalars())
+            .partitioned(std::iter::repeat_n(self.width, rows))?;
+        rec.send_columns(self.entity.as_str(), [times], [scalars])?;
         Ok(values)
     }
 }
@@ -79,7 +90,7 @@ impl PoseColumn {
             return Ok(0);
         }
         let values = 7 * self.times.len() as u64;
-        let times = TimeColumn::new_duration_nanos(TIMELINE, self.times.drain(..));
+        let times = time_column(&mut self.times);
         let columns = Transform3D::update_fields()
             .with_many_translation(self.translations.drain(..))
             .with_many_quaternion(self.rotations.drain(..))
