@@ -164,11 +164,15 @@ fn record(
     // removes it): a failed or killed run leaves the previous recording as it was.
     let pending = recording
         .map(|output| {
-            output
-                .begin()
-                .with_context(|| format!("cannot write the recording to {}", output.path().display()))
+            let mut pending = output.begin()?;
+            pending.write_back_early()?;
+            Ok::<_, std::io::Error>(pending)
         })
-        .transpose()?;
+        .transpose()
+        .with_context(|| {
+            let shown = recording.map(|o| o.path().display().to_string()).unwrap_or_default();
+            format!("cannot write the recording to {shown}")
+        })?;
     let complete = match &plan.sinks.complete {
         Some(complete) => Some(open_complete(scenario, complete, pending.as_ref(), pacing)?),
         None => None,

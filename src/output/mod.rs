@@ -12,6 +12,7 @@
 //! A hard stop (a second signal) settles the outputs still being written first: [`settle`].
 
 mod in_flight;
+mod write_back;
 
 use std::fmt;
 use std::fs::{self, File, Permissions};
@@ -20,6 +21,7 @@ use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _, PermissionsExt as _}
 use std::path::{Path, PathBuf};
 
 pub use in_flight::{Registration, note_finished, settle};
+use write_back::WriteBack;
 
 /// An output path, resolved.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -178,6 +180,7 @@ impl Output {
                 file,
                 temp: None,
                 registration: None,
+                write_back: None,
             });
         }
         let dir = self.target.parent().unwrap_or(Path::new("."));
@@ -193,6 +196,7 @@ impl Output {
             file,
             temp: Some(temp),
             registration: None,
+            write_back: None,
         })
     }
 
@@ -221,6 +225,7 @@ pub struct Pending {
     /// None when written in place.
     temp: Option<tempfile::TempPath>,
     registration: Option<Registration>,
+    write_back: Option<WriteBack>,
 }
 
 impl fmt::Debug for Pending {
@@ -241,13 +246,28 @@ impl Pending {
         &mut self.file
     }
 
+    /// For a large file about to replace one: send its pages to the disk as they are written,
+    /// so that [`Self::commit`]'s sync has little left to wait for.
+    pub fn write_back_early(&mut self) -> io::Result<()> {
+        if self.temp.is_some() && self.write_back.is_none() && replaces(&self.output.target) {
+            self.write_back = Some(WriteBack::start(&self.file)?);
+        }
+        Ok(())
+    }
+
     /// The file is complete: make it durable and give it its name.
     pub fn commit(mut self) -> io::Result<()> {
         let Some(temp) = self.temp.take() else {
             return self.file.flush();
         };
-        // The bytes may have been written through another handle (Rerun opens the path).
-        File::open(&temp)?.sync_all()?;
+        drop(self.write_back.take());
+        // A file about to be replaced is first made durable, so that a crash of the system just
+        // after the rename cannot leave a torn file where the user's was. A new path holds
+        // nothing to lose: it is not synced (for a recording, the sync takes longer than the
+        // run). The bytes may have been written through another handle (Rerun opens the path).
+        if replaces(&self.output.target) {
+            File::open(&temp)?.sync_all()?;
+        }
         // Unregistered under the same lock as the rename, so that a hard stop sees either the
         // temporary file or the finished one.
         let mut held = in_flight::hold();
@@ -256,6 +276,11 @@ impl Pending {
         }
         temp.persist(&self.output.target).map_err(|e| e.error)
     }
+}
+
+/// Whether writing `target` would replace a file there.
+fn replaces(target: &Path) -> bool {
+    fs::symlink_metadata(target).is_ok()
 }
 
 /// The directory `path` is in: its parent, or `.` for a bare file name.

@@ -29,6 +29,40 @@ fn a_file_is_replaced_only_when_complete() {
 }
 
 #[test]
+fn a_file_written_back_early_through_another_handle_replaces_the_old_one_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.rrd");
+    fs::write(&path, "previous").unwrap();
+    let mut pending = Output::resolve(&path, "the recording").unwrap().begin().unwrap();
+    pending.write_back_early().unwrap();
+    // As Rerun does: the bytes go through a handle of its own, over several write-back periods.
+    let mut writer = File::create(pending.path()).unwrap();
+    let block = vec![7u8; 1 << 20];
+    for _ in 0..4 {
+        writer.write_all(&block).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(6));
+    }
+    drop(writer);
+    assert_eq!(fs::read_to_string(&path).unwrap(), "previous", "untouched until committed");
+    pending.commit().unwrap();
+    let written = fs::read(&path).unwrap();
+    assert_eq!(written.len(), 4 << 20);
+    assert!(written.iter().all(|&b| b == 7));
+    assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "and no temporary file");
+}
+
+#[test]
+fn a_new_file_is_committed_without_anything_to_replace() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("new.rrd");
+    let mut pending = Output::resolve(&path, "the recording").unwrap().begin().unwrap();
+    pending.write_back_early().unwrap();
+    pending.file().write_all(b"new").unwrap();
+    pending.commit().unwrap();
+    assert_eq!(fs::read_to_string(&path).unwrap(), "new");
+}
+
+#[test]
 fn a_symlink_is_written_through_to_its_target() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("real.json");
