@@ -11,7 +11,7 @@ use serde::Serialize;
 
 use crate::record::{Density, LiveFeed, LiveReport, Recorder};
 use crate::scenario::Scenario;
-use crate::sim::{self, Pacing, PacingStats};
+use crate::sim::{self, FrameStream, Pacing, PacingStats};
 use crate::summary::{Summary, SummaryBuilder};
 
 /// How a run is driven.
@@ -94,6 +94,23 @@ pub enum RunError {
 /// How often a run checks that its complete recording is still being written.
 const SINK_CHECK_PERIOD: Duration = Duration::from_millis(250);
 
+/// Where a run's frames come from.
+/// - Real time: a thread of its own, in small blocks (low latency), with room for 0.64 s of
+///   them, so that a slow moment here never holds the simulation back.
+/// - As fast as possible with a live viewer: a thread of its own too, in large blocks, two in
+///   flight, so that the simulation refills the blocks handed back (warm memory).
+/// - Otherwise, as fast as possible: stepped on this thread, in large blocks. A thread of its
+///   own only handed every frame across the cores and competed for them with the recording's
+///   writer (the record of paper.toml took 4-5 ms longer).
+fn frames_of(scenario: &Scenario, recordings: &Recordings, options: &RunOptions) -> std::io::Result<FrameStream> {
+    let stop = options.stop.clone();
+    Ok(match options.pacing {
+        Pacing::AsFastAsPossible if recordings.live.is_none() => sim::inline(scenario, options.pacing, stop, 500),
+        Pacing::AsFastAsPossible => sim::spawn(scenario.clone(), options.pacing, stop, 500, 2)?,
+        Pacing::RealTime { .. } => sim::spawn(scenario.clone(), options.pacing, stop, 10, 64)?,
+    })
+}
+
 /// Simulate `scenario` into `recordings`, and return the report. The complete recording is
 /// finished (an `.rrd` gets its footer) before the run returns. The live stream is handed back,
 /// if its viewer took everything, so that the caller decides when it is dropped (which stops a
@@ -115,22 +132,7 @@ pub fn run_observed(
     observe: &mut dyn FnMut(&sim::Frame) -> Result<(), String>,
 ) -> Result<(RunReport, Option<RecordingStream>), RunError> {
     let started = Instant::now();
-    // Real time wants small blocks (low latency) and room for 0.64 s of them, so that a slow
-    // moment here never holds the simulation back. As fast as possible wants large blocks (low
-    // overhead) and few of them: the simulation then refills the blocks handed back, whose
-    // memory is warm, instead of faulting in fresh pages for every frame of the run.
-    let (block_len, blocks_in_flight) = if matches!(options.pacing, Pacing::RealTime { .. }) {
-        (10, 64)
-    } else {
-        (500, 2)
-    };
-    let (stream, handle) = sim::spawn(
-        scenario.clone(),
-        options.pacing,
-        options.stop.clone(),
-        block_len,
-        blocks_in_flight,
-    )?;
+    let mut stream = frames_of(scenario, &recordings, options)?;
     let mut complete = recordings
         .complete
         .map(|rec| Recorder::new(rec, scenario, Density::Complete, options.flush_rows))
@@ -186,8 +188,7 @@ pub fn run_observed(
             break;
         }
     }
-    drop(stream);
-    let outcome = handle.join().map_err(|_| RunError::Panicked)?;
+    let outcome = stream.finish().map_err(|sim::Panicked| RunError::Panicked)?;
     if let Some(e) = failure {
         return Err(e);
     }
