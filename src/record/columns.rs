@@ -14,7 +14,14 @@ pub(super) fn nanos(time: f64) -> i64 {
 
 /// The buffered times, ns, as the timeline's column (the buffer moves into it).
 fn time_column(times: &mut Vec<i64>) -> TimeColumn {
-    TimeColumn::new(None, Timeline::new_duration(TIMELINE), std::mem::take(times).into())
+    TimeColumn::new(None, Timeline::new_duration(TIMELINE), handed_over(times).into())
+}
+
+/// The buffer, leaving an empty one as large in its place: the next block fills it without
+/// growing it.
+fn handed_over<T>(buffer: &mut Vec<T>) -> Vec<T> {
+    let capacity = buffer.len();
+    std::mem::replace(buffer, Vec::with_capacity(capacity))
 }
 
 /// One entity's scalar columns: `width` values per row.
@@ -50,7 +57,7 @@ impl ScalarColumn {
         let values = self.values.len() as u64;
         // The buffers become Arrow's as they are (`Scalars::new` would copy each value twice).
         let times = time_column(&mut self.times);
-        let array = Arc::new(Float64Array::from(std::mem::take(&mut self.values)));
+        let array = Arc::new(Float64Array::from(handed_over(&mut self.values)));
         let scalars = SerializedComponentBatch::new(array, Scalars::descriptor_scalars())
             .partitioned(std::iter::repeat_n(self.width, rows))?;
         rec.send_columns(self.entity.as_str(), [times], [scalars])?;
