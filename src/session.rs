@@ -99,13 +99,13 @@ const SINK_CHECK_PERIOD: Duration = Duration::from_millis(250);
 ///   them, so that a slow moment here never holds the simulation back.
 /// - As fast as possible with a live viewer: a thread of its own too, in large blocks, two in
 ///   flight, so that the simulation refills the blocks handed back (warm memory).
-/// - Otherwise, as fast as possible: stepped on this thread, in large blocks. A thread of its
-///   own only handed every frame across the cores and competed for them with the recording's
-///   writer (the record of paper.toml took 4-5 ms longer).
+/// - Otherwise, as fast as possible: stepped on this thread, each frame read where it is. A
+///   thread of its own only handed every frame across the cores and competed for them with the
+///   recording's writer (the record of paper.toml took 4-5 ms longer).
 fn frames_of(scenario: &Scenario, recordings: &Recordings, options: &RunOptions) -> std::io::Result<FrameStream> {
     let stop = options.stop.clone();
     Ok(match options.pacing {
-        Pacing::AsFastAsPossible if recordings.live.is_none() => sim::inline(scenario, options.pacing, stop, 500),
+        Pacing::AsFastAsPossible if recordings.live.is_none() => sim::inline(scenario, stop),
         Pacing::AsFastAsPossible => sim::spawn(scenario.clone(), options.pacing, stop, 500, 2)?,
         Pacing::RealTime { .. } => sim::spawn(scenario.clone(), options.pacing, stop, 10, 64)?,
     })
@@ -148,9 +148,9 @@ pub fn run_observed(
     let mut frames = 0u64;
     let mut last_check = Instant::now();
     let mut failure = None;
-    while let Some(block) = stream.next() {
+    while let Some(block) = stream.next_frames() {
         frames += block.len() as u64;
-        for frame in &block {
+        for frame in block {
             summary.observe(frame);
             if let Err(reason) = observe(frame) {
                 failure = Some(RunError::Observer(reason));
@@ -158,11 +158,10 @@ pub fn run_observed(
             }
         }
         if failure.is_some() {
-            stream.recycle(block);
             break;
         }
         if let Some(feed) = live.as_mut()
-            && feed.offer(&block)
+            && feed.offer(block)
             && feed.report().gaps == 1
         {
             (options.notify)(&format!(
@@ -172,7 +171,7 @@ pub fn run_observed(
             ));
         }
         if let Some(recorder) = complete.as_mut() {
-            let mut result = recorder.record(&block).map_err(RunError::from);
+            let mut result = recorder.record(block).map_err(RunError::from);
             // A sink that fails (disk full) stops writing silently: ask it, so the run stops
             // within a fraction of a second instead of simulating for nothing.
             if result.is_ok() && last_check.elapsed() > SINK_CHECK_PERIOD {
@@ -183,7 +182,6 @@ pub fn run_observed(
                 failure = Some(e);
             }
         }
-        stream.recycle(block);
         if failure.is_some() {
             break;
         }

@@ -1,5 +1,5 @@
 //! A run's frames are the same whether the simulation steps on a thread of its own
-//! (`sim::spawn`) or on the caller's (`sim::inline`), in any block length; and either stream
+//! (`sim::spawn`, in any block length) or on the caller's (`sim::inline`); and either stream
 //! says the same when it is stopped, left early, or its simulation panics.
 
 use std::path::Path;
@@ -22,7 +22,7 @@ fn paper(seconds: f64) -> Scenario {
 fn streams(scenario: &Scenario, stop: &Arc<AtomicBool>) -> [(&'static str, FrameStream); 3] {
     let pacing = Pacing::AsFastAsPossible;
     [
-        ("inline, blocks of 7", sim::inline(scenario, pacing, stop.clone(), 7)),
+        ("inline", sim::inline(scenario, stop.clone())),
         (
             "thread, blocks of 500",
             sim::spawn(scenario.clone(), pacing, stop.clone(), 500, 2).unwrap(),
@@ -34,12 +34,10 @@ fn streams(scenario: &Scenario, stop: &Arc<AtomicBool>) -> [(&'static str, Frame
     ]
 }
 
-/// Every frame, each block handed back for reuse as a run does.
 fn every_frame(stream: &mut FrameStream) -> Vec<Frame> {
     let mut frames = Vec::new();
-    while let Some(block) = stream.next() {
+    while let Some(block) = stream.next_frames() {
         frames.extend(block.iter().cloned());
-        stream.recycle(block);
     }
     frames
 }
@@ -63,7 +61,7 @@ fn a_stream_left_before_its_end_says_it_was_interrupted() {
     let scenario = paper(1.0);
     let stop = Arc::new(AtomicBool::new(false));
     for (name, mut stream) in streams(&scenario, &stop) {
-        assert!(stream.next().is_some(), "{name}");
+        assert!(stream.next_frames().is_some(), "{name}");
         assert!(stream.finish().unwrap().interrupted, "{name}");
     }
 }
@@ -74,7 +72,7 @@ fn the_stop_flag_ends_either_stream_early_as_interrupted() {
     let stop = Arc::new(AtomicBool::new(false));
     for (name, mut stream) in streams(&scenario, &stop) {
         stop.store(false, Ordering::SeqCst);
-        assert!(stream.next().is_some(), "{name}");
+        assert!(stream.next_frames().is_some(), "{name}");
         stop.store(true, Ordering::SeqCst);
         let rest = every_frame(&mut stream);
         assert!(rest.len() < 10_000, "{name}: stopped well before the end");

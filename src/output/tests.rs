@@ -43,7 +43,11 @@ fn a_file_written_back_early_through_another_handle_replaces_the_old_one_whole()
         std::thread::sleep(std::time::Duration::from_millis(6));
     }
     drop(writer);
-    assert_eq!(fs::read_to_string(&path).unwrap(), "previous", "untouched until committed");
+    assert_eq!(
+        fs::read_to_string(&path).unwrap(),
+        "previous",
+        "untouched until committed"
+    );
     pending.commit().unwrap();
     let written = fs::read(&path).unwrap();
     assert_eq!(written.len(), 4 << 20);

@@ -1,6 +1,6 @@
-//! Frames in blocks: the [`Simulation`] stepped on a thread of its own, which hands them to a
-//! bounded channel ([`spawn`]), or on the caller's ([`inline`]). A full channel blocks the
-//! simulation: no frame is ever dropped.
+//! A run's frames: the [`Simulation`] stepped on a thread of its own, which hands them in blocks
+//! to a bounded channel ([`spawn`]), or on the caller's, read where they are ([`inline`]). A
+//! full channel blocks the simulation: no frame is ever dropped.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -28,31 +28,29 @@ pub struct ThreadOutcome {
 #[derive(Debug, Clone, Copy)]
 pub struct Panicked;
 
-/// Steps the simulation into blocks, on whichever thread calls it.
+/// Steps the simulation, on whichever thread calls it.
 struct Stepper {
     simulation: Simulation,
     pacer: Pacer,
     stop: Arc<AtomicBool>,
-    block_len: usize,
     /// Whether the stop flag ended it.
     stopped: bool,
 }
 
 impl Stepper {
-    fn new(scenario: &Scenario, pacing: Pacing, stop: Arc<AtomicBool>, block_len: usize) -> Self {
+    fn new(scenario: &Scenario, pacing: Pacing, stop: Arc<AtomicBool>) -> Self {
         Self {
             simulation: Simulation::new(scenario),
             pacer: Pacer::new(pacing, scenario.dt),
             stop,
-            block_len,
             stopped: false,
         }
     }
 
-    /// Fill `block` with the next frames, reusing its frames' memory; true if the run ended
-    /// with them.
-    fn fill(&mut self, block: &mut Block) -> bool {
-        for filled in 0..self.block_len {
+    /// Fill `block` with the next `len` frames, reusing its frames' memory; true if the run
+    /// ended with them.
+    fn fill(&mut self, block: &mut Block, len: usize) -> bool {
+        for filled in 0..len {
             let release = self.pacer.release(self.simulation.frame().time);
             match block.get_mut(filled) {
                 Some(slot) => slot.clone_from(self.simulation.frame()),
@@ -66,8 +64,19 @@ impl Stepper {
             }
             self.simulation.advance();
         }
-        block.truncate(self.block_len);
+        block.truncate(len);
         false
+    }
+
+    /// Step to the next frame (`advance`: false for frame 0, which is already there); true if
+    /// the run ends with it. As fast as possible, there is no release to put in the frame.
+    fn step_inline(&mut self, advance: bool) -> bool {
+        if advance {
+            self.simulation.advance();
+        }
+        let _no_release = self.pacer.release(self.simulation.frame().time);
+        self.stopped = self.stop.load(Ordering::SeqCst);
+        self.simulation.is_done() || self.stopped
     }
 
     /// `cut_off`: whoever took the frames stopped taking them before the end.
@@ -79,72 +88,74 @@ impl Stepper {
     }
 }
 
-/// Where the blocks come from.
+/// Where the frames come from.
 enum Source {
-    /// The simulation thread, and the way back for blocks that have been consumed, so their
-    /// memory is reused.
+    /// The simulation thread; the block being read, and the way back for blocks read, so that
+    /// their memory is reused.
     Thread {
         blocks: Receiver<Block>,
         recycle: Sender<Block>,
         handle: JoinHandle<ThreadOutcome>,
+        current: Option<Block>,
     },
-    /// Stepped in [`FrameStream::next`]; `spare` is the block handed back.
+    /// Stepped in [`FrameStream::next_frames`], a frame at a time, read where it is.
     Inline {
-        stepper: Box<Stepper>,
-        spare: Option<Block>,
+        /// None if it panicked.
+        stepper: Option<Box<Stepper>>,
+        started: bool,
         ended: bool,
-        panicked: bool,
     },
 }
 
-/// The frames of a run, block by block.
+/// The frames of a run, in order.
 pub struct FrameStream {
     source: Source,
 }
 
-impl Iterator for FrameStream {
-    type Item = Block;
-
-    /// The next block; none once the simulation has finished.
-    fn next(&mut self) -> Option<Block> {
+impl FrameStream {
+    /// The next frames; none once the simulation has finished. From a thread, a block at a time
+    /// (the block before goes back to it for reuse); stepped here, the simulation's own frame,
+    /// uncopied.
+    pub fn next_frames(&mut self) -> Option<&[Frame]> {
         match &mut self.source {
-            Source::Thread { blocks, .. } => blocks.recv().ok(),
+            Source::Thread {
+                blocks,
+                recycle,
+                current,
+                ..
+            } => {
+                if let Some(block) = current.take() {
+                    // The simulation may have ended; a block nobody takes back is simply freed.
+                    let _ = recycle.try_send(block);
+                }
+                *current = blocks.recv().ok();
+                current.as_deref()
+            }
             Source::Inline {
                 stepper,
-                spare,
+                started,
                 ended,
-                panicked,
             } => {
                 if *ended {
                     return None;
                 }
-                let mut block = spare.take().unwrap_or_else(|| Vec::with_capacity(stepper.block_len));
+                let running = stepper.as_mut()?;
                 // As a thread's panic ends its stream, so does one here.
-                match catch_unwind(AssertUnwindSafe(|| stepper.fill(&mut block))) {
+                let last = catch_unwind(AssertUnwindSafe(|| {
+                    running.step_inline(std::mem::replace(started, true))
+                }));
+                match last {
                     Ok(last) => {
                         *ended = last;
-                        Some(block)
+                        stepper.as_deref().map(|s| std::slice::from_ref(s.simulation.frame()))
                     }
                     Err(_) => {
                         *ended = true;
-                        *panicked = true;
+                        *stepper = None;
                         None
                     }
                 }
             }
-        }
-    }
-}
-
-impl FrameStream {
-    /// Hand a consumed block back for reuse.
-    pub fn recycle(&mut self, block: Block) {
-        match &mut self.source {
-            // The simulation may have ended; a block nobody takes back is simply freed.
-            Source::Thread { recycle, .. } => {
-                let _ = recycle.try_send(block);
-            }
-            Source::Inline { spare, .. } => *spare = Some(block),
         }
     }
 
@@ -156,15 +167,7 @@ impl FrameStream {
                 drop(blocks);
                 handle.join().map_err(|_| Panicked)
             }
-            Source::Inline {
-                stepper,
-                ended,
-                panicked,
-                ..
-            } => match panicked {
-                true => Err(Panicked),
-                false => Ok(stepper.outcome(!ended)),
-            },
+            Source::Inline { stepper, ended, .. } => stepper.map(|s| s.outcome(!ended)).ok_or(Panicked),
         }
     }
 }
@@ -183,10 +186,10 @@ pub fn spawn(
     // Every block in flight fits here, so recycling never blocks and never allocates.
     let (recycle, recycled) = bounded::<Block>(capacity + 2);
     let handle = std::thread::Builder::new().name("simulation".into()).spawn(move || {
-        let mut stepper = Stepper::new(&scenario, pacing, stop, block_len);
+        let mut stepper = Stepper::new(&scenario, pacing, stop);
         let mut block: Block = Vec::with_capacity(block_len);
         loop {
-            let last = stepper.fill(&mut block);
+            let last = stepper.fill(&mut block, block_len);
             let next = recycled.try_recv().unwrap_or_else(|_| Vec::with_capacity(block_len));
             let taken = sender.send(std::mem::replace(&mut block, next)).is_ok();
             if last || !taken {
@@ -199,19 +202,23 @@ pub fn spawn(
             blocks,
             recycle,
             handle,
+            current: None,
         },
     })
 }
 
-/// The simulation stepped on the caller's thread, a block per [`FrameStream::next`]: for a run
-/// as fast as possible, where a thread of its own would only add hand-offs between cores.
-pub fn inline(scenario: &Scenario, pacing: Pacing, stop: Arc<AtomicBool>, block_len: usize) -> FrameStream {
+/// The simulation stepped on the caller's thread, a frame per [`FrameStream::next_frames`], as
+/// fast as possible: for a run that nothing paces, where a thread of its own would only hand
+/// every frame across the cores.
+pub fn inline(scenario: &Scenario, stop: Arc<AtomicBool>) -> FrameStream {
+    let stepper = catch_unwind(AssertUnwindSafe(|| {
+        Box::new(Stepper::new(scenario, Pacing::AsFastAsPossible, stop))
+    }));
     FrameStream {
         source: Source::Inline {
-            stepper: Box::new(Stepper::new(scenario, pacing, stop, block_len)),
-            spare: None,
+            stepper: stepper.ok(),
+            started: false,
             ended: false,
-            panicked: false,
         },
     }
 }
