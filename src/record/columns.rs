@@ -4,7 +4,10 @@ use std::sync::Arc;
 
 use arrow_array::Float64Array;
 use nalgebra::UnitQuaternion;
-use rerun::{Quaternion, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn, Timeline, Transform3D};
+use rerun::{
+    Color, LineStrips3D, Quaternion, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn, Timeline,
+    Transform3D,
+};
 
 use super::{RecordResult, TIMELINE};
 
@@ -101,6 +104,50 @@ impl PoseColumn {
         let columns = Transform3D::update_fields()
             .with_many_translation(self.translations.drain(..))
             .with_many_quaternion(self.rotations.drain(..))
+            .columns_of_unit_batches()?;
+        rec.send_columns(self.entity.as_str(), [times], columns)?;
+        Ok(values)
+    }
+}
+
+/// One vehicle's trail: the line through its last positions, one row per update.
+pub(super) struct TrailColumn {
+    entity: String,
+    color: Color,
+    times: Vec<i64>,
+    strips: Vec<Vec<[f32; 3]>>,
+}
+
+impl TrailColumn {
+    /// Drawn this thick, m.
+    const RADIUS: f32 = 0.004;
+
+    pub(super) fn new(entity: String, color: Color) -> Self {
+        Self {
+            entity,
+            color,
+            times: Vec::new(),
+            strips: Vec::new(),
+        }
+    }
+
+    pub(super) fn push(&mut self, time: i64, points: impl Iterator<Item = [f32; 3]>) {
+        self.times.push(time);
+        self.strips.push(points.collect());
+    }
+
+    /// Send the buffered trails; returns how many numbers they held (3 per point).
+    pub(super) fn send(&mut self, rec: &RecordingStream) -> RecordResult<u64> {
+        if self.times.is_empty() {
+            return Ok(0);
+        }
+        let rows = self.times.len();
+        let values = 3 * self.strips.iter().map(Vec::len).sum::<usize>() as u64;
+        let times = time_column(&mut self.times);
+        let columns = LineStrips3D::update_fields()
+            .with_strips(self.strips.drain(..))
+            .with_colors(std::iter::repeat_n(self.color, rows))
+            .with_radii(std::iter::repeat_n(Self::RADIUS, rows))
             .columns_of_unit_batches()?;
         rec.send_columns(self.entity.as_str(), [times], columns)?;
         Ok(values)

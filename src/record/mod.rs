@@ -18,13 +18,13 @@ pub use live::{LIVE_BATCHER, LiveFeed, LiveReport, Thinned};
 
 use std::collections::VecDeque;
 
-use rerun::{Color, LineStrips3D, RecordingStream, TextLog};
+use rerun::{RecordingStream, TextLog};
 
 use crate::channel::Channel;
 use crate::constraint::Bounds;
 use crate::scenario::{HorizontalDisplay, RecordSettings, Scenario};
 use crate::sim::{Frame, Release};
-use columns::{PoseColumn, ScalarColumn, nanos};
+use columns::{PoseColumn, ScalarColumn, TrailColumn, nanos};
 use extras::Extras;
 use levels::LevelCommands;
 use notices::Notices;
@@ -45,10 +45,11 @@ type RecordResult<T> = Result<T, rerun::RecordingStreamError>;
 /// The 3D state of one controller.
 struct Body {
     name: String,
-    color: Color,
     body: PoseColumn,
     reference: PoseColumn,
+    /// Its last positions, and the line through them over time.
     trail: VecDeque<[f32; 3]>,
+    trail_column: TrailColumn,
     was_clamped: bool,
     /// Whether its safety filter was infeasible at the last frame (events mark the onsets).
     was_infeasible: bool,
@@ -122,10 +123,10 @@ impl Recorder {
                 let lane = layout::lane(&spec.name);
                 Body {
                     name: spec.name.clone(),
-                    color,
                     body: PoseColumn::new(format!("{lane}/body")),
                     reference: PoseColumn::new(format!("{lane}/reference")),
                     trail: VecDeque::new(),
+                    trail_column: TrailColumn::new(format!("{lane}/trail"), color),
                     was_clamped: false,
                     was_infeasible: false,
                     was_saturated: [false; 4],
@@ -218,6 +219,7 @@ impl Recorder {
         for v in &mut self.bodies {
             self.values_logged += v.body.send(&self.rec)?;
             self.values_logged += v.reference.send(&self.rec)?;
+            self.values_logged += v.trail_column.send(&self.rec)?;
         }
         self.buffered_rows = 0;
         Ok(())
@@ -309,14 +311,7 @@ impl Recorder {
                 if v.trail.len() > self.cadence.trail_len {
                     v.trail.pop_front();
                 }
-                self.values_logged += 3 * v.trail.len() as u64;
-                self.rec.set_duration_secs(TIMELINE, frame.time);
-                self.rec.log(
-                    format!("{}/trail", layout::lane(&v.name)),
-                    &LineStrips3D::new([v.trail.iter().copied()])
-                        .with_colors([v.color])
-                        .with_radii([0.004]),
-                )?;
+                v.trail_column.push(time, v.trail.iter().copied());
             }
             let clamped = vehicle.clamped > 0;
             if clamped && !v.was_clamped {

@@ -85,7 +85,19 @@ fn records_the_paper_scenario_with_every_stream_at_1khz() {
             entities.contains(&format!("/world/{controller}/reference/airframe")),
             "reference ghost logged"
         );
-        assert!(entities.contains(&format!("/world/{controller}/trail")), "trail logged");
+        // The trail at 10 Hz: its last 30 positions (3 s), ending where the body is.
+        let trail = recording.strips(&format!("/world/{controller}/trail"));
+        assert_eq!(trail.len(), 101, "a trail every 100 steps");
+        assert_eq!(trail[0].1.len(), 1);
+        assert!(trail.iter().all(|(_, points)| points.len() <= 30));
+        let (t_last, last) = trail.last().unwrap();
+        assert_eq!(*t_last, 10_000_000_000);
+        assert_eq!(last.len(), 30);
+        assert_eq!(
+            last.last().unwrap().to_vec(),
+            poses.last().unwrap().1,
+            "ends where the body is"
+        );
     }
     // Values: roll starts at its initial condition 0.25 for both controllers; y_d = 0.1 cos 0 = 0.1;
     // the barrier band is y_d ± 0.25 and the constraint ±0.35.
