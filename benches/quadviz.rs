@@ -11,7 +11,8 @@
 //!    With `position`: the position loop's cost (docs/trajectories.md), figure-eight.toml against
 //!    the same run without `[position]`, interleaved: ns per controller-step; and the cost of
 //!    one minimum-snap sample.
-//! 2. record: headless record of paper.toml to .rrd: wall time and bytes per logged number.
+//! 2. record: headless record of paper.toml to .rrd, whole process (`quadviz paper.toml --save F
+//!    -q`) to a new file and replacing one: wall time; and bytes per logged number.
 //! 3. live:   real-time pacing at 1 kHz for 60 s while recording: missed deadlines and the
 //!    step-period error (p50 / p99 / max). `QUADVIZ_BENCH_LIVE_SECONDS` shortens it.
 //! 4. long:   1 hour of simulated time recorded (scalars at 100 Hz, poses at 30 Hz), in a child
@@ -168,25 +169,29 @@ fn record(scenario: &Scenario, path: &Path, pacing: Pacing) -> session::RunRepor
     report
 }
 
+/// As a user runs it: `quadviz scenarios/paper.toml --save <path> -q`, the whole process, to a new
+/// path and over an existing file (which is synced before it is replaced), interleaved.
 fn headless_record() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("paper.rrd");
-    let scenario = paper();
-    let mut walls = Vec::new();
-    let mut per_value = Vec::new();
-    for _ in 0..9 {
-        let started = Instant::now();
-        let report = record(&scenario, &path, Pacing::AsFastAsPossible);
-        walls.push(started.elapsed().as_secs_f64());
-        per_value.push(std::fs::metadata(&path).unwrap().len() as f64 / report.values_logged as f64);
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    let args = [scenario.as_os_str(), "--save".as_ref(), path.as_os_str(), "-q".as_ref()];
+    let (mut new, mut replacing) = (Vec::new(), Vec::new());
+    for _ in 0..21 {
+        std::fs::remove_file(&path).ok();
+        new.push(child_run(&args).1);
+        replacing.push(child_run(&args).1);
     }
-    let report = record(&scenario, &path, Pacing::AsFastAsPossible);
+    // The numbers logged are the run's own count; the file is the same either way.
+    let report = record(&paper(), &path, Pacing::AsFastAsPossible);
+    let bytes = std::fs::metadata(&path).unwrap().len() as f64;
     println!(
-        "2. headless record, paper.toml → .rrd: median {:.1} ms wall over 9 runs (target ≤ 50 ms); {:.2} bytes per logged number ({} numbers, {:.1} MB; target ≤ 10)",
-        median(walls) * 1e3,
-        median(per_value),
+        "2. headless record of paper.toml, whole process (quadviz paper.toml --save F -q): median {:.1} ms to a new file, {:.1} ms replacing one, 21 runs each, interleaved (target ≤ 50 ms); {:.2} bytes per logged number ({} numbers, {:.1} MB; target ≤ 10)",
+        median(new) * 1e3,
+        median(replacing) * 1e3,
+        bytes / report.values_logged as f64,
         report.values_logged,
-        std::fs::metadata(&path).unwrap().len() as f64 / 1e6
+        bytes / 1e6
     );
 }
 
