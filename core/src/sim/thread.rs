@@ -14,7 +14,7 @@ use super::{Frame, Pacer, Pacing, PacingStats, Simulation};
 use crate::scenario::Scenario;
 
 /// Consecutive frames, sent together to keep channel traffic low.
-pub type Block = Vec<Frame>;
+type Block = Vec<Frame>;
 
 /// How the simulation ended.
 #[derive(Debug, Clone, Copy)]
