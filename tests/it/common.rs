@@ -207,19 +207,16 @@ impl Recording {
 
     /// Rows of `entity`'s line strips (LineStrips3D) on `sim_time`: each row's first strip.
     pub fn strips(&self, entity: &str) -> Vec<(i64, Vec<[f32; 3]>)> {
-        let rows = self.column(entity, "LineStrips3D:strips", |array| {
+        self.column(entity, "LineStrips3D:strips", |array| {
             let strip = array.as_list::<i32>().value(0);
-            let points = strip.as_fixed_size_list();
-            let xyz = points
+            let xyz = strip
+                .as_fixed_size_list()
                 .values()
                 .as_primitive::<rerun::dataframe::external::arrow::datatypes::Float32Type>()
                 .values()
                 .to_vec();
-            vec![xyz.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>()]
-        });
-        rows.into_iter()
-            .map(|(t, mut strip)| (t, strip.pop().unwrap_or_default()))
-            .collect()
+            xyz.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()
+        })
     }
 
     fn column<T>(&self, entity: &str, component: &str, decode: impl Fn(&dyn Array) -> Vec<T>) -> Vec<(i64, Vec<T>)> {

@@ -16,7 +16,7 @@ pub(crate) use frame::initial_state;
 pub use frame::{ControllerFrame, Frame};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
 pub(crate) use rotors::Rotors;
-pub use thread::{FrameStream, Panicked, ThreadOutcome, inline, spawn};
+pub use thread::{FrameStream, Panicked, StreamOutcome, inline, spawn};
 
 use crate::channel::PerChannel;
 use crate::constraint::Constraint;

@@ -18,7 +18,7 @@ type Block = Vec<Frame>;
 
 /// How the simulation ended.
 #[derive(Debug, Clone, Copy)]
-pub struct ThreadOutcome {
+pub struct StreamOutcome {
     pub pacing: PacingStats,
     /// Stopped before the scenario's end: by the stop flag, or because the stream was dropped.
     pub interrupted: bool,
@@ -57,8 +57,7 @@ impl Stepper {
                 None => block.push(self.simulation.frame().clone()),
             }
             block[filled].release = release;
-            self.stopped = self.stop.load(Ordering::SeqCst);
-            if self.simulation.is_done() || self.stopped {
+            if self.ends_here() {
                 block.truncate(filled + 1);
                 return true;
             }
@@ -75,13 +74,18 @@ impl Stepper {
             self.simulation.advance();
         }
         let _no_release = self.pacer.release(self.simulation.frame().time);
+        self.ends_here()
+    }
+
+    /// Whether the run ends with the frame now: its last, or the stop flag set.
+    fn ends_here(&mut self) -> bool {
         self.stopped = self.stop.load(Ordering::SeqCst);
         self.simulation.is_done() || self.stopped
     }
 
     /// `cut_off`: whoever took the frames stopped taking them before the end.
-    fn outcome(&self, cut_off: bool) -> ThreadOutcome {
-        ThreadOutcome {
+    fn outcome(&self, cut_off: bool) -> StreamOutcome {
+        StreamOutcome {
             pacing: self.pacer.stats(),
             interrupted: self.stopped || cut_off,
         }
@@ -95,7 +99,7 @@ enum Source {
     Thread {
         blocks: Receiver<Block>,
         recycle: Sender<Block>,
-        handle: JoinHandle<ThreadOutcome>,
+        handle: JoinHandle<StreamOutcome>,
         current: Option<Block>,
     },
     /// Stepped in [`FrameStream::next_frames`], a frame at a time, read where it is.
@@ -161,7 +165,7 @@ impl FrameStream {
 
     /// Stop taking frames (a thread blocked on a full channel then ends), and say how the
     /// simulation ended.
-    pub fn finish(self) -> Result<ThreadOutcome, Panicked> {
+    pub fn finish(self) -> Result<StreamOutcome, Panicked> {
         match self.source {
             Source::Thread { blocks, handle, .. } => {
                 drop(blocks);
