@@ -1,5 +1,9 @@
 """Ctrl-C in Python stops a run or a campaign in Rust: KeyboardInterrupt is raised, and what
-finished is kept, as on the CLI."""
+finished is kept, as on the CLI. An interpreter started with SIGINT ignored keeps ignoring it,
+and so does the run.
+
+Each child starts with the SIGINT disposition the test chooses, never the one pytest was given:
+a suite started as a background job of a script has SIGINT ignored, and passes that on."""
 
 import signal
 import subprocess
@@ -9,9 +13,15 @@ import time
 import pyarrow.parquet as pq
 
 
-def interrupted(script: str, ready) -> subprocess.CompletedProcess:
-    """Run `script` in a fresh interpreter, and press Ctrl-C once `ready()` holds."""
-    process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+def interrupted(script: str, ready, sigint=signal.SIG_DFL) -> subprocess.CompletedProcess:
+    """Run `script` in a fresh interpreter whose SIGINT starts as `sigint` (the default, as a
+    terminal starts a program), and press Ctrl-C once `ready()` holds."""
+    process = subprocess.Popen(
+        [sys.executable, "-c", script],
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, sigint),
+    )
     deadline = time.monotonic() + 120
     while not ready() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -38,6 +48,26 @@ def test_ctrl_c_stops_a_paced_run_and_keeps_its_recording(paper_path, tmp_path):
     store = RrdReader(str(path)).stream().collect()
     table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
     assert 0 < table.num_rows < 10_001
+
+
+def test_a_run_started_with_sigint_ignored_keeps_ignoring_it(paper_path, tmp_path):
+    path = tmp_path / "run.rrd"
+    started = tmp_path / "started"
+    scenario = tmp_path / "paper.toml"
+    scenario.write_text(paper_path.read_text().replace("duration = 10.0", "duration = 2.0"))
+    script = (
+        "import pathlib, quadviz\n"
+        f"s = quadviz.Scenario.load({str(scenario)!r})\n"
+        f"pathlib.Path({str(started)!r}).touch()\n"
+        f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
+    )
+    done = interrupted(script, started.exists, sigint=signal.SIG_IGN)
+    assert done.returncode == 0, done.stderr
+    from rerun.experimental import RrdReader
+
+    store = RrdReader(str(path)).stream().collect()
+    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
+    assert table.num_rows == 2001, "the run went to its end"
 
 
 def test_ctrl_c_stops_a_campaign_and_keeps_the_runs_done(root, tmp_path):

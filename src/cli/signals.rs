@@ -3,6 +3,11 @@
 //! second ends the process at once, once the outputs still being written are settled: a results
 //! file is finished with the runs already written, anything else is removed and the previous file
 //! left as it was ([`crate::output::settle`]), and stderr says which.
+//!
+//! A process started with SIGINT ignored keeps ignoring it, as shells, Python and the POSIX
+//! utilities do: that is how a shell keeps a terminal's Ctrl-C away from its background jobs
+//! (`quadviz … &` in a script, `nohup`-style wrappers, `env --ignore-signal=INT`). Such a run
+//! still stops cleanly on SIGTERM.
 
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -29,7 +34,12 @@ impl Signals {
     pub fn install() -> std::io::Result<Self> {
         let stop = Arc::new(AtomicBool::new(false));
         let received = Arc::new(AtomicUsize::new(0));
-        let mut incoming = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+        let handled: &[libc::c_int] = if ignored_at_start(SIGINT)? {
+            &[SIGTERM]
+        } else {
+            &[SIGINT, SIGTERM]
+        };
+        let mut incoming = signal_hook::iterator::Signals::new(handled)?;
         let hard = Arc::new(AtomicBool::new(false));
         let (stop_, received_, hard_) = (stop.clone(), received.clone(), hard.clone());
         std::thread::Builder::new().name("signals".into()).spawn(move || {
@@ -69,4 +79,15 @@ impl Signals {
             sig => ExitCode::from(128 + sig as u8),
         }
     }
+}
+
+/// Whether `signal` was set to be ignored when the process started (inherited through exec).
+fn ignored_at_start(signal: libc::c_int) -> std::io::Result<bool> {
+    // SAFETY: sigaction(2) with no new action only reads the current one into `current`, a
+    // zeroed sigaction that it fills.
+    let mut current: libc::sigaction = unsafe { std::mem::zeroed() };
+    if unsafe { libc::sigaction(signal, std::ptr::null(), &mut current) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(current.sa_sigaction == libc::SIG_IGN)
 }

@@ -19,8 +19,38 @@ pub fn timing_sensitive() -> std::sync::MutexGuard<'static, ()> {
     TIMING.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
+/// The binary, started as from a terminal: with SIGINT at its default ([`default_sigint`]).
 pub fn quadviz() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_quadviz"))
+    let mut command = Command::new(env!("CARGO_BIN_EXE_quadviz"));
+    default_sigint(&mut command);
+    command
+}
+
+/// Start `command` with SIGINT at its default disposition, as a terminal's Ctrl-C finds a
+/// program. A test binary that was itself started with SIGINT ignored (a background job of a
+/// script, `env --ignore-signal=INT`) passes that on to every child, and a child that keeps an
+/// ignored SIGINT ignored, as quadviz and Python do, would never see a test's Ctrl-C.
+pub fn default_sigint(command: &mut Command) -> &mut Command {
+    use std::os::unix::process::CommandExt as _;
+    // SAFETY: signal(2) is async-signal-safe, so it may run between fork and exec.
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        })
+    }
+}
+
+/// Start `command` with SIGINT ignored, as a background job of a non-interactive shell starts.
+pub fn ignored_sigint(command: &mut Command) -> &mut Command {
+    use std::os::unix::process::CommandExt as _;
+    // SAFETY: as in [`default_sigint`].
+    unsafe {
+        command.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_IGN);
+            Ok(())
+        })
+    }
 }
 
 pub fn scenario(name: &str) -> PathBuf {

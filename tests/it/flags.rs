@@ -489,6 +489,7 @@ const OTHER_PROGRAMS_FLAGS: &[&str] = &[
     "--timeout",
     "--strict",
     "--campaign",
+    "--ignore-signal",
 ];
 
 /// What users read: README.md and every page under docs/.

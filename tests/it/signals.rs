@@ -9,7 +9,8 @@ use std::process::Stdio;
 use std::time::Duration;
 
 use crate::common::{
-    Recording, assert_rrd_verifies, exit_within, partial_bytes, quadviz, read_json, scenario, send, timing_sensitive,
+    Recording, assert_rrd_verifies, exit_within, ignored_sigint, partial_bytes, quadviz, read_json, scenario, send,
+    timing_sensitive,
 };
 
 /// When to send the signal: once the recording holds at least this many bytes.
@@ -29,9 +30,11 @@ fn wait_for(dir: &std::path::Path, name: &str, Once(at_least): Once) {
     );
 }
 
-/// The deadline for the process to exit after the signal: it stops at the next step (1 ms) and
-/// then finishes a file of at most 10 MB, well under a second on this machine.
-const STOP_LIMIT: Duration = Duration::from_secs(2);
+/// How long the process may take to exit after the signal before the test calls it a hang. It
+/// stops at the next step and finishes a file of a few MB, well under a second even on a loaded
+/// machine; that it stopped at the signal, not at the run's end, is asserted from the summary's
+/// simulated time, so this limit only has to be far beyond any machine's noise.
+const STOP_LIMIT: Duration = Duration::from_secs(30);
 
 fn interrupt_at(signal: &str, when: Once) -> (i32, Recording, serde_json::Value) {
     // A real-time run: not beside the CPU-heavy tests, whose load would slow its stop.
@@ -108,4 +111,36 @@ fn a_signal_at_any_moment_leaves_a_valid_recording_of_what_ran() {
             "every step up to {stopped_at} s"
         );
     }
+}
+
+#[test]
+fn a_run_started_with_sigint_ignored_keeps_ignoring_it_and_stops_on_sigterm() {
+    // As a background job of a script starts it: Ctrl-C at the terminal is not for it.
+    let _timing = timing_sensitive();
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("run.rrd");
+    let summary = dir.path().join("summary.json");
+    let mut child = ignored_sigint(
+        quadviz()
+            .arg(scenario("paper.toml"))
+            .args(["--realtime", "--save"])
+            .arg(&rrd)
+            .arg("--summary")
+            .arg(&summary),
+    )
+    .stdout(Stdio::null())
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap();
+    wait_for(dir.path(), "run.rrd", Once(300_000));
+    send("INT", child.id());
+    // Still running and recording: the recording grows well past where it was at the SIGINT.
+    let at_sigint = partial_bytes(dir.path(), "run.rrd");
+    wait_for(dir.path(), "run.rrd", Once(at_sigint + 1_000_000));
+    assert!(child.try_wait().unwrap().is_none(), "SIGINT was ignored");
+    send("TERM", child.id());
+    assert_eq!(exit_within(&mut child, STOP_LIMIT), Some(143));
+    assert_rrd_verifies(&rrd);
+    let summary = read_json(&summary);
+    assert_holds_every_step_up_to_the_stop(&Recording::open(&rrd), &summary);
 }
