@@ -13,25 +13,14 @@ use std::time::Duration;
 use quadviz::record::{Density, LIVE_BATCHER, LiveFeed, Recorder};
 use quadviz::scenario::Scenario;
 use quadviz::session::{self, Recordings, RunOptions};
-use quadviz::sim::{Fault, Frame, Pacing, PacingStats, Simulation};
+use quadviz::sim::{Fault, Frame, Pacing, Simulation};
 use rerun::log::LogMsg;
 use rerun::sink::{FileSink, LogSink, SinkFlushError};
 
 use crate::common::{
     Recording, assert_rrd_verifies, free_port, quadviz, timing_sensitive, wait_for_listener, write_paper_lasting,
 };
-
-/// What "pacing intact" means: the viewer does not stall the simulation. A stall behind the
-/// paused viewer would last the pause (seconds), so no step may be released 50 ms or more off its
-/// period, and at most 10 % of deadlines may be missed (a step is missed when released over one
-/// period late, so the share is about the fraction of the run spent behind; a sender that blocked
-/// for a timeout at every batch would be far above it). Not docs/performance.md's "0 missed, tens
-/// of µs": on this shared 2-core machine even SCHED_FIFO (granted here, as root) leaves misses,
-/// measured 6–15 of 5001–8001 steps (worst 6.8 ms) alone, and 143 of 5001 (worst 25 ms) while
-/// the rest of the test suite ran beside it in CI, which the benchmarks report and no test can
-/// promise.
-const MAX_PERIOD_ERROR: f64 = 0.05;
-const MAX_MISSED_SHARE: f64 = 0.10;
+use crate::floor::{Floor, pacing_of};
 
 /// Rerun's gRPC server in its own process group, so that a signal reaches both the `rerun`
 /// wrapper on PATH and the viewer binary it starts.
@@ -58,7 +47,8 @@ impl GrpcServer {
 
     fn with(args: &[&str]) -> Self {
         let port = free_port();
-        let child = Command::new("rerun")
+        // Default SIGINT: `finish` stops a saving server with it.
+        let child = crate::common::default_sigint(&mut Command::new("rerun"))
             .args(args)
             .args(["--port", &port.to_string()])
             .stdout(Stdio::null())
@@ -96,34 +86,18 @@ impl Drop for GrpcServer {
     }
 }
 
-pub fn assert_pacing_intact(summary: &serde_json::Value) {
-    let pacing = PacingStats {
-        steps: summary["pacing"]["steps"].as_u64().unwrap(),
-        missed_deadlines: summary["pacing"]["missed_deadlines"].as_u64().unwrap(),
-        max_period_error: summary["pacing"]["max_period_error"].as_f64().unwrap(),
-        realtime_scheduling: summary["pacing"]["realtime_scheduling"].as_bool().unwrap(),
-        ..PacingStats::default()
-    };
-    assert_stats_intact(&pacing);
-}
-
-fn assert_stats_intact(pacing: &PacingStats) {
-    assert!(
-        pacing.max_period_error < MAX_PERIOD_ERROR
-            && pacing.missed_deadlines as f64 <= MAX_MISSED_SHARE * pacing.steps as f64,
-        "the viewer stalled the simulation: {pacing:?}"
-    );
-}
-
 /// Run quadviz against a viewer paused from about 1 s into the run, resumed `resume_after` later
-/// (or never); returns the summary and stderr.
+/// (or never); returns the summary and stderr, once the pacing was checked against the floor.
 fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>) -> (serde_json::Value, String) {
     let _timing = timing_sensitive();
+    let paper = write_paper_lasting(dir, "paper.toml", 8.0);
+    let mut floor = Floor::default();
+    floor.measure_binary(dir, &paper);
     let server = GrpcServer::start();
     let summary = dir.join("summary.json");
     let mut command = quadviz();
     command
-        .arg(write_paper_lasting(dir, "paper.toml", 8.0))
+        .arg(&paper)
         .args(["--connect", &server.url(), "--summary"])
         .arg(&summary)
         // Every stream at 1 kHz, as in the run that stalled for two minutes before there was thinning.
@@ -147,7 +121,10 @@ fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>
     let code = crate::common::exit_within(&mut child, Duration::from_secs(60));
     let stderr = stderr.join().unwrap();
     assert_eq!(code, Some(0), "quadviz failed:\n{stderr}");
+    drop(server);
+    floor.measure_binary(dir, &paper);
     let json = crate::common::read_json(&summary);
+    floor.assert_no_stall(&pacing_of(&json));
     (json, stderr)
 }
 
@@ -155,7 +132,6 @@ fn run_with_paused_viewer(dir: &Path, save: bool, resume_after: Option<Duration>
 fn a_viewer_paused_with_sigstop_is_thinned_not_waited_for_and_the_file_keeps_every_step() {
     let dir = tempfile::tempdir().unwrap();
     let (summary, stderr) = run_with_paused_viewer(dir.path(), true, None);
-    assert_pacing_intact(&summary);
     let live = &summary["live"];
     assert!(live["frames_thinned"].as_u64().unwrap() > 0, "{live}");
     assert_eq!(live["delivered"], false, "the viewer never resumed: {live}");
@@ -178,7 +154,6 @@ fn a_viewer_paused_with_sigstop_is_thinned_not_waited_for_and_the_file_keeps_eve
 fn a_viewer_that_resumes_gets_the_rest_and_the_run_kept_real_time() {
     let dir = tempfile::tempdir().unwrap();
     let (summary, stderr) = run_with_paused_viewer(dir.path(), false, Some(Duration::from_secs(3)));
-    assert_pacing_intact(&summary);
     let live = &summary["live"];
     let (sent, thinned) = (
         live["frames_sent"].as_u64().unwrap(),
@@ -259,6 +234,8 @@ fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
     let _timing = timing_sensitive();
     let dir = tempfile::tempdir().unwrap();
     let scenario = paper_live_at_1khz(dir.path(), 5.0);
+    let mut floor = Floor::default();
+    floor.measure_in_process(dir.path(), &scenario);
     let (live_path, file_path) = (dir.path().join("live.rrd"), dir.path().join("file.rrd"));
     let (live, gate) = gated_live_stream(&live_path);
     let file = rerun::RecordingStreamBuilder::new("quadviz").save(&file_path).unwrap();
@@ -289,7 +266,8 @@ fn the_viewer_is_told_in_its_events_log_what_it_was_not_sent() {
         live_report.frames_thinned > 0 && live_report.delivered,
         "{live_report:?}"
     );
-    assert_stats_intact(&report.pacing);
+    floor.measure_in_process(dir.path(), &scenario);
+    floor.assert_no_stall(&report.pacing);
     assert_eq!(notices.lock().unwrap().len(), 1, "one notice at the first gap");
     let events: Vec<String> = Recording::open(&live_path)
         .events()

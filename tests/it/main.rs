@@ -19,6 +19,7 @@ mod faults;
 mod figures;
 mod flags;
 mod flags_live;
+mod floor;
 mod hostile_inputs;
 mod live;
 mod merge;

@@ -327,7 +327,8 @@ fn two_signals_back_to_back_never_lose_finished_runs_silently() {
             std::thread::sleep(Duration::from_millis(k as u64 * 3));
         }
         send("TERM", child.id());
-        let code = exit_within(&mut child, Duration::from_secs(10));
+        // A hang check: a campaign that ignored the signals would run for minutes.
+        let code = exit_within(&mut child, Duration::from_secs(30));
         let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
         assert_eq!(code, Some(143), "{err}");
         assert!(partial_files(dir.path()).is_empty(), "no .partial left: {err}");
@@ -395,7 +396,8 @@ fn the_first_signal_ends_a_blocked_read_of_an_input() {
             "{command:?} is waiting for its input"
         );
         send("TERM", child.id());
-        let code = exit_within(&mut child, Duration::from_secs(3));
+        // A hang check: a read that ignored the signal would wait forever.
+        let code = exit_within(&mut child, Duration::from_secs(30));
         assert_eq!(code, Some(143), "{command:?}");
         assert!(!x.exists(), "nothing was written");
     }

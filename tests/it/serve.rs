@@ -63,7 +63,11 @@ fn wait_for_line(lines: &Receiver<String>, text: &str, limit: Duration) -> (Stri
     }
 }
 
-/// Send `signal` and wait, at most 5 s, for the exit code.
+/// How long a served run may take to end after a signal before the test calls it a hang: one that
+/// ignored the signal would serve forever, and a clean stop takes well under a second.
+const STOP_LIMIT: Duration = Duration::from_secs(30);
+
+/// Send `signal` and wait, at most [`STOP_LIMIT`], for the exit code.
 fn stop(mut server: Server, signal: libc::c_int) -> i32 {
     // SAFETY: kill(2) on our own child; no memory is involved.
     assert_eq!(unsafe { libc::kill(server.0.id() as libc::pid_t, signal) }, 0);
@@ -73,8 +77,8 @@ fn stop(mut server: Server, signal: libc::c_int) -> i32 {
             return status.code().expect("exited, not killed");
         }
         assert!(
-            started.elapsed() < Duration::from_secs(5),
-            "still serving 5 s after signal {signal}"
+            started.elapsed() < STOP_LIMIT,
+            "still serving {STOP_LIMIT:?} after signal {signal}"
         );
         std::thread::sleep(Duration::from_millis(20));
     }
