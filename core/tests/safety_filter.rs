@@ -213,11 +213,12 @@ fn an_alpha1_too_small_for_the_initial_state_is_a_located_error_naming_the_least
         "{message}"
     );
     assert!(line > 30, "the controller's line, got {line}");
-    // The suggestion (15, rounded up past the floating-point 0.35 − 0.25) is accepted.
+    // The suggestion is the 15 that docs/safety-filter.md gives, though 0.35 − 0.25 rounds
+    // below 0.1 in floating point; and it is accepted.
     let suggested: f64 = message.rsplit("use alpha1 ≥ ").next().unwrap().parse().unwrap();
-    assert!((15.0..15.01).contains(&suggested), "{message}");
+    assert_eq!(suggested, 15.0, "{message}");
     let accepted = format!(
-        "[[controllers]]\nname = \"PID\"\nlaw = \"pid\"\nsafety_filter = {{ kind = \"cbf\", alpha1 = {suggested} }}\n"
+        "[[controllers]]\nname = \"PID\"\nlaw = \"pid\"\nsafety_filter = {{ kind = \"cbf\", alpha1 = {suggested:?} }}\n"
     );
     Scenario::parse(&with_controllers(PAPER, &accepted), Path::new("filter.toml")).unwrap_or_else(|e| panic!("{e}"));
 }

@@ -98,6 +98,16 @@ pub fn run_campaign(
                 )));
             }
         }
+        // The folder's next set would replace or delete them.
+        for (what, output) in &outputs {
+            if inside(output.path()) {
+                return Err(Failure::BadInput(format!(
+                    "quadviz: {what} {} is inside {}, where --keep-worst replaces its files: give it another path",
+                    output.path().display(),
+                    folder.display()
+                )));
+            }
+        }
     }
     let options = CampaignOptions {
         out: out.clone(),
@@ -121,7 +131,29 @@ pub fn run_campaign(
         }
     }
     write_summary(summary.as_ref(), &report.summary)?;
+    every_run_rejected(&report.summary, out.as_ref())?;
     Ok(report)
+}
+
+/// A campaign that ran to its end with every run rejected measured nothing: a failure (exit 1),
+/// though its results and summary are written, since they say why each run was rejected.
+fn every_run_rejected(summary: &CampaignSummary, out: Option<&Output>) -> Result<(), Failure> {
+    if summary.interrupted || summary.runs == 0 || summary.rejected < summary.runs {
+        return Ok(());
+    }
+    let reasons: Vec<String> = summary
+        .rejections
+        .iter()
+        .map(|(field, runs)| format!("{field} in {runs}"))
+        .collect();
+    let rows = out.map_or(String::new(), |o| {
+        format!("; {} gives each run's reason", o.path().display())
+    });
+    Err(Failure::Run(anyhow::anyhow!(
+        "every one of the {} runs was rejected, none was simulated (the fields at fault: {}){rows}: narrow the ranges that [[vary]] draws from",
+        summary.runs,
+        reasons.join(", ")
+    )))
 }
 
 pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {

@@ -21,6 +21,7 @@ mod flags;
 mod flags_live;
 mod floor;
 mod hostile_inputs;
+mod hostile_pass;
 mod live;
 mod merge;
 mod never_destroy;

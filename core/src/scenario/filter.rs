@@ -48,7 +48,7 @@ pub(super) fn validate_filter(
                     round6(h)
                 )
             })?;
-            checks.ensure_jointly(cbf.psi1(h, h_rate) >= 0.0, path.clone().key("alpha1"), || {
+            checks.ensure_jointly(starts_inside(cbf.alpha1, h, h_rate), path.clone().key("alpha1"), || {
                 format!(
                     "alpha1 = {} 1/s is too small for the initial state: {} starts h = {} {unit} from its {side}, closing at {} {unit}/s, so ψ1(0) = ḣ + α1 h = {} < 0 and the filter could not keep it inside; use alpha1 ≥ {}",
                     cbf.alpha1,
@@ -56,10 +56,31 @@ pub(super) fn validate_filter(
                     round6(h),
                     round6(-h_rate),
                     round6(cbf.psi1(h, h_rate)),
-                    (-h_rate / h * 1000.0).ceil() / 1000.0
+                    least_alpha1(h, h_rate)
                 )
             })?;
         }
     }
     Ok(cbf)
+}
+
+/// ψ1(0) = ḣ + α1 h ≥ 0, up to the rounding of h and ḣ: a bound and a state given in decimal
+/// (0.35 − 0.25 = 0.09999999999999998) leave ψ1 a few ulps below 0 on a boundary that is exact
+/// on paper (α1 = 15 on the paper's roll), and that is no violation.
+fn starts_inside(alpha1: f64, h: f64, h_rate: f64) -> bool {
+    h_rate + alpha1 * h >= -1e-12 * (h_rate.abs() + alpha1 * h)
+}
+
+/// The least α1 at 0.001 1/s resolution that [`starts_inside`] accepts, to suggest in an error.
+fn least_alpha1(h: f64, h_rate: f64) -> f64 {
+    let exact = -h_rate / h;
+    // Rounded down first past the rounding of −ḣ/h itself, then up until accepted.
+    let mut thousandths = (exact * 1000.0 - 1e-6).ceil();
+    for _ in 0..3 {
+        if starts_inside(thousandths / 1000.0, h, h_rate) {
+            return thousandths / 1000.0;
+        }
+        thousandths += 1.0;
+    }
+    exact * (1.0 + 1e-9)
 }

@@ -1,0 +1,86 @@
+//! What a hostile pass over campaigns found, through the binary: outputs that collide with the
+//! files `--keep-worst` writes, and a campaign that measured nothing yet exited 0.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use crate::common::{BoundedOutput as _, quadviz, write_campaign, write_paper_lasting};
+
+/// A campaign of `runs` runs of the paper lasting 0.05 s, varying `field` uniformly over `range`.
+fn campaign(dir: &Path, runs: u64, field: &str, range: [f64; 2]) -> PathBuf {
+    write_paper_lasting(dir, "base.toml", 0.05);
+    write_campaign(
+        dir,
+        "c.toml",
+        &format!(
+            "base = \"base.toml\"\nruns = {runs}\nseed = 3\n\n[[vary]]\nfield = \"{field}\"\nuniform = [{:?}, {:?}]\n",
+            range[0], range[1]
+        ),
+    )
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[test]
+fn no_output_may_stand_where_keep_worst_writes_its_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let c = campaign(d, 4, "vehicle.mass", [0.6, 0.8]);
+    let out = d.join("c.parquet");
+    let keep = |extra: &[&std::ffi::OsStr]| {
+        quadviz()
+            .args(["campaign", "-q"])
+            .arg(&c)
+            .arg("--out")
+            .arg(&out)
+            .args(["--keep-worst", "1"])
+            .args(extra)
+            .bounded_output()
+    };
+    assert!(keep(&[]).status.success());
+    let kept = d.join("c.worst/worst-SMC-1.toml");
+    let before = std::fs::read(&kept).unwrap();
+    for flag in ["--summary", "--save"] {
+        let output = keep(&[flag.as_ref(), kept.as_os_str()]);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{flag}: {err}");
+        assert!(
+            err.contains("is inside") && err.contains("c.worst") && err.contains(flag),
+            "{flag}: {err}"
+        );
+        assert_eq!(std::fs::read(&kept).unwrap(), before, "{flag} left the kept run alone");
+        // Nor a new file in that folder, which the next set would not know to keep.
+        let beside = d.join("c.worst/mine.json");
+        let output = keep(&[flag.as_ref(), beside.as_os_str()]);
+        assert_eq!(output.status.code(), Some(2), "{flag}: {}", stderr(&output));
+        assert!(!beside.exists());
+    }
+}
+
+#[test]
+fn a_campaign_whose_every_run_is_rejected_fails_saying_why() {
+    let dir = tempfile::tempdir().unwrap();
+    // Every roll starts beyond its 0.35 rad bound: each sampled scenario is valid on its own
+    // terms, and rejected.
+    let c = campaign(dir.path(), 5, "channels.roll.initial.value", [0.36, 0.5]);
+    let out = dir.path().join("r.parquet");
+    let output = quadviz()
+        .args(["campaign", "-q"])
+        .arg(&c)
+        .arg("--out")
+        .arg(&out)
+        .bounded_output();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("every one of the 5 runs was rejected") && err.contains("channels.roll"),
+        "{err}"
+    );
+    assert!(out.is_file(), "the results say why each run was rejected");
+    // One run simulated is a result.
+    let c = campaign(dir.path(), 5, "channels.roll.initial.value", [0.2, 0.5]);
+    let output = quadviz().args(["campaign", "-q"]).arg(&c).bounded_output();
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+}
