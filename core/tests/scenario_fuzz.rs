@@ -71,6 +71,10 @@ fn check(text: &str) -> Result<(), TestCaseError> {
                 }
             }
             prop_assert!(!d.message.contains('\n'), "message on several lines: {display}");
+            // The file's words, never the Rust types it is read into.
+            for leak in ["struct ", "enum ", "a sequence", "a map"] {
+                prop_assert!(!d.message.contains(leak), "a Rust type named: {display}");
+            }
             prop_assert_eq!(d.file.as_path(), Path::new("fuzz.toml"));
             let header = format!("fuzz.toml:{}:{}: error in `", d.line, d.column);
             prop_assert!(display.starts_with(&header), "{display}");

@@ -250,9 +250,10 @@ fn quoted_after(message: &str, marker: &str) -> Option<String> {
     Some(rest[start..end].to_owned())
 }
 
-/// serde's message, with a "did you mean" for a misspelt key or variant.
+/// serde's message in the file's words, with a "did you mean" for a misspelt key or variant.
 fn explain_serde(message: &str) -> String {
-    let message = message.trim();
+    let message = plain_types(message.trim());
+    let message = message.as_str();
     let unknown = quoted_after(message, "unknown field").or_else(|| quoted_after(message, "unknown variant"));
     let (Some(unknown), Some(list)) = (unknown, message.split_once("expected ").map(|(_, l)| l)) else {
         return message.to_owned();
@@ -268,6 +269,35 @@ fn explain_serde(message: &str) -> String {
         Some((_, suggestion)) => format!("{message}; did you mean `{suggestion}`?"),
         None => message.to_owned(),
     }
+}
+
+/// serde names the Rust type it expected (`struct GainTable`, `internally tagged enum
+/// Reference`), which the file's author never sees: say what TOML would do instead.
+fn plain_types(message: &str) -> String {
+    const TYPES: [(&str, &str); 4] = [
+        (
+            "internally tagged enum ",
+            "a table with a `kind` (scenarios/reference.toml lists each kind's fields)",
+        ),
+        ("tuple struct ", "an array"),
+        ("struct ", "a table"),
+        ("enum ", "one of its names"),
+    ];
+    let mut message = message
+        .replace("expected a sequence", "expected an array")
+        .replace("expected a map", "expected a table");
+    for (rust, toml) in TYPES {
+        let marker = format!("expected {rust}");
+        if let Some(start) = message.find(&marker) {
+            let name = start + marker.len();
+            let end = message[name..]
+                .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .map_or(message.len(), |n| name + n);
+            message = format!("{}expected {toml}{}", &message[..start], &message[end..]);
+            break;
+        }
+    }
+    message
 }
 
 fn span_of(item: &Item, path: &[Segment]) -> Option<Range<usize>> {
