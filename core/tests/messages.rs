@@ -59,3 +59,37 @@ fn a_value_of_the_wrong_type_says_what_toml_would_do() {
         }
     }
 }
+
+#[test]
+fn a_controllers_gain_override_is_blamed_where_it_is_given() {
+    // The PID's defaults hold on every channel; kp = 10 on roll breaks kd × kp > ki there.
+    let pid = include_str!("../../scenarios/pid.toml");
+    let text = pid.replacen("[controllers.gains.roll]\n", "[controllers.gains.roll]\nkp = 10\n", 1);
+    let error = Scenario::parse(&text, Path::new("pid.toml")).expect_err("kp = 10");
+    let d = error.diagnostic().expect("a located error");
+    assert_eq!(d.field, "controllers[2].gains.roll.kp", "{d}");
+    let line = text.lines().position(|l| l == "kp = 10").unwrap() + 1;
+    assert_eq!(d.line, line, "{d}");
+    assert!(d.message.contains("lower ki, or raise kp or kd"), "{d}");
+    // A huge value is said in a few digits, not hundreds.
+    let text = pid.replacen(
+        "[controllers.gains.roll]\n",
+        "[controllers.gains.roll]\nki = 1e300\n",
+        1,
+    );
+    let error = Scenario::parse(&text, Path::new("pid.toml")).expect_err("ki = 1e300");
+    let d = error.diagnostic().expect("a located error");
+    assert_eq!(d.field, "controllers[2].gains.roll.ki", "{d}");
+    assert!(d.message.contains("ki = 1e300") && d.message.len() < 300, "{d}");
+}
+
+#[test]
+fn a_tilt_wider_than_the_constraint_blames_max_tilt_under_position() {
+    let figure_eight = include_str!("../../scenarios/figure-eight.toml");
+    let text = figure_eight.replacen("max_tilt = 0.3 ", "max_tilt = 0.45 ", 1);
+    let error = Scenario::parse(&text, Path::new("figure-eight.toml")).expect_err("max_tilt = 0.45");
+    let d = error.diagnostic().expect("a located error");
+    assert_eq!(d.field, "position.max_tilt", "{d}");
+    assert!(d.message.contains("sup|y_d| = 0.45 rad ≥ h_c = 0.4 rad"), "{d}");
+    assert!(d.message.contains("lower [position] max_tilt"), "{d}");
+}

@@ -66,7 +66,7 @@ pub(super) fn validate_channel(checks: &Checks, raw: &RawChannel, cx: &ChannelCo
                 Some(RawBarrier::Fixed(h_b)) => Some(h_b),
                 _ => None,
             };
-            BarrierSpec::Fixed(symmetric_barrier(checks, h_c, sup, given, cx)?)
+            BarrierSpec::Fixed(symmetric_barrier(checks, h_c, sup, given, &source, cx)?)
         }
         (_, Some(RawBarrier::Corridor)) | (Bounds::Between { .. }, None) => BarrierSpec::Corridor,
         (Bounds::Between { .. }, Some(RawBarrier::Fixed(h_b))) => {
@@ -233,10 +233,36 @@ fn bounds(checks: &Checks, raw: &RawChannel, cx: &ChannelContext) -> Checked<Bou
     }
 }
 
-/// The paper's barrier under |y| ≤ h_c: as given, or h_c − sup|y_d|.
-fn symmetric_barrier(checks: &Checks, h_c: f64, sup: f64, given: Option<f64>, cx: &ChannelContext) -> Checked<f64> {
+/// The paper's barrier under |y| ≤ h_c: as given, or h_c − sup|y_d|, where `source` gives y_d.
+fn symmetric_barrier(
+    checks: &Checks,
+    h_c: f64,
+    sup: f64,
+    given: Option<f64>,
+    source: &Source,
+    cx: &ChannelContext,
+) -> Checked<f64> {
     let unit = cx.channel.unit();
     let room = h_c - sup;
+    // Where y_d comes from, to be named and blamed: under [position] the channel has no
+    // `reference` of its own.
+    let position = |key: &str| FieldPath::default().key("position").key(key);
+    let (reference_at, reference, remedy) = match source {
+        Source::Signal(_) => (cx.at("reference"), "the reference".to_owned(), "shrink the reference"),
+        Source::Tilt(_) => (
+            position("max_tilt"),
+            format!(
+                "{}'s reference, the position loop's tilt within ±max_tilt,",
+                cx.channel.name()
+            ),
+            "lower [position] max_tilt",
+        ),
+        Source::Trajectory(_) => (
+            position("reference"),
+            format!("{}'s reference, the [position] path,", cx.channel.name()),
+            "move the path",
+        ),
+    };
     match given {
         Some(h_b) if h_b <= 0.0 => checks.fail(cx.at("barrier"), format!("barrier h_b must be > 0 {unit}, got {h_b}")),
         Some(h_b) if h_b > room + 1e-12 => checks.fail_jointly(
@@ -247,10 +273,13 @@ fn symmetric_barrier(checks: &Checks, h_c: f64, sup: f64, given: Option<f64>, cx
         ),
         Some(h_b) => Ok(h_b),
         None if room <= 0.0 => checks.fail_jointly(
-            cx.at("reference"),
+            reference_at,
             format!(
-                "the reference leaves the constraint: sup|y_d| = {sup} {unit} ≥ h_c = {h_c} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise constraint or shrink the reference)",
-                round6(room)
+                "{reference} leaves the constraint: sup|y_d| = {} {unit} ≥ h_c = {} {unit}, so h_b = h_c − sup|y_d| = {} ≤ 0; the reference must stay strictly inside |y| < h_c (raise {}.constraint or {remedy})",
+                number(sup),
+                number(h_c),
+                number(round6(room)),
+                cx.path
             ),
         ),
         None => Ok(room),

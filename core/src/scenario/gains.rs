@@ -2,7 +2,7 @@
 //! table gives none), with the controller's overrides, checked against the conditions of that law. Each failure names its field
 //! and says what would be valid.
 
-use super::checks::{Checked, Checks, round6};
+use super::checks::{Checked, Checks, number, round6};
 use super::file::GainTable;
 use super::{ChannelSpec, FieldPath};
 use crate::channel::Channel;
@@ -34,6 +34,16 @@ impl GainsAt<'_> {
             Some(over) if over.given().any(|given| given == field) => self.controller.clone().key(field),
             _ => self.channel.clone().key(field),
         }
+    }
+
+    /// Where a condition on several fields is reported: the first of `fields` that the
+    /// controller's override gives (the value the author changed for this controller), or the
+    /// first at the channel.
+    pub fn at_any(&self, fields: &[&str]) -> FieldPath {
+        let overridden = self
+            .over
+            .and_then(|over| fields.iter().find(|field| over.given().any(|given| given == **field)));
+        self.at(overridden.unwrap_or(&fields[0]))
     }
 }
 
@@ -135,11 +145,14 @@ pub(super) fn check_sliding(checks: &Checks, gains: &Gains, law: Law, path: &Gai
     checks.ensure(gains.c1 > 0.0, at("c1"), || {
         format!(
             "c1 must be > 0 1/s (it sets the sliding surface's decay), got {}",
-            gains.c1
+            number(gains.c1)
         )
     })?;
     checks.ensure(gains.l_delta >= 0.0, at("l_delta"), || {
-        format!("l_delta is a bound on |δ| and must be ≥ 0, got {}", gains.l_delta)
+        format!(
+            "l_delta is a bound on |δ| and must be ≥ 0, got {}",
+            number(gains.l_delta)
+        )
     })?;
     checks.positive(at("kappa"), gains.kappa, "kappa")?;
     let why = match law {
@@ -148,13 +161,13 @@ pub(super) fn check_sliding(checks: &Checks, gains: &Gains, law: Law, path: &Gai
         _ => None,
     };
     if let Some(why) = why {
-        checks.ensure_jointly(gains.kappa > gains.l_delta, at("kappa"), || {
+        checks.ensure_jointly(gains.kappa > gains.l_delta, path.at_any(&["kappa", "l_delta"]), || {
             format!(
                 "for law = \"{}\", kappa = {} must exceed l_delta = {} ({why}), e.g. kappa = {}",
                 law.name(),
-                gains.kappa,
-                gains.l_delta,
-                gains.l_delta + 1.0
+                number(gains.kappa),
+                number(gains.l_delta),
+                number(gains.l_delta + 1.0)
             )
         })?;
     }
@@ -162,14 +175,14 @@ pub(super) fn check_sliding(checks: &Checks, gains: &Gains, law: Law, path: &Gai
         Law::SmcSat => checks.ensure(gains.phi > 0.0, at("phi"), || {
             format!(
                 "phi is the boundary layer's width on σ and must be > 0 (rad/s or m/s), got {}",
-                gains.phi
+                number(gains.phi)
             )
         }),
         Law::SmcBlfRate => checks.ensure(gains.beta > 0.0, at("beta"), || {
             format!(
                 "beta is the floor under k̄² of smc-blf-rate's surface and must be > 0 1/s² (k̄̇ divides by k̄ ≥ √β), e.g. beta = {}, got {}",
                 Gains::DEFAULT_BETA,
-                gains.beta
+                number(gains.beta)
             )
         }),
         Law::SuperTwisting => check_twisting(checks, gains, path),
@@ -183,21 +196,29 @@ fn check_twisting(checks: &Checks, gains: &Gains, path: &GainsAt) -> Checked<()>
     let at = |field: &str| path.at(field);
     let Gains { k1, k2, l_rate, .. } = *gains;
     checks.ensure(l_rate >= 0.0, at("l_rate"), || {
-        format!("l_rate is a bound on |δ̇| and must be ≥ 0 (rad/s³ or m/s³), got {l_rate}")
+        format!(
+            "l_rate is a bound on |δ̇| and must be ≥ 0 (rad/s³ or m/s³), got {}",
+            number(l_rate)
+        )
     })?;
     checks.positive(at("k1"), k1, "k1")?;
-    checks.ensure_jointly(k2 > l_rate, at("k2"), || {
+    checks.ensure_jointly(k2 > l_rate, path.at_any(&["k2", "l_rate"]), || {
         format!(
-            "for law = \"super-twisting\", k2 = {k2} must exceed l_rate = {l_rate} (Levant 1998: k2 > L for |δ̇| ≤ L), e.g. k2 = {}",
-            4.0 * l_rate.max(0.25)
+            "for law = \"super-twisting\", k2 = {} must exceed l_rate = {} (Levant 1998: k2 > L for |δ̇| ≤ L), e.g. k2 = {}",
+            number(k2),
+            number(l_rate),
+            number(4.0 * l_rate.max(0.25))
         )
     })?;
     let least = gains.least_k1();
-    checks.ensure_jointly(k1 >= least, at("k1"), || {
+    checks.ensure_jointly(k1 >= least, path.at_any(&["k1", "k2", "l_rate"]), || {
         format!(
-            "for law = \"super-twisting\", k1 = {k1} is below √(4 L (k2 + L)/(k2 − L)) = {} for k2 = {k2}, L = l_rate = {l_rate} (Levant 1998: k1² ≥ 4 L (k2 + L)/(k2 − L)): use k1 ≥ {}, or a larger k2",
-            round6(least),
-            (least * 1000.0).ceil() / 1000.0
+            "for law = \"super-twisting\", k1 = {} is below √(4 L (k2 + L)/(k2 − L)) = {} for k2 = {}, L = l_rate = {} (Levant 1998: k1² ≥ 4 L (k2 + L)/(k2 − L)): use k1 ≥ {}, or a larger k2",
+            number(k1),
+            number(round6(least)),
+            number(k2),
+            number(l_rate),
+            number((least * 1000.0).ceil() / 1000.0)
         )
     })
 }
@@ -209,14 +230,22 @@ pub(super) fn check_pid(checks: &Checks, gains: &PidGains, path: &GainsAt) -> Ch
     let PidGains { kp, ki, kd, i_limit } = *gains;
     checks.positive(at("kp"), kp, "kp (1/s²)")?;
     checks.positive(at("kd"), kd, "kd (1/s)")?;
-    checks.ensure(ki >= 0.0, at("ki"), || format!("ki must be ≥ 0 1/s³, got {ki}"))?;
-    checks.ensure(i_limit >= 0.0, at("i_limit"), || {
-        format!("i_limit bounds |∫η1 dt| and must be ≥ 0 (rad·s or m·s), got {i_limit}")
+    checks.ensure(ki >= 0.0, at("ki"), || {
+        format!("ki must be ≥ 0 1/s³, got {}", number(ki))
     })?;
-    checks.ensure_jointly(kd * kp > ki, at("ki"), || {
+    checks.ensure(i_limit >= 0.0, at("i_limit"), || {
         format!(
-            "ki = {ki} must be below kd kp = {kd} × {kp} = {} for the error's s³ + kd s² + kp s + ki to be stable (Routh–Hurwitz)",
-            round6(kd * kp)
+            "i_limit bounds |∫η1 dt| and must be ≥ 0 (rad·s or m·s), got {}",
+            number(i_limit)
+        )
+    })?;
+    checks.ensure_jointly(kd * kp > ki, path.at_any(&["ki", "kp", "kd"]), || {
+        format!(
+            "ki = {} must be below kd × kp = {} × {} = {} for the error's s³ + kd s² + kp s + ki to be stable (Routh–Hurwitz): lower ki, or raise kp or kd",
+            number(ki),
+            number(kd),
+            number(kp),
+            number(round6(kd * kp))
         )
     })
 }
