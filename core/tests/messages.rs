@@ -93,3 +93,62 @@ fn a_tilt_wider_than_the_constraint_blames_max_tilt_under_position() {
     assert!(d.message.contains("sup|y_d| = 0.45 rad ≥ h_c = 0.4 rad"), "{d}");
     assert!(d.message.contains("lower [position] max_tilt"), "{d}");
 }
+
+/// The located error for the paper with `extra` appended (a table of its own).
+fn error_with(base: &str, extra: &str) -> Diagnostic {
+    let text = format!("{base}\n{extra}\n");
+    let error = Scenario::parse(&text, Path::new("s.toml")).expect_err(extra);
+    error
+        .diagnostic()
+        .unwrap_or_else(|| panic!("a located error: {error}"))
+        .clone()
+}
+
+#[test]
+fn loops_that_diverge_as_sampled_and_rotors_that_cannot_hover_are_refused() {
+    // k·dt = 5 flipped the vehicle in 19 ms; kp = 1e6 breaks kp·dt < 2 kd.
+    for (extra, field, phrase) in [
+        (
+            "[inner_loops]\nrate_gain = 5000.0",
+            "inner_loops.rate_gain",
+            "k_rate·dt = 5 ≥ 2",
+        ),
+        (
+            "[inner_loops]\nattitude_kp = 1e6",
+            "inner_loops.attitude_kp",
+            "kp·dt < 2 kd",
+        ),
+        (
+            "[inner_loops]\nattitude_kd = 0.0",
+            "inner_loops.attitude_kp",
+            "kp·dt < 2 kd",
+        ),
+        (
+            "[inner_loops]\nattitude_kd = 2500.0",
+            "inner_loops.attitude_kd",
+            "kd·dt = 2.5 ≥ 2",
+        ),
+        ("[motors]\nmax_speed = 1.0", "motors.max_speed", "225.6"),
+    ] {
+        let d = error_with(PAPER, extra);
+        assert_eq!(d.field, field, "{extra}: {d}");
+        assert!(d.message.contains(phrase), "{extra}: {d}");
+    }
+    let d = error_with(PAPER, "[vehicle]\ngravity = 1e300");
+    assert_eq!(d.field, "vehicle.gravity", "{d}");
+    let figure_eight = include_str!("../../scenarios/figure-eight.toml");
+    let text = figure_eight.replacen("command_filter = 40.0 ", "command_filter = 1e300 ", 1);
+    let d = Scenario::parse(&text, Path::new("f.toml"))
+        .expect_err("1e300")
+        .diagnostic()
+        .unwrap()
+        .clone();
+    assert_eq!(d.field, "position.command_filter", "{d}");
+    // The defaults, and the shipped lessons, still fly.
+    for extra in [
+        "[inner_loops]\nrate_gain = 50.0\nattitude_kp = 400.0\nattitude_kd = 40.0",
+        "[motors]\nmax_speed = 400.0",
+    ] {
+        Scenario::parse(&format!("{PAPER}\n{extra}\n"), Path::new("s.toml")).unwrap_or_else(|e| panic!("{extra}: {e}"));
+    }
+}

@@ -282,7 +282,8 @@ fn a_position_scenarios_mistakes_are_located_errors_that_say_what_is_valid() {
         ),
         (
             base.replace("command_filter = 40.0", "command_filter = 40.0\nmax_tilt = 0.4"),
-            "channels.roll.reference",
+            // The channel has no reference of its own to blame.
+            "position.max_tilt",
             "h_b = h_c − sup|y_d|",
         ),
         (

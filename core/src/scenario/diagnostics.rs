@@ -158,6 +158,24 @@ impl Locator<'_> {
         self.at(at, path.to_string(), message.into())
     }
 
+    /// Whether the file itself gives `path`, rather than leaving it at a default.
+    pub fn gives(&self, path: &FieldPath) -> bool {
+        let Some(mut item) = self.document.map(|doc| doc.as_item()) else {
+            return false;
+        };
+        for segment in &path.0 {
+            let child = match segment {
+                Segment::Key(key) => item.get(key.as_str()),
+                Segment::Index(index) => item.get(*index),
+            };
+            match child {
+                Some(child) => item = child,
+                None => return false,
+            }
+        }
+        true
+    }
+
     /// The dotted path of the innermost key or value whose span contains `at`.
     pub fn path_at(&self, at: usize) -> String {
         let mut path = FieldPath::default();

@@ -36,14 +36,15 @@ impl GainsAt<'_> {
         }
     }
 
-    /// Where a condition on several fields is reported: the first of `fields` that the
-    /// controller's override gives (the value the author changed for this controller), or the
-    /// first at the channel.
-    pub fn at_any(&self, fields: &[&str]) -> FieldPath {
-        let overridden = self
-            .over
-            .and_then(|over| fields.iter().find(|field| over.given().any(|given| given == **field)));
-        self.at(overridden.unwrap_or(&fields[0]))
+    /// Where a condition on several fields is reported: at the first of `fields` that the file
+    /// gives, in the controller's override or the channel's table, rather than at a default
+    /// the author never wrote; at the first if the file gives none.
+    pub fn at_any(&self, checks: &Checks, fields: &[&str]) -> FieldPath {
+        fields
+            .iter()
+            .map(|field| self.at(field))
+            .find(|path| checks.locator.gives(path))
+            .unwrap_or_else(|| self.at(fields[0]))
     }
 }
 
@@ -161,15 +162,19 @@ pub(super) fn check_sliding(checks: &Checks, gains: &Gains, law: Law, path: &Gai
         _ => None,
     };
     if let Some(why) = why {
-        checks.ensure_jointly(gains.kappa > gains.l_delta, path.at_any(&["kappa", "l_delta"]), || {
-            format!(
-                "for law = \"{}\", kappa = {} must exceed l_delta = {} ({why}), e.g. kappa = {}",
-                law.name(),
-                number(gains.kappa),
-                number(gains.l_delta),
-                number(gains.l_delta + 1.0)
-            )
-        })?;
+        checks.ensure_jointly(
+            gains.kappa > gains.l_delta,
+            path.at_any(checks, &["kappa", "l_delta"]),
+            || {
+                format!(
+                    "for law = \"{}\", kappa = {} must exceed l_delta = {} ({why}), e.g. kappa = {}",
+                    law.name(),
+                    number(gains.kappa),
+                    number(gains.l_delta),
+                    number(gains.l_delta + 1.0)
+                )
+            },
+        )?;
     }
     match law {
         Law::SmcSat => checks.ensure(gains.phi > 0.0, at("phi"), || {
@@ -202,7 +207,7 @@ fn check_twisting(checks: &Checks, gains: &Gains, path: &GainsAt) -> Checked<()>
         )
     })?;
     checks.positive(at("k1"), k1, "k1")?;
-    checks.ensure_jointly(k2 > l_rate, path.at_any(&["k2", "l_rate"]), || {
+    checks.ensure_jointly(k2 > l_rate, path.at_any(checks, &["k2", "l_rate"]), || {
         format!(
             "for law = \"super-twisting\", k2 = {} must exceed l_rate = {} (Levant 1998: k2 > L for |δ̇| ≤ L), e.g. k2 = {}",
             number(k2),
@@ -211,7 +216,7 @@ fn check_twisting(checks: &Checks, gains: &Gains, path: &GainsAt) -> Checked<()>
         )
     })?;
     let least = gains.least_k1();
-    checks.ensure_jointly(k1 >= least, path.at_any(&["k1", "k2", "l_rate"]), || {
+    checks.ensure_jointly(k1 >= least, path.at_any(checks, &["k1", "k2", "l_rate"]), || {
         format!(
             "for law = \"super-twisting\", k1 = {} is below √(4 L (k2 + L)/(k2 − L)) = {} for k2 = {}, L = l_rate = {} (Levant 1998: k1² ≥ 4 L (k2 + L)/(k2 − L)): use k1 ≥ {}, or a larger k2",
             number(k1),
@@ -239,7 +244,7 @@ pub(super) fn check_pid(checks: &Checks, gains: &PidGains, path: &GainsAt) -> Ch
             number(i_limit)
         )
     })?;
-    checks.ensure_jointly(kd * kp > ki, path.at_any(&["ki", "kp", "kd"]), || {
+    checks.ensure_jointly(kd * kp > ki, path.at_any(checks, &["ki", "kp", "kd"]), || {
         format!(
             "ki = {} must be below kd × kp = {} × {} = {} for the error's s³ + kd s² + kp s + ki to be stable (Routh–Hurwitz): lower ki, or raise kp or kd",
             number(ki),

@@ -11,6 +11,7 @@ mod diagnostics;
 pub mod fields;
 mod file;
 mod filter;
+mod flight;
 mod gains;
 mod names;
 mod position;

@@ -8,6 +8,7 @@ use super::controllers::PALETTE;
 use super::diagnostics::Locator;
 use super::file::{RawController, RawInnerLoops, RawScenario};
 use super::filter::validate_filter;
+use super::flight::{check_command_filter, check_hover, check_inner_loops};
 use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
 use super::names::check_name;
 use super::position::{check_references, validate_position};
@@ -76,6 +77,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         _ => String::new(),
     };
     check_motors(&checks, &motors, at("motors"), &preset_max)?;
+    check_hover(&checks, &vehicle, &motors, (at("vehicle"), at("motors")), &preset_max)?;
     let control_every = match raw.control_rate {
         None => 1,
         Some(rate) => {
@@ -139,6 +141,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     })?;
     let any_blf = raw.controllers.iter().any(|c| c.law.has_barrier());
     let inner_loops = inner_loops(&checks, &raw.inner_loops, at("inner_loops"))?;
+    check_inner_loops(&checks, &inner_loops, raw.dt, &at("inner_loops"))?;
 
     let raw_channels = raw.channels.into_per_channel();
     let paths = PerChannel::from_fn(|channel| at("channels").key(channel.name()));
@@ -147,6 +150,15 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
         .position
         .map(|p| validate_position(&checks, p, at("position")))
         .transpose()?;
+    if let Some(position) = &position {
+        let control_period = control_every as f64 * raw.dt;
+        check_command_filter(
+            &checks,
+            position.outer_loop.filter,
+            control_period,
+            at("position").key("command_filter"),
+        )?;
+    }
     let context = |channel| ChannelContext {
         channel,
         path: &paths[channel],
@@ -197,7 +209,8 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     })
 }
 
-/// `[inner_loops]` over the defaults: k_rate > 0, kp > 0, kd ≥ 0.
+/// `[inner_loops]` over the defaults: k_rate > 0, kp > 0, kd ≥ 0 (and, sampled every step,
+/// [`check_inner_loops`]).
 fn inner_loops(checks: &Checks, raw: &RawInnerLoops, path: FieldPath) -> Checked<InnerLoops> {
     let defaults = InnerLoops::default();
     let loops = InnerLoops {
