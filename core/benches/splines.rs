@@ -15,7 +15,7 @@ fn median(mut values: Vec<f64>) -> f64 {
     values[values.len() / 2]
 }
 
-/// `count` waypoints and their times (the route of the 4000-waypoint test in tests/trajectories.rs).
+/// `count` waypoints several metres apart and their times (the route of the minimiser's own test).
 fn route(count: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
     let points = (0..count)
         .map(|k| {

@@ -470,3 +470,82 @@ fn splines_with_segment_times_from_a_tenth_to_fifty_seconds_still_pass_their_way
         }
     }
 }
+
+/// `count` waypoints of a flight wandering over tens of metres, with segment times cycling through
+/// 0.1 s to 50 s so that short and long segments meet, and a zigzag of ±5 cm.
+fn long_route(count: usize) -> (Vec<[f64; 3]>, Vec<f64>) {
+    let cycle = [1.0, 0.1, 2.5, 50.0, 0.4, 1.7, 0.1, 8.0];
+    let mut times: Vec<f64> = vec![0.0];
+    for k in 1..count {
+        times.push(times[k - 1] + cycle[k % cycle.len()]);
+    }
+    let points = times
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let zigzag = if k % 2 == 0 { 0.05 } else { -0.05 };
+            [
+                20.0 * (0.05 * t).sin() + zigzag,
+                15.0 * (0.031 * t + 1.0).sin(),
+                1.0 + 0.5 * (0.2 * t).sin(),
+            ]
+        })
+        .collect();
+    (points, times)
+}
+
+#[test]
+fn a_spline_through_four_thousand_waypoints_builds_passes_them_and_is_smooth_through_them() {
+    let (points, times) = long_route(4000);
+    for smoothness in SMOOTHNESSES {
+        let spline = Spline::new(&points, &times, smoothness).expect("valid waypoints");
+        for (i, (point, &t)) in points.iter().zip(&times).enumerate() {
+            let sample = spline.sample(t);
+            for axis in 0..3 {
+                let error = (sample[axis].value - point[axis]).abs();
+                assert!(
+                    error < 1e-9,
+                    "{smoothness:?}: waypoint {i} at {t} s, axis {axis}: p = {}, the waypoint is {} (error {error})",
+                    sample[axis].value,
+                    point[axis]
+                );
+            }
+        }
+        for s in spline
+            .sample(times[0])
+            .into_iter()
+            .chain(spline.sample(times[3999] - 1e-9))
+        {
+            assert!(
+                s.rate.abs() < 1e-8 && s.acceleration.abs() < 1e-5,
+                "{smoothness:?}: {s:?}"
+            );
+        }
+        // From either side of every 7th interior waypoint (each kind of junction, short and long
+        // segments meeting): value, rate, acceleration, and the jerk by one-sided differences.
+        let (epsilon, delta) = (1e-9, 1e-5);
+        for i in (1..3999).step_by(7) {
+            let t = times[i];
+            let (left, right) = (spline.sample(t - epsilon), spline.sample(t + epsilon));
+            let (left_far, right_far) = (spline.sample(t - epsilon - delta), spline.sample(t + epsilon + delta));
+            for axis in 0..3 {
+                let (l, r) = (left[axis], right[axis]);
+                let close = |a: f64, b: f64, tolerance: f64| (a - b).abs() < tolerance * (1.0 + a.abs());
+                assert!(
+                    close(l.value, r.value, 1e-7) && close(l.rate, r.rate, 1e-6),
+                    "{smoothness:?}, waypoint {i} at {t} s, axis {axis}: {l:?} vs {r:?}"
+                );
+                assert!(
+                    close(l.acceleration, r.acceleration, 1e-5),
+                    "{smoothness:?}, waypoint {i} at {t} s, axis {axis}: acceleration {l:?} vs {r:?}"
+                );
+                let jerk_left = (l.acceleration - left_far[axis].acceleration) / delta;
+                let jerk_right = (right_far[axis].acceleration - r.acceleration) / delta;
+                assert!(
+                    close(jerk_left, jerk_right, 1e-3),
+                    "{smoothness:?}, waypoint {i} at {t} s, axis {axis}: jerk {jerk_left} before, {jerk_right} after"
+                );
+            }
+        }
+    }
+}

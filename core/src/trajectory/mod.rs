@@ -6,6 +6,8 @@
 //! spline is the minimum-jerk or minimum-snap one: one implementation with the order r as data
 //! (see [`Spline`]).
 
+mod hermite;
+mod minimiser;
 mod spline;
 
 pub use spline::Spline;

@@ -1,8 +1,8 @@
 //! The minimum-jerk and minimum-snap splines through timed waypoints.
 
+use super::minimiser::{Pieces, solve};
 use super::{Smoothness, hold};
 use crate::reference::ReferenceSample;
-use nalgebra::DMatrix;
 
 /// Waypoints joined by one piecewise polynomial per axis, the minimum-jerk (quintic, r = 3) or
 /// minimum-snap (degree 7, r = 4) spline through them: degree 2r − 1 per segment, passing through
@@ -26,7 +26,7 @@ pub struct Spline {
     times: Vec<f64>,
     smoothness: Smoothness,
     /// Per segment, per axis, the 2r coefficients c_j of Σ c_j τʲ (m), lowest power first.
-    pieces: Vec<[Vec<f64>; 3]>,
+    pieces: Pieces,
 }
 
 impl Spline {
@@ -212,83 +212,6 @@ fn horner(coefficients: &[f64], tau: f64) -> [f64; 3] {
     [p, d1, 2.0 * d2]
 }
 
-/// j (j − 1) … (j − k + 1): the factor of τ^(j−k) in the k-th derivative of τʲ (0 if k > j).
-fn falling(j: usize, k: usize) -> f64 {
-    if k > j {
-        0.0
-    } else {
-        (j - k + 1..=j).map(|m| m as f64).product()
-    }
-}
-
-/// The coefficients of the order-r spline through `points` at `times` (validated: at least two,
-/// finite, strictly increasing), per segment, per axis.
-///
-/// One square system of 2r·n unknowns for n segments, in the coefficients of the pieces in τ:
-/// per segment, its position at both ends (2n rows); at the first and last waypoint, derivatives
-/// 1..r − 1 zero (2(r − 1)); at each interior waypoint, derivatives 1..2r − 2 continuous in t
-/// ((2r − 2)(n − 1)). A k-th derivative in t is the one in τ over Tᵏ; a continuity row is
-/// multiplied by min(Tᵢ₋₁, Tᵢ)ᵏ, so its entries stay on the scale of the τ derivatives whatever
-/// the segment times (tested from 0.1 s to 50 s). The matrix is the same for x, y and z: it is
-/// factored once.
-fn solve(points: &[[f64; 3]], times: &[f64], r: usize) -> Result<Vec<[Vec<f64>; 3]>, String> {
-    let segments = points.len() - 1;
-    let width = 2 * r;
-    let size = width * segments;
-    let durations: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    let mut matrix = DMatrix::<f64>::zeros(size, size);
-    let mut rhs = DMatrix::<f64>::zeros(size, 3);
-    let mut row = 0;
-    for i in 0..segments {
-        // Position at τ = 0 and τ = 1.
-        matrix[(row, i * width)] = 1.0;
-        rhs.row_mut(row).copy_from_slice(&points[i]);
-        row += 1;
-        for j in 0..width {
-            matrix[(row, i * width + j)] = 1.0;
-        }
-        rhs.row_mut(row).copy_from_slice(&points[i + 1]);
-        row += 1;
-    }
-    let last = (segments - 1) * width;
-    for k in 1..r {
-        // At rest at both ends (the right-hand side is zero, so no time scaling is needed).
-        matrix[(row, k)] = falling(k, k);
-        row += 1;
-        for j in k..width {
-            matrix[(row, last + j)] = falling(j, k);
-        }
-        row += 1;
-    }
-    for i in 1..segments {
-        let (before, after) = (durations[i - 1], durations[i]);
-        let shortest = before.min(after);
-        for k in 1..=width - 2 {
-            let (scale_before, scale_after) = ((shortest / before).powi(k as i32), (shortest / after).powi(k as i32));
-            for j in k..width {
-                matrix[(row, (i - 1) * width + j)] = falling(j, k) * scale_before;
-            }
-            matrix[(row, i * width + k)] = -falling(k, k) * scale_after;
-            row += 1;
-        }
-    }
-    debug_assert_eq!(row, size, "2n + 2(r − 1) + (2r − 2)(n − 1) = 2rn rows");
-    // The system is regular whenever the times strictly increase (the minimiser of a strictly
-    // convex integral over the admissible set is unique, and it is the only solution of these
-    // conditions), so None would mean a numerical breakdown: an error, not a panic.
-    let solution = matrix.lu().solve(&rhs).ok_or_else(|| {
-        format!("the spline's linear system is singular for times {times:?}: try segment times closer in scale")
-    })?;
-    if solution.iter().any(|c| !c.is_finite()) {
-        return Err(format!(
-            "the spline's coefficients overflow for times {times:?}: try segment times closer in scale"
-        ));
-    }
-    Ok((0..segments)
-        .map(|i| std::array::from_fn(|axis| (0..width).map(|j| solution[(i * width + j, axis)]).collect()))
-        .collect())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -297,14 +220,6 @@ mod tests {
     fn horner_gives_the_value_and_two_derivatives() {
         // 1 + 2τ + 3τ² + 4τ³ at τ = 0.5: 3.25; 2 + 6τ + 12τ² = 8; 6 + 24τ = 18.
         assert_eq!(horner(&[1.0, 2.0, 3.0, 4.0], 0.5), [3.25, 8.0, 18.0]);
-    }
-
-    #[test]
-    fn falling_factorials() {
-        assert_eq!(falling(5, 0), 1.0);
-        assert_eq!(falling(5, 2), 20.0);
-        assert_eq!(falling(3, 3), 6.0);
-        assert_eq!(falling(2, 3), 0.0);
     }
 
     #[test]
