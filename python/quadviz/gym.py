@@ -73,8 +73,15 @@ class _Episodes:
         for path, (lo, hi) in self.randomize.items():
             if not lo <= hi:
                 raise ValueError(f"randomize[{path!r}]: the range ({lo}, {hi}) needs low ≤ high")
-        # Every path checked now, at its range's middle, rather than at the first reset.
+        # Every path checked now, at both ends of its range (the others at their middles), rather
+        # than at a reset mid-training.
         self.draw(np.random.default_rng(0), middle=True)
+        for path, (lo, hi) in self.randomize.items():
+            for end in (lo, hi):
+                try:
+                    self.draw(np.random.default_rng(0), middle=True, at={path: end})
+                except ValueError as error:
+                    raise ValueError(f"randomize[{path!r}] = ({lo}, {hi}): its end {end} is not valid: {error}") from error
         self.batch = Batch(self.scenario, count, level, name, reward, terminate_on_violation, with_controllers)
         self.level = level
         self.low, self.high = self.batch.action_bounds()
@@ -93,16 +100,31 @@ class _Episodes:
             return actions
         return self.low + (np.clip(actions, -1.0, 1.0) + 1.0) * 0.5 * (self.high - self.low)
 
-    def draw(self, rng: np.random.Generator, middle: bool = False) -> Scenario:
+    def draw(self, rng: np.random.Generator, middle: bool = False, at: dict[str, float] | None = None) -> Scenario:
         """The scenario of a new episode: the randomised fields drawn uniformly from their
-        ranges."""
+        ranges (or at their middles, and at the values ``at`` gives)."""
         if not self.randomize:
             return self.scenario
         values = {
             path: (lo + hi) / 2 if middle else float(rng.uniform(lo, hi))
             for path, (lo, hi) in self.randomize.items()
         }
+        values.update(at or {})
         return self.scenario.with_values(values)
+
+    def actions(self, actions, shape: tuple[int, ...], flown=None) -> np.ndarray:
+        """``actions`` as the level's numbers, checked: of ``shape`` exactly (never reshaped), and
+        finite in the rows that fly (``flown``, a mask; all by default)."""
+        array = np.asarray(actions, dtype=np.float64)
+        if array.shape != shape:
+            raise ValueError(f"the action must have shape {shape}, not {array.shape}")
+        rows = array.reshape(-1, 4)
+        bad = ~np.isfinite(rows).all(axis=1)
+        if flown is not None:
+            bad &= flown
+        if bad.any():
+            raise ValueError(f"the action has a NaN or an infinity (episode {int(np.flatnonzero(bad)[0])}): {rows[bad][0]}")
+        return self.physical(rows)
 
     def reset(self, index: int, rng: np.random.Generator):
         """Start episode ``index``: its scenario drawn, and its seed (the disturbance, motor and
@@ -147,18 +169,22 @@ class QuadvizEnv(gymnasium.Env):
         self.action_space = self._episodes.action_space()
         self.observation_space = self._episodes.observation_space
         self._started = False
+        self._over = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         observation, values = self._episodes.reset(0, self.np_random)
-        self._started = True
+        self._started, self._over = True, False
         return observation, _info(values)
 
     def step(self, action):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        action = self._episodes.physical(np.asarray(action, dtype=np.float64).reshape(1, 4))
+        if self._over:
+            raise RuntimeError("the episode is over (terminated or truncated): call reset() before step()")
+        action = self._episodes.actions(action, self.action_space.shape)
         observations, rewards, terminated, truncated, values = self._episodes.batch.step(action)
+        self._over = bool(terminated[0] or truncated[0])
         info = _info(values[0])
         reward = self.reward(observations[0], action[0], info, float(rewards[0]))
         return observations[0], reward, bool(terminated[0]), bool(truncated[0]), info
@@ -211,7 +237,8 @@ class QuadvizVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        actions = self._episodes.physical(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 4))
+        # An ended episode's action is ignored (it is reset), so only the others must be finite.
+        actions = self._episodes.actions(actions, self.action_space.shape, flown=~self._ended)
         ended = np.flatnonzero(self._ended)
         # An episode that is over does not move in Rust's step; it is reset after it, so that
         # this step returns its first observation, as next-step autoreset has it.

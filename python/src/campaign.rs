@@ -8,7 +8,7 @@ use arrow_schema::SchemaRef;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use quadviz::campaign::{Campaign, Shard, results_schema};
+use quadviz::campaign::{Campaign, MAX_THREADS, Shard, results_schema};
 use quadviz::cli::{self, CampaignPlan, Failure};
 use toml_edit::DocumentMut;
 
@@ -102,10 +102,10 @@ pub fn campaign(
             )));
         }
     };
-    if threads == Some(0) {
-        return Err(PyValueError::new_err(
-            "threads must be at least 1 (None for every core)",
-        ));
+    if let Some(n) = threads.filter(|n| !(1..=MAX_THREADS).contains(n)) {
+        return Err(PyValueError::new_err(format!(
+            "threads = {n} is not valid: 1 to {MAX_THREADS}, or None for one per core (the runs are CPU-bound: more threads than cores only contend)"
+        )));
     }
     let plan = CampaignPlan {
         campaign: campaign.path.clone(),

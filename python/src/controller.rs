@@ -125,6 +125,13 @@ struct PythonController {
 impl PythonController {
     fn call(&self, py: Python<'_>, observation: Observation) -> PyResult<Command> {
         let answer = self.object.bind(py).call_method1("command", (observation,))?;
+        if let Some(kind) = not_a_number(&answer)? {
+            return Err(PyTypeError::new_err(format!(
+                "controller {:?}: command() must return 4 numbers ({}), not {kind}",
+                self.name,
+                self.level.meaning()
+            )));
+        }
         let wrench: PyArrayLike1<'_, f64, AllowTypeChange> = answer.extract().map_err(|e: PyErr| {
             let message = format!(
                 "controller {:?}: command() must return 4 numbers ({}): {e}",
@@ -146,6 +153,39 @@ impl PythonController {
         }
         Ok(self.level.command([values[0], values[1], values[2], values[3]]))
     }
+}
+
+/// What in a controller's answer is not a number, if anything: numpy would turn the text '6.3'
+/// and the flags True and False into floats, and fly them.
+fn not_a_number(answer: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
+    use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyTuple};
+    let kind_of = |item: &Bound<'_, PyAny>| -> PyResult<Option<String>> {
+        if item.is_instance_of::<PyBool>() {
+            return Ok(Some(format!("a bool ({item})")));
+        }
+        if item.is_instance_of::<PyFloat>() || item.is_instance_of::<PyInt>() {
+            return Ok(None);
+        }
+        // A numpy array or scalar: its dtype says (integers and floats, not bools or text).
+        match item
+            .getattr("dtype")
+            .and_then(|d| d.getattr("kind"))
+            .and_then(|k| k.extract::<String>())
+        {
+            Ok(kind) if matches!(kind.as_str(), "i" | "u" | "f") => Ok(None),
+            Ok(_) => Ok(Some(format!("an array of {}", item.getattr("dtype")?))),
+            Err(_) => Ok(Some(format!("{} {}", item.get_type().name()?, item.repr()?))),
+        }
+    };
+    if answer.is_instance_of::<PyList>() || answer.is_instance_of::<PyTuple>() {
+        for item in answer.try_iter()? {
+            if let Some(kind) = kind_of(&item?)? {
+                return Ok(Some(kind));
+            }
+        }
+        return Ok(None);
+    }
+    kind_of(answer)
 }
 
 impl Controller for PythonController {

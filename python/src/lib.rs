@@ -105,6 +105,16 @@ fn run_plan(
     ports: Option<(u16, u16)>,
     speed: Option<f64>,
 ) -> PyResult<RunPlan> {
+    if ports.is_some() && viewer != Some("serve") {
+        return Err(PyValueError::new_err(
+            "ports=(web, grpc) are the ports of the served web viewer: give them with viewer=\"serve\", or leave them out",
+        ));
+    }
+    if let Some(speed) = speed.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+        return Err(PyValueError::new_err(format!(
+            "speed = {speed:?} is not valid: simulated seconds per wall second, > 0 (1.0 is real time), or 0 for as fast as possible"
+        )));
+    }
     let mut args: Vec<OsString> = vec!["quadviz".into(), scenario.source().into()];
     if let Some(path) = &save {
         args.extend(["--save".into(), path.into()]);

@@ -1,7 +1,7 @@
 //! `quadviz.Scenario`: a validated scenario, with the document it was read from, so that
 //! `with_values` can set fields by their dotted paths as a campaign does.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -19,9 +19,15 @@ pub struct Scenario {
     /// What it was validated from, and the file that names it in messages.
     document: DocumentMut,
     file: PathBuf,
-    /// The file it was loaded from (or derived from, by `with_values`), which no output may
-    /// replace.
-    source: Option<PathBuf>,
+    /// The file it was loaded from, or that its name stands for (parsed or made from a dict,
+    /// perhaps from that file's text), made absolute when it was read: no output may replace
+    /// it, even after the working directory changes.
+    source: PathBuf,
+}
+
+/// `path` against the working directory now, as every later check must read it.
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_owned())
 }
 
 fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
@@ -29,7 +35,7 @@ fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
 }
 
 impl Scenario {
-    fn from_text(text: &str, file: PathBuf, source: Option<PathBuf>) -> PyResult<Self> {
+    fn from_text(text: &str, file: PathBuf, source: PathBuf) -> PyResult<Self> {
         let (inner, document) = CoreScenario::parse_document(text, &file).map_err(invalid)?;
         Ok(Self {
             inner,
@@ -39,7 +45,7 @@ impl Scenario {
         })
     }
 
-    fn from_document(document: DocumentMut, file: PathBuf, source: Option<PathBuf>) -> PyResult<Self> {
+    fn from_document(document: DocumentMut, file: PathBuf, source: PathBuf) -> PyResult<Self> {
         let inner = CoreScenario::from_document(document.clone(), &file).map_err(invalid)?;
         Ok(Self {
             inner,
@@ -49,20 +55,32 @@ impl Scenario {
         })
     }
 
-    /// The scenario's file, for the checks that no output replaces it; a name no file has for
-    /// one made in Python.
+    /// The scenario's file, for the checks that no output replaces it.
     pub fn source(&self) -> PathBuf {
-        self.source
-            .clone()
-            .unwrap_or_else(|| PathBuf::from("<a scenario made in Python>"))
+        self.source.clone()
     }
+}
+
+/// How deep a dict or list may nest: a scenario nests at most five deep, and a dict that contains
+/// itself would otherwise recurse until the stack overflows.
+const MAX_DEPTH: usize = 32;
+
+/// Refuse a value nested past [`MAX_DEPTH`], at key path `at`.
+fn check_depth(at: &str, depth: usize) -> PyResult<()> {
+    if depth > MAX_DEPTH {
+        return Err(ScenarioError::new_err(format!(
+            "{at}: nested more than {MAX_DEPTH} deep (does a dict or list contain itself?): a scenario's tables nest a few levels at most"
+        )));
+    }
+    Ok(())
 }
 
 /// A Python value as TOML: dicts are tables (inline inside arrays), a list of dicts an array of
 /// tables (`[[controllers]]`), other lists arrays; bools, ints, floats and strings as they are.
-fn item(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Item> {
+fn item(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Item> {
+    check_depth(at, depth)?;
     if let Ok(dict) = value.cast::<PyDict>() {
-        return table(dict, at).map(Item::Table);
+        return nested_table(dict, at, depth).map(Item::Table);
     }
     if let Ok(list) = value
         .cast::<PyList>()
@@ -73,15 +91,21 @@ fn item(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Item> {
         if !items.is_empty() && items.iter().all(|i| i.cast::<PyDict>().is_ok()) {
             let mut tables = ArrayOfTables::new();
             for (k, entry) in items.iter().enumerate() {
-                tables.push(table(entry.cast::<PyDict>()?, &format!("{at}[{k}]"))?);
+                tables.push(nested_table(entry.cast::<PyDict>()?, &format!("{at}[{k}]"), depth + 1)?);
             }
             return Ok(Item::ArrayOfTables(tables));
         }
     }
-    value_of(value, at).map(Item::Value)
+    value_of(value, at, depth).map(Item::Value)
 }
 
+/// A dict as a TOML table; `at` is its key path in messages (empty at the top).
 pub fn table(dict: &Bound<'_, PyDict>, at: &str) -> PyResult<Table> {
+    nested_table(dict, at, 0)
+}
+
+fn nested_table(dict: &Bound<'_, PyDict>, at: &str, depth: usize) -> PyResult<Table> {
+    check_depth(at, depth)?;
     let mut table = Table::new();
     for (key, value) in dict.iter() {
         let key: String = key
@@ -92,18 +116,24 @@ pub fn table(dict: &Bound<'_, PyDict>, at: &str) -> PyResult<Table> {
         } else {
             format!("{at}.{key}")
         };
-        table.insert(&key, item(&value, &path)?);
+        table.insert(&key, item(&value, &path, depth + 1)?);
     }
     Ok(table)
 }
 
-fn value_of(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
+fn value_of(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value> {
+    check_depth(at, depth)?;
     // bool before int: a Python bool is an int.
     if value.is_instance_of::<PyBool>() {
         return Ok(Value::from(value.extract::<bool>()?));
     }
     if value.is_instance_of::<PyInt>() {
-        return Ok(Value::from(value.extract::<i64>()?));
+        let int = value.extract::<i64>().map_err(|_| {
+            ScenarioError::new_err(format!(
+                "{at}: {value} does not fit a TOML integer (−2⁶³ to 2⁶³ − 1); give a float if a number that large is meant"
+            ))
+        })?;
+        return Ok(Value::from(int));
     }
     if value.is_instance_of::<PyFloat>() {
         return Ok(Value::from(value.extract::<f64>()?));
@@ -115,14 +145,14 @@ fn value_of(value: &Bound<'_, PyAny>, at: &str) -> PyResult<Value> {
         let mut inline = InlineTable::new();
         for (key, v) in dict.iter() {
             let key: String = key.extract()?;
-            inline.insert(&key, value_of(&v, &format!("{at}.{key}"))?);
+            inline.insert(&key, value_of(&v, &format!("{at}.{key}"), depth + 1)?);
         }
         return Ok(Value::InlineTable(inline));
     }
     if value.cast::<PyList>().is_ok() || value.cast::<PyTuple>().is_ok() {
         let mut array = Array::new();
         for (k, v) in value.try_iter()?.enumerate() {
-            array.push(value_of(&v?, &format!("{at}[{k}]"))?);
+            array.push(value_of(&v?, &format!("{at}[{k}]"), depth + 1)?);
         }
         return Ok(Value::Array(array));
     }
@@ -142,14 +172,14 @@ impl Scenario {
         CoreScenario::load(&path).map_err(invalid)?;
         let text =
             std::fs::read_to_string(&path).map_err(|e| ScenarioError::new_err(format!("{}: {e}", path.display())))?;
-        Self::from_text(&text, path.clone(), Some(path))
+        Self::from_text(&text, path.clone(), absolute(&path))
     }
 
     /// Validate scenario text; `name` stands for its file in messages and gives the default name.
     #[staticmethod]
     #[pyo3(signature = (text, name = "scenario.toml"))]
     fn parse(text: &str, name: &str) -> PyResult<Self> {
-        Self::from_text(text, PathBuf::from(name), None)
+        Self::from_text(text, PathBuf::from(name), absolute(Path::new(name)))
     }
 
     /// Validate a dict with the structure of the TOML file (`{"duration": 10.0, "channels":
@@ -159,7 +189,7 @@ impl Scenario {
     fn from_dict(structure: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
         let mut document = DocumentMut::new();
         *document.as_table_mut() = table(structure, "")?;
-        Self::from_document(document, PathBuf::from(name), None)
+        Self::from_document(document, PathBuf::from(name), absolute(Path::new(name)))
     }
 
     /// A copy with `values` (dotted field path → number, as a campaign names fields:

@@ -25,7 +25,7 @@ mod worst;
 mod writer;
 
 pub use distribution::Distribution;
-pub use execute::{CampaignOptions, CampaignReport, execute};
+pub use execute::{CampaignOptions, CampaignReport, MAX_THREADS, execute};
 pub use merge::merge;
 pub use provenance::Provenance;
 pub use reader::{ResultsReader, read as read_results};

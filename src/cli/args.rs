@@ -86,7 +86,7 @@ pub struct CampaignArgs {
     pub shards: Option<u64>,
 
     /// Worker threads. Default: one per core.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=crate::campaign::MAX_THREADS as u64))]
     pub threads: Option<u64>,
 
     /// Print only warnings and errors, not the summary table or progress.

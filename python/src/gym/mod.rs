@@ -75,15 +75,22 @@ pub struct Batch {
     high: [f64; 4],
     /// The base scenario's vehicle.
     vehicle: Vehicle,
-    /// Behind a lock only because a Python class must be shareable between threads.
+    /// Behind a lock because a Python class must be shareable between threads; a step holds it
+    /// with the interpreter released, so a second thread never waits for it ([`Batch::episodes`]).
     episodes: Mutex<Vec<Option<Episode>>>,
 }
 
 impl Batch {
+    /// The episodes, or an error if another thread is stepping or resetting them. Waiting would
+    /// deadlock: that thread, its step done, waits for the interpreter this one would hold.
     fn episodes(&self) -> PyResult<std::sync::MutexGuard<'_, Vec<Option<Episode>>>> {
-        self.episodes
-            .lock()
-            .map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("an earlier step panicked"))
+        use std::sync::TryLockError;
+        self.episodes.try_lock().map_err(|error| match error {
+            TryLockError::WouldBlock => pyo3::exceptions::PyRuntimeError::new_err(
+                "this environment is being stepped or reset by another thread: an environment is for one thread at a time (give each thread its own, or step many at once with QuadvizVectorEnv)",
+            ),
+            TryLockError::Poisoned(_) => pyo3::exceptions::PyRuntimeError::new_err("an earlier step panicked"),
+        })
     }
 }
 
