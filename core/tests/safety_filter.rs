@@ -272,3 +272,25 @@ fn for_a_barrier_law_the_filter_keeps_the_error_inside_the_barrier_not_only_the_
     let summary = simulate(&scenario);
     assert!(summary.controllers.iter().all(held_everywhere), "{summary:?}");
 }
+
+#[test]
+fn an_alpha_beyond_what_the_control_period_allows_is_a_located_error() {
+    // α·T = 3 at 1 kHz: the filter, acting once a sample, held nothing.
+    for (filter, field) in [
+        (
+            "{ kind = \"cbf\", alpha1 = 3000.0 }",
+            "controllers[0].safety_filter.alpha1",
+        ),
+        (
+            "{ kind = \"cbf\", alpha2 = 1e6 }",
+            "controllers[0].safety_filter.alpha2",
+        ),
+    ] {
+        let (got, message, _) = filter_error(filter);
+        assert_eq!(got, field, "{message}");
+        assert!(message.contains("α·T") && message.contains("≤ 1000 1/s"), "{message}");
+    }
+    // α·T = 1 is the edge the discrete condition allows.
+    let accepted = "[[controllers]]\nname = \"PID\"\nlaw = \"pid\"\nsafety_filter = { kind = \"cbf\", alpha1 = 20.0, alpha2 = 1000.0 }\n";
+    Scenario::parse(&with_controllers(PAPER, accepted), Path::new("filter.toml")).unwrap_or_else(|e| panic!("{e}"));
+}

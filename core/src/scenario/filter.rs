@@ -1,7 +1,7 @@
 //! A controller's `safety_filter`: its parameters, and the condition under which it can keep
 //! the outputs inside their bounds from the initial state on (ψ1(0) ≥ 0 on every side).
 
-use super::checks::{Checked, Checks, round6};
+use super::checks::{Checked, Checks, number, round6};
 use super::file::RawSafetyFilter;
 use super::source::initial_reference;
 use super::{ChannelSpec, FieldPath, PositionSpec};
@@ -16,7 +16,7 @@ pub(super) fn validate_filter(
     raw: RawSafetyFilter,
     channels: &PerChannel<ChannelSpec>,
     position: Option<&PositionSpec>,
-    barrier: bool,
+    (barrier, control_period): (bool, f64),
     path: FieldPath,
 ) -> Checked<Cbf> {
     let RawSafetyFilter::Cbf { alpha1, alpha2 } = raw;
@@ -27,6 +27,19 @@ pub(super) fn validate_filter(
     };
     checks.positive(path.clone().key("alpha1"), cbf.alpha1, "alpha1 (1/s)")?;
     checks.positive(path.clone().key("alpha2"), cbf.alpha2, "alpha2 (1/s)")?;
+    // The filter acts once a sample: between samples a condition ḣ ≥ −α h lets h fall by
+    // α T h, which is a barrier only while α T ≤ 1 (discrete-time CBFs: h(k+1) ≥ (1 − α T) h(k)).
+    for (field, alpha) in [("alpha1", cbf.alpha1), ("alpha2", cbf.alpha2)] {
+        checks.ensure_jointly(alpha * control_period <= 1.0, path.clone().key(field), || {
+            format!(
+                "{field} = {} 1/s is too large for the control period T = {} s: α·T = {} > 1, and a filter that acts once a sample keeps h(k+1) ≥ (1 − α T) h(k) ≥ 0 only for α·T ≤ 1; use {field} ≤ {} 1/s",
+                number(alpha),
+                number(control_period),
+                number(round6(alpha * control_period)),
+                number((1.0 / control_period).floor())
+            )
+        })?;
+    }
     for (channel, spec) in channels.iter() {
         let reference = initial_reference(spec, channel, position);
         let [lower, upper] = band(&reference, &spec.constraint.at(0.0, &reference), barrier);

@@ -179,7 +179,7 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
             i,
             rc,
             &controllers,
-            (&channels, position.as_ref()),
+            (&channels, position.as_ref(), control_every as f64 * raw.dt),
             &vehicle,
             &mut warnings,
         )?;
@@ -279,7 +279,7 @@ fn validate_controller(
     i: usize,
     rc: RawController,
     earlier: &[ControllerSpec],
-    (channels, position): (&PerChannel<ChannelSpec>, Option<&PositionSpec>),
+    (channels, position, control_period): (&PerChannel<ChannelSpec>, Option<&PositionSpec>, f64),
     plant: &Vehicle,
     warnings: &mut Vec<String>,
 ) -> Checked<ControllerSpec> {
@@ -335,7 +335,7 @@ fn validate_controller(
                 raw,
                 channels,
                 position,
-                barrier,
+                (barrier, control_period),
                 path.clone().key("safety_filter"),
             )
         })
