@@ -296,6 +296,16 @@ fn quantile(values: &[f64], p: f64) -> f64 {
     sorted[rank - 1]
 }
 
+/// `v` with `decimals` decimals for the table, or in exponent form past 10⁶ in magnitude, where
+/// fixed decimals would print hundreds of digits (a margin of −1e200 from a run that diverged).
+fn fixed_or_exponent(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() >= 1e6 {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
 impl CampaignSummary {
     /// The summary as a text table.
     pub fn table(&self) -> String {
@@ -332,7 +342,7 @@ impl CampaignSummary {
                 100.0 * c.violation_rate,
                 100.0 * c.violation_interval[0],
                 100.0 * c.violation_interval[1],
-                c.worst_margin.map_or("-".into(), |m| format!("{m:.5}")),
+                c.worst_margin.map_or("-".into(), |m| fixed_or_exponent(m, 5)),
                 c.worst_run.map_or("-".into(), |r| r.to_string())
             );
         }
@@ -345,14 +355,14 @@ impl CampaignSummary {
             for ch in &c.channels {
                 let _ = writeln!(
                     out,
-                    "{:<16} {:<8} {:>11} {:>11} {:>7} {:>12.4} {:>12.4}",
+                    "{:<16} {:<8} {:>11} {:>11} {:>7} {:>12} {:>12}",
                     c.name,
                     ch.channel.name(),
                     opt(ch.settling_median),
                     opt(ch.settling_p95),
                     ch.never_settled,
-                    ch.tv_median,
-                    ch.tv_p95
+                    fixed_or_exponent(ch.tv_median, 4),
+                    fixed_or_exponent(ch.tv_p95, 4)
                 );
             }
         }

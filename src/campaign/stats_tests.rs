@@ -70,3 +70,12 @@ fn quantiles_are_nearest_rank() {
     assert_eq!(quantile(&[3.0], 0.95), 3.0);
     assert!(quantile(&[], 0.5).is_nan());
 }
+
+#[test]
+fn the_table_says_a_huge_number_in_a_few_digits() {
+    // A run that diverged can leave a margin of −1e200: fixed decimals printed 200 digits.
+    assert_eq!(fixed_or_exponent(-1e200, 5), "-1.000e200");
+    assert_eq!(fixed_or_exponent(0.012345678, 5), "0.01235");
+    assert_eq!(fixed_or_exponent(149.25, 4), "149.2500");
+    assert_eq!(fixed_or_exponent(f64::NEG_INFINITY, 5), "-inf");
+}
