@@ -56,6 +56,9 @@ pub struct CampaignReport {
     pub worst: Vec<PathBuf>,
     /// The results, in the results file's schema, when [`CampaignOptions::collect`] asked.
     pub batches: Vec<RecordBatch>,
+    /// Where the results file went: `out`, or beside it when a stopped campaign found a
+    /// complete result there ([`super::writer::beside`]).
+    pub results: Option<PathBuf>,
 }
 
 /// Runs per batch handed to the pool.
@@ -157,11 +160,14 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     progress.finish();
     let expected = runs.end - runs.start;
     let partial = (done < expected).then(|| format!("stopped after {done} of {expected} runs"));
-    if let Some(writer) = writer {
-        writer
-            .close(partial.clone())
-            .with_context(|| format!("finishing the results file {out}"))?;
-    }
+    let results = match writer {
+        Some(writer) => Some(
+            writer
+                .close(partial.clone())
+                .with_context(|| format!("finishing the results file {out}"))?,
+        ),
+        None => None,
+    };
     let worst = match &options.out {
         Some(output) => worst.write(campaign, &worst::folder_for(output.path()))?,
         None => Vec::new(),
@@ -177,6 +183,7 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
         wall_time: started.elapsed().as_secs_f64(),
         worst,
         batches,
+        results,
     })
 }
 

@@ -1,9 +1,11 @@
 //! Rows streamed to the results file. The file is written beside its path and takes it only when
 //! finished, with its provenance, so that a file of that name is always whole; a hard stop
 //! finishes it with the runs already written, or, failing that within its time, leaves the
-//! previous file untouched.
+//! previous file untouched. A stopped campaign never replaces a complete result: its partial
+//! file goes beside it, as `NAME.partial.parquet` ([`beside`]).
 
 use std::fs::File;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
@@ -15,6 +17,7 @@ use parquet::basic::Compression;
 use parquet::file::properties::WriterProperties;
 
 use super::provenance::Provenance;
+use super::reader::ResultsReader;
 use super::results::{Row, batch, schema};
 use crate::output::{Output, Pending, Registration, note_finished};
 
@@ -88,8 +91,8 @@ impl ResultsWriter {
     }
 
     /// Finish the file: `partial` says why it does not hold every run it was to hold (none when
-    /// it does).
-    pub fn close(mut self, partial: Option<String>) -> anyhow::Result<()> {
+    /// it does). Returns where it went: its path, or [`beside`] it.
+    pub fn close(mut self, partial: Option<String>) -> anyhow::Result<PathBuf> {
         // Still registered while it finishes: a hard stop meanwhile waits for the finish (it
         // holds the writer) and then says what the file holds.
         let finished = self.open.finish(partial);
@@ -100,34 +103,60 @@ impl ResultsWriter {
 
 type Writing = Option<(ArrowWriter<File>, Pending)>;
 
+/// Where a stopped campaign's results go instead of `target`: `NAME.partial.parquet` beside it
+/// when `target` holds a complete quadviz result, which a partial one must not replace; none
+/// (the target itself) otherwise.
+pub(crate) fn beside(target: &Path) -> Option<PathBuf> {
+    let complete = ResultsReader::open(target)
+        .ok()
+        .and_then(|reader| reader.provenance)
+        .is_some_and(|provenance| provenance.partial.is_none());
+    let stem = target.file_stem()?.to_string_lossy();
+    complete.then(|| target.with_file_name(format!("{stem}.partial.parquet")))
+}
+
 impl Open {
     fn lock(&self) -> std::sync::MutexGuard<'_, Writing> {
         self.file.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    fn finish(&self, partial: Option<String>) -> anyhow::Result<()> {
+    fn finish(&self, partial: Option<String>) -> anyhow::Result<PathBuf> {
         self.finish_in(&mut self.lock(), partial)
     }
 
-    /// Finish the file held in `file` (a guard of `self.file`), if nobody has yet.
-    fn finish_in(&self, file: &mut Writing, partial: Option<String>) -> anyhow::Result<()> {
+    /// Finish the file held in `file` (a guard of `self.file`), if nobody has yet; where it went.
+    fn finish_in(&self, file: &mut Writing, partial: Option<String>) -> anyhow::Result<PathBuf> {
         let Some((mut writer, pending)) = file.take() else {
-            return Ok(());
+            return Ok(self.output.path().to_owned());
         };
         let mut provenance = self.provenance.clone();
         provenance.runs_done = self.runs_written.load(Ordering::SeqCst);
         provenance.partial.clone_from(&partial);
         writer.append_key_value_metadata(provenance.key_value());
         writer.close()?;
-        pending.commit()?;
+        let (path, kept) = match partial.is_some().then(|| beside(pending.target())).flatten() {
+            Some(target) => {
+                pending.commit_as(&target)?;
+                let given = self
+                    .output
+                    .path()
+                    .with_file_name(target.file_name().unwrap_or_default());
+                let kept = format!("; {} is a complete result, kept", self.output.path().display());
+                (given, kept)
+            }
+            None => {
+                pending.commit()?;
+                (self.output.path().to_owned(), String::new())
+            }
+        };
         note_finished(format!(
-            "{}: finished, with {} of {} runs{}",
-            self.output.path().display(),
+            "{}: finished, with {} of {} runs{}{kept}",
+            path.display(),
             provenance.runs_done,
             provenance.expected_runs(),
             partial.map_or(String::new(), |why| format!(", marked partial ({why})"))
         ));
-        Ok(())
+        Ok(path)
     }
 
     /// A hard stop: finish with the runs written so far, if the writer is free by `deadline`.
@@ -144,7 +173,10 @@ impl Open {
                     let expected = self.provenance.expected_runs();
                     let why = format!("stopped at once by a second signal after {done} of {expected} runs");
                     return match self.finish_in(&mut file, Some(why)) {
-                        Ok(()) => format!("{path}: the results file is valid; no summary was written"),
+                        Ok(written) => format!(
+                            "{}: the results file is valid; no summary was written",
+                            written.display()
+                        ),
                         Err(e) => format!("{path}: could not be finished ({e:#}), so it was not written"),
                     };
                 }

@@ -122,12 +122,17 @@ pub fn run_campaign(
     let report = campaign::execute(campaign, &options).map_err(Failure::Run)?;
     // A stop is said even with --quiet: what the user has now is not the whole campaign.
     if let Some(partial) = &report.summary.partial {
-        match &out {
-            Some(out) => eprintln!(
+        match (&out, &report.results) {
+            (Some(out), Some(results)) if results != out.path() => eprintln!(
+                "quadviz: {partial}: {} holds those runs, marked partial; {} is a complete result, kept",
+                results.display(),
+                out.path().display()
+            ),
+            (Some(out), _) => eprintln!(
                 "quadviz: {partial}: {} holds those runs, marked partial",
                 out.path().display()
             ),
-            None => eprintln!("quadviz: {partial}"),
+            (None, _) => eprintln!("quadviz: {partial}"),
         }
     }
     write_summary(summary.as_ref(), &report.summary)?;

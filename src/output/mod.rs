@@ -256,7 +256,14 @@ impl Pending {
     }
 
     /// The file is complete: make it durable and give it its name.
-    pub fn commit(mut self) -> io::Result<()> {
+    pub fn commit(self) -> io::Result<()> {
+        let target = self.output.target.clone();
+        self.commit_as(&target)
+    }
+
+    /// The file is complete: make it durable and give it the name `target`, a path in the same
+    /// directory as the output's (one written in place stays where it is).
+    pub fn commit_as(mut self, target: &Path) -> io::Result<()> {
         let Some(temp) = self.temp.take() else {
             return self.file.flush();
         };
@@ -265,7 +272,7 @@ impl Pending {
         // after the rename cannot leave a torn file where the user's was. A new path holds
         // nothing to lose: it is not synced (for a recording, the sync takes longer than the
         // run). The bytes may have been written through another handle (Rerun opens the path).
-        if replaces(&self.output.target) {
+        if replaces(target) {
             File::open(&temp)?.sync_all()?;
         }
         // Unregistered under the same lock as the rename, so that a hard stop sees either the
@@ -274,7 +281,12 @@ impl Pending {
         if let Some(registration) = self.registration.take() {
             registration.leave(&mut held);
         }
-        temp.persist(&self.output.target).map_err(|e| e.error)
+        temp.persist(target).map_err(|e| e.error)
+    }
+
+    /// Where the output's file will be, once committed: its own path, or the device.
+    pub fn target(&self) -> &Path {
+        &self.output.target
     }
 }
 

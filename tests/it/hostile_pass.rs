@@ -84,3 +84,56 @@ fn a_campaign_whose_every_run_is_rejected_fails_saying_why() {
     let output = quadviz().args(["campaign", "-q"]).arg(&c).bounded_output();
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
 }
+
+#[test]
+fn a_stopped_rerun_never_replaces_a_complete_result() {
+    let _cpu = crate::common::timing_sensitive();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("prev.parquet");
+    let rerun = |runs: u64| {
+        let c = campaign(d, runs, "vehicle.mass", [0.6, 0.8]);
+        let mut command = quadviz();
+        command.args(["campaign", "-q"]).arg(&c).arg("--out").arg(&out);
+        command
+    };
+    assert!(rerun(20).bounded_output().status.success());
+    let complete = std::fs::read(&out).unwrap();
+    let beside = d.join("prev.partial.parquet");
+    // One signal, then two at once (the second settles the file).
+    for signals in [1, 2] {
+        let mut child = rerun(100_000)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        crate::common::wait_until("the rerun's first results", std::time::Duration::from_secs(60), || {
+            crate::common::partial_bytes(d, "prev.parquet") > 5_000
+        });
+        for _ in 0..signals {
+            crate::common::send("TERM", child.id());
+        }
+        let code = crate::common::exit_within(&mut child, std::time::Duration::from_secs(30));
+        let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+        assert_eq!(code, Some(143), "{err}");
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            complete,
+            "{signals} signal(s): the complete result is kept: {err}"
+        );
+        let reader = quadviz::campaign::ResultsReader::open(&beside).unwrap_or_else(|e| panic!("{e}: {err}"));
+        let provenance = reader.provenance.clone().unwrap();
+        assert!(
+            provenance.partial.is_some() && provenance.runs_done > 0,
+            "{provenance:?}"
+        );
+        let rows = quadviz::campaign::read_results(&beside).unwrap().1;
+        assert_eq!(
+            rows.len() as u64,
+            provenance.runs_done * 8,
+            "the runs computed are kept"
+        );
+        assert!(err.contains("prev.partial.parquet"), "stderr says where: {err}");
+        std::fs::remove_file(&beside).unwrap();
+    }
+}
