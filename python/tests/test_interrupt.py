@@ -89,3 +89,28 @@ def test_ctrl_c_stops_a_campaign_and_keeps_the_runs_done(root, tmp_path):
     metadata = pq.read_metadata(out).metadata
     assert b"partial" in b" ".join(metadata.values())
     assert 0 < pq.read_table(out).num_rows < 100_000 * 2 * 4
+
+
+def test_sigterm_stops_a_run_cleanly_and_ends_the_process_as_sigterm_does(paper_path, tmp_path):
+    path = tmp_path / "run.rrd"
+    started = tmp_path / "started"
+    script = (
+        "import pathlib, quadviz\n"
+        f"s = quadviz.Scenario.load({str(paper_path)!r})\n"
+        f"pathlib.Path({str(started)!r}).touch()\n"
+        f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
+    )
+    process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not started.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == -signal.SIGTERM, stderr
+    assert not list(tmp_path.glob(".*.partial")), "no temporary file left"
+    from rerun.experimental import RrdReader
+
+    store = RrdReader(str(path)).stream().collect()
+    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
+    assert 0 < table.num_rows < 10_001, "the steps up to the signal, in a whole recording"
