@@ -34,6 +34,35 @@ fn invalid(error: quadviz_core::scenario::ScenarioError) -> PyErr {
     ScenarioError::new_err(error.to_string())
 }
 
+/// An error in a document made in Python, located by its keys (`['channels']['roll']['gains']`)
+/// rather than by a line of the TOML text made from it.
+fn invalid_at_keys(error: quadviz_core::scenario::ScenarioError, made: &str) -> PyErr {
+    let Some(d) = error.diagnostic() else {
+        return invalid(error);
+    };
+    let keys: String = d
+        .field
+        .split('.')
+        .filter(|part| !part.is_empty())
+        .flat_map(|part| {
+            let (key, indices) = part.split_once('[').map_or((part, ""), |(k, rest)| (k, rest));
+            std::iter::once(format!("[{key:?}]")).chain(
+                indices
+                    .split('[')
+                    .filter_map(|i| i.strip_suffix(']'))
+                    .map(|i| format!("[{i}]"))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    let at = if keys.is_empty() {
+        String::new()
+    } else {
+        format!(" at {keys}")
+    };
+    ScenarioError::new_err(format!("{made}{at}: {}", d.message))
+}
+
 impl Scenario {
     fn from_text(text: &str, file: PathBuf, source: PathBuf) -> PyResult<Self> {
         let (inner, document) = CoreScenario::parse_document(text, &file).map_err(invalid)?;
@@ -45,8 +74,10 @@ impl Scenario {
         })
     }
 
-    fn from_document(document: DocumentMut, file: PathBuf, source: PathBuf) -> PyResult<Self> {
-        let inner = CoreScenario::from_document(document.clone(), &file).map_err(invalid)?;
+    /// `document`, validated; an error is located by its keys, as `made` says where the
+    /// document came from: no line of a file the caller wrote holds it.
+    fn from_document(document: DocumentMut, file: PathBuf, source: PathBuf, made: &str) -> PyResult<Self> {
+        let inner = CoreScenario::from_document(document.clone(), &file).map_err(|e| invalid_at_keys(e, made))?;
         Ok(Self {
             inner,
             document,
@@ -189,7 +220,8 @@ impl Scenario {
     fn from_dict(structure: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
         let mut document = DocumentMut::new();
         *document.as_table_mut() = table(structure, "")?;
-        Self::from_document(document, PathBuf::from(name), absolute(Path::new(name)))
+        let made = format!("the dict given as {name}");
+        Self::from_document(document, PathBuf::from(name), absolute(Path::new(name)), &made)
     }
 
     /// A copy with `values` (dotted field path → number, as a campaign names fields:
@@ -208,7 +240,8 @@ impl Scenario {
                 fields::set(&mut document, target, value).map_err(ScenarioError::new_err)?;
             }
         }
-        Self::from_document(document, self.file.clone(), self.source.clone())
+        let made = format!("{} with_values({})", self.file.display(), values.repr()?);
+        Self::from_document(document, self.file.clone(), self.source.clone(), &made)
     }
 
     /// The scenario's name (its file's stem unless it gives one).

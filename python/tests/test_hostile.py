@@ -144,3 +144,17 @@ def test_one_environment_stepped_from_two_threads_raises_rather_than_deadlocks(p
         thread.join(timeout=120)
     assert not any(thread.is_alive() for thread in threads), "deadlocked"
     assert errors and "another thread" in str(errors[0]), errors
+
+
+def test_errors_in_a_dict_or_from_with_values_name_its_keys(paper_path):
+    structure = tomllib.loads(paper_path.read_text())
+    structure["channels"]["roll"]["gains"]["kappa"] = -1.0
+    with pytest.raises(quadviz.ScenarioError) as error:
+        quadviz.Scenario.from_dict(structure)
+    message = str(error.value)
+    assert message.startswith('the dict given as scenario.toml at ["channels"]["roll"]["gains"]["kappa"]: '), message
+    assert ":1:1" not in message
+    with pytest.raises(quadviz.ScenarioError) as error:
+        quadviz.Scenario.load(paper_path).with_values({"vehicle.mass": -1.0})
+    message = str(error.value)
+    assert "with_values({'vehicle.mass': -1.0}) at [\"vehicle\"][\"mass\"]: " in message, message
