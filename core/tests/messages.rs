@@ -152,3 +152,19 @@ fn loops_that_diverge_as_sampled_and_rotors_that_cannot_hover_are_refused() {
         Scenario::parse(&format!("{PAPER}\n{extra}\n"), Path::new("s.toml")).unwrap_or_else(|e| panic!("{extra}: {e}"));
     }
 }
+
+#[test]
+fn default_inner_loops_unstable_at_a_coarse_dt_are_a_warning_not_an_error() {
+    // No controller of the paper commands at the inner loops' levels: their defaults, tuned for
+    // 1 ms, do not make a coarse run invalid, but a controller brought to it at those levels
+    // would diverge, which the warning says.
+    let text = PAPER.replacen("dt = 0.001", "dt = 0.1", 1);
+    let scenario = Scenario::parse(&text, Path::new("coarse.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let said: Vec<&String> = scenario
+        .warnings
+        .iter()
+        .filter(|w| w.contains("default [inner_loops]"))
+        .collect();
+    assert_eq!(said.len(), 2, "the rate and the attitude loop: {:?}", scenario.warnings);
+    assert!(said[0].contains("k_rate·dt = 5 ≥ 2"), "{said:?}");
+}

@@ -55,10 +55,11 @@ fn invalid_at_keys(error: quadviz_core::scenario::ScenarioError, made: &str) -> 
             )
         })
         .collect();
+    // The keys as Python subscripts, and as the field's dotted path (a campaign's name for it).
     let at = if keys.is_empty() {
         String::new()
     } else {
-        format!(" at {keys}")
+        format!(" at {keys} (`{}`)", d.field)
     };
     ScenarioError::new_err(format!("{made}{at}: {}", d.message))
 }

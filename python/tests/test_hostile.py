@@ -152,9 +152,11 @@ def test_errors_in_a_dict_or_from_with_values_name_its_keys(paper_path):
     with pytest.raises(quadviz.ScenarioError) as error:
         quadviz.Scenario.from_dict(structure)
     message = str(error.value)
-    assert message.startswith('the dict given as scenario.toml at ["channels"]["roll"]["gains"]["kappa"]: '), message
+    assert message.startswith(
+        'the dict given as scenario.toml at ["channels"]["roll"]["gains"]["kappa"] (`channels.roll.gains.kappa`): '
+    ), message
     assert ":1:1" not in message
     with pytest.raises(quadviz.ScenarioError) as error:
         quadviz.Scenario.load(paper_path).with_values({"vehicle.mass": -1.0})
     message = str(error.value)
-    assert "with_values({'vehicle.mass': -1.0}) at [\"vehicle\"][\"mass\"]: " in message, message
+    assert "with_values({'vehicle.mass': -1.0}) at [\"vehicle\"][\"mass\"] (`vehicle.mass`): " in message, message

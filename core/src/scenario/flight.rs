@@ -13,12 +13,9 @@ use crate::plant::Vehicle;
 const MAX_GRAVITY: f64 = 1000.0;
 
 /// The inner loops run at every step of `dt` s with their command held over it, so they are
-/// stable only as sampled loops:
-/// - the rate loop, ω̇ = k (ω_d − ω), steps ω by (1 − k dt): stable iff k dt < 2;
-/// - the attitude loop, θ̈ = kp (θ_d − θ) − kd θ̇, has the characteristic polynomial
-///   z² − (2 − kd dt − kp dt²/2) z + (1 − kd dt + kp dt²/2), whose roots lie inside the unit
-///   circle iff kd dt < 2 and kp dt < 2 kd (Jury). Undamped (kd = 0), it grows at every step.
-pub(super) fn check_inner_loops(checks: &Checks, loops: &InnerLoops, dt: f64, path: &FieldPath) -> Checked<()> {
+/// stable only as sampled loops. The rate loop, ω̇ = k (ω_d − ω), steps ω by (1 − k dt): stable
+/// iff k dt < 2.
+pub(super) fn check_rate_loop(checks: &Checks, loops: &InnerLoops, dt: f64, path: &FieldPath) -> Checked<()> {
     let at = |key: &str| path.clone().key(key);
     let k = loops.rate.gain;
     checks.ensure(k * dt < 2.0, at("rate_gain"), || {
@@ -30,7 +27,15 @@ pub(super) fn check_inner_loops(checks: &Checks, loops: &InnerLoops, dt: f64, pa
             number(2.0 / dt),
             number(1.0 / dt)
         )
-    })?;
+    })
+}
+
+/// The attitude loop, θ̈ = kp (θ_d − θ) − kd θ̇, applied once a step of `dt` s, has the
+/// characteristic polynomial z² − (2 − kd dt − kp dt²/2) z + (1 − kd dt + kp dt²/2), whose roots
+/// lie inside the unit circle iff kd dt < 2 and kp dt < 2 kd (Jury). Undamped (kd = 0), it grows
+/// at every step.
+pub(super) fn check_attitude_loop(checks: &Checks, loops: &InnerLoops, dt: f64, path: &FieldPath) -> Checked<()> {
+    let at = |key: &str| path.clone().key(key);
     let (kp, kd) = (loops.attitude.kp, loops.attitude.kd);
     checks.ensure(kd * dt < 2.0, at("attitude_kd"), || {
         format!(

@@ -8,7 +8,7 @@ use super::controllers::PALETTE;
 use super::diagnostics::Locator;
 use super::file::{RawController, RawInnerLoops, RawScenario};
 use super::filter::validate_filter;
-use super::flight::{check_command_filter, check_hover, check_inner_loops};
+use super::flight::{check_attitude_loop, check_command_filter, check_hover, check_rate_loop};
 use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
 use super::names::check_name;
 use super::position::{check_references, validate_position};
@@ -141,7 +141,26 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     })?;
     let any_blf = raw.controllers.iter().any(|c| c.law.has_barrier());
     let inner_loops = inner_loops(&checks, &raw.inner_loops, at("inner_loops"))?;
-    check_inner_loops(&checks, &inner_loops, raw.dt, &at("inner_loops"))?;
+    // A loop the file tunes must be stable at its dt; defaults that are not (a coarse dt) are
+    // only a warning, since no controller of the file may command at their level.
+    let mut unstable_defaults = Vec::new();
+    let given = &raw.inner_loops;
+    for (tuned, check) in [
+        (
+            given.rate_gain.is_some(),
+            check_rate_loop as fn(&Checks, &InnerLoops, f64, &FieldPath) -> _,
+        ),
+        (
+            given.attitude_kp.is_some() || given.attitude_kd.is_some(),
+            check_attitude_loop,
+        ),
+    ] {
+        match check(&checks, &inner_loops, raw.dt, &at("inner_loops")) {
+            Err(error) if tuned => return Err(error),
+            Err(error) => unstable_defaults.extend(error.diagnostic().map(|d| d.message.clone())),
+            Ok(()) => {}
+        }
+    }
 
     let raw_channels = raw.channels.into_per_channel();
     let paths = PerChannel::from_fn(|channel| at("channels").key(channel.name()));
@@ -171,7 +190,10 @@ pub(super) fn validate(raw: RawScenario, default_name: String, locator: &Locator
     let channels =
         PerChannel::try_from_fn(|channel| validate_channel(&checks, &raw_channels[channel], &context(channel)))?;
 
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = unstable_defaults
+        .into_iter()
+        .map(|why| format!("the default [inner_loops] are unstable at this dt, so a controller commanding thrust with rates or attitude would diverge: {why}"))
+        .collect();
     let mut controllers: Vec<ControllerSpec> = Vec::with_capacity(raw.controllers.len());
     for (i, rc) in raw.controllers.into_iter().enumerate() {
         let spec = validate_controller(
