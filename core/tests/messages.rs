@@ -7,15 +7,19 @@ use quadviz_core::scenario::{Diagnostic, Scenario};
 
 const PAPER: &str = include_str!("../../scenarios/paper.toml");
 
-/// The located error for the paper with its first `old` replaced by `new`.
-fn error(old: &str, new: &str) -> Diagnostic {
-    assert!(PAPER.contains(old), "{old}");
-    let text = PAPER.replacen(old, new, 1);
-    let error = Scenario::parse(&text, Path::new("paper.toml")).expect_err(new);
+/// The located error of scenario text that must be refused.
+fn located(text: &str) -> Diagnostic {
+    let error = Scenario::parse(text, Path::new("paper.toml")).expect_err(text);
     error
         .diagnostic()
         .unwrap_or_else(|| panic!("a located error: {error}"))
         .clone()
+}
+
+/// The located error for the paper with its first `old` replaced by `new`.
+fn error(old: &str, new: &str) -> Diagnostic {
+    assert!(PAPER.contains(old), "{old}");
+    located(&PAPER.replacen(old, new, 1))
 }
 
 #[test]
@@ -96,12 +100,7 @@ fn a_tilt_wider_than_the_constraint_blames_max_tilt_under_position() {
 
 /// The located error for the paper with `extra` appended (a table of its own).
 fn error_with(base: &str, extra: &str) -> Diagnostic {
-    let text = format!("{base}\n{extra}\n");
-    let error = Scenario::parse(&text, Path::new("s.toml")).expect_err(extra);
-    error
-        .diagnostic()
-        .unwrap_or_else(|| panic!("a located error: {error}"))
-        .clone()
+    located(&format!("{base}\n{extra}\n"))
 }
 
 #[test]

@@ -1,6 +1,6 @@
 """Ctrl-C in Python stops a run or a campaign in Rust: KeyboardInterrupt is raised, and what
 finished is kept, as on the CLI. An interpreter started with SIGINT ignored keeps ignoring it,
-and so does the run.
+and so does the run. SIGTERM stops a run cleanly, then ends the process as it would.
 
 Each child starts with the SIGINT disposition the test chooses, never the one pytest was given:
 a suite started as a background job of a script has SIGINT ignored, and passes that on."""
@@ -13,9 +13,9 @@ import time
 import pyarrow.parquet as pq
 
 
-def interrupted(script: str, ready, sigint=signal.SIG_DFL) -> subprocess.CompletedProcess:
+def interrupted(script: str, ready, sigint=signal.SIG_DFL, send=signal.SIGINT) -> subprocess.CompletedProcess:
     """Run `script` in a fresh interpreter whose SIGINT starts as `sigint` (the default, as a
-    terminal starts a program), and press Ctrl-C once `ready()` holds."""
+    terminal starts a program), and send it `send` (Ctrl-C's SIGINT) once `ready()` holds."""
     process = subprocess.Popen(
         [sys.executable, "-c", script],
         stderr=subprocess.PIPE,
@@ -26,48 +26,44 @@ def interrupted(script: str, ready, sigint=signal.SIG_DFL) -> subprocess.Complet
     while not ready() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     time.sleep(0.3)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(send)
     _, stderr = process.communicate(timeout=120)
     return subprocess.CompletedProcess(process.args, process.returncode, "", stderr)
 
 
-def test_ctrl_c_stops_a_paced_run_and_keeps_its_recording(paper_path, tmp_path):
-    path = tmp_path / "run.rrd"
-    started = tmp_path / "started"
-    script = (
-        "import pathlib, quadviz\n"
-        f"s = quadviz.Scenario.load({str(paper_path)!r})\n"
-        f"pathlib.Path({str(started)!r}).touch()\n"
-        # 10 s of simulated time in real time: only a stop ends it early.
-        f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
-    )
-    done = interrupted(script, started.exists)
-    assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, done.stderr
-    from rerun.experimental import RrdReader
-
-    store = RrdReader(str(path)).stream().collect()
-    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
-    assert 0 < table.num_rows < 10_001
-
-
-def test_a_run_started_with_sigint_ignored_keeps_ignoring_it(paper_path, tmp_path):
-    path = tmp_path / "run.rrd"
-    started = tmp_path / "started"
-    scenario = tmp_path / "paper.toml"
-    scenario.write_text(paper_path.read_text().replace("duration = 10.0", "duration = 2.0"))
-    script = (
+def paced_run(scenario, path, started) -> str:
+    """A script that runs `scenario` in real time into the recording `path`, touching `started`
+    first: only a stop ends it before its simulated time has passed."""
+    return (
         "import pathlib, quadviz\n"
         f"s = quadviz.Scenario.load({str(scenario)!r})\n"
         f"pathlib.Path({str(started)!r}).touch()\n"
         f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
     )
-    done = interrupted(script, started.exists, sigint=signal.SIG_IGN)
-    assert done.returncode == 0, done.stderr
+
+
+def roll_rows(path) -> int:
+    """The steps a recording holds."""
     from rerun.experimental import RrdReader
 
     store = RrdReader(str(path)).stream().collect()
-    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
-    assert table.num_rows == 2001, "the run went to its end"
+    return store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table().num_rows
+
+
+def test_ctrl_c_stops_a_paced_run_and_keeps_its_recording(paper_path, tmp_path):
+    path, started = tmp_path / "run.rrd", tmp_path / "started"
+    done = interrupted(paced_run(paper_path, path, started), started.exists)
+    assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, done.stderr
+    assert 0 < roll_rows(path) < 10_001
+
+
+def test_a_run_started_with_sigint_ignored_keeps_ignoring_it(paper_path, tmp_path):
+    path, started = tmp_path / "run.rrd", tmp_path / "started"
+    scenario = tmp_path / "paper.toml"
+    scenario.write_text(paper_path.read_text().replace("duration = 10.0", "duration = 2.0"))
+    done = interrupted(paced_run(scenario, path, started), started.exists, sigint=signal.SIG_IGN)
+    assert done.returncode == 0, done.stderr
+    assert roll_rows(path) == 2001, "the run went to its end"
 
 
 def test_ctrl_c_stops_a_campaign_and_keeps_the_runs_done(root, tmp_path):
@@ -92,25 +88,8 @@ def test_ctrl_c_stops_a_campaign_and_keeps_the_runs_done(root, tmp_path):
 
 
 def test_sigterm_stops_a_run_cleanly_and_ends_the_process_as_sigterm_does(paper_path, tmp_path):
-    path = tmp_path / "run.rrd"
-    started = tmp_path / "started"
-    script = (
-        "import pathlib, quadviz\n"
-        f"s = quadviz.Scenario.load({str(paper_path)!r})\n"
-        f"pathlib.Path({str(started)!r}).touch()\n"
-        f"quadviz.run(s, save={str(path)!r}, speed=1.0)\n"
-    )
-    process = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not started.exists() and process.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    time.sleep(0.5)
-    process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=120)
-    assert process.returncode == -signal.SIGTERM, stderr
+    path, started = tmp_path / "run.rrd", tmp_path / "started"
+    done = interrupted(paced_run(paper_path, path, started), started.exists, send=signal.SIGTERM)
+    assert done.returncode == -signal.SIGTERM, done.stderr
     assert not list(tmp_path.glob(".*.partial")), "no temporary file left"
-    from rerun.experimental import RrdReader
-
-    store = RrdReader(str(path)).stream().collect()
-    table = store.reader(index="sim_time", contents="/plots/roll/output").to_arrow_table()
-    assert 0 < table.num_rows < 10_001, "the steps up to the signal, in a whole recording"
+    assert 0 < roll_rows(path) < 10_001, "the steps up to the signal, in a whole recording"
