@@ -160,3 +160,9 @@ def test_errors_in_a_dict_or_from_with_values_name_its_keys(paper_path):
         quadviz.Scenario.load(paper_path).with_values({"vehicle.mass": -1.0})
     message = str(error.value)
     assert "with_values({'vehicle.mass': -1.0}) at [\"vehicle\"][\"mass\"] (`vehicle.mass`): " in message, message
+
+
+def test_with_values_of_a_whole_number_field_says_what_it_takes(paper_path):
+    with pytest.raises(quadviz.ScenarioError) as error:
+        quadviz.Scenario.load(paper_path).with_values({"seed": 5})
+    assert "it takes a whole number" in str(error.value) and "1.0" not in str(error.value), error.value

@@ -137,3 +137,16 @@ fn a_stopped_rerun_never_replaces_a_complete_result() {
         std::fs::remove_file(&beside).unwrap();
     }
 }
+
+#[test]
+fn a_whole_number_field_is_not_varied_and_the_message_quotes_no_value_the_file_lacks() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = campaign(dir.path(), 2, "seed", [1.0, 5.0]);
+    let output = quadviz().args(["campaign", "-q"]).arg(&c).bounded_output();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("it takes a whole number") && !err.contains("`1.0`"),
+        "{err}"
+    );
+}

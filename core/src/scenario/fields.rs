@@ -66,8 +66,9 @@ impl<'a> FieldSet<'a> {
             // value, not on its name.
             if let Err((Problem::Format, message)) = self.outcome(&target, 1.0) {
                 return Err(format!(
-                    "{} is not a number field of the scenario: {message}",
-                    target.column
+                    "{} is not a number field of the scenario: {}",
+                    target.column,
+                    without_probe(&message)
                 ));
             }
             targets.push(target);
@@ -235,4 +236,18 @@ pub fn set(document: &mut DocumentMut, target: &Target, value: f64) -> Result<()
             .ok_or_else(|| format!("{}: item {index} is a number, not an array to index", target.column))?;
     }
     Ok(())
+}
+
+/// A probe's failure, said without the probe: the field was tried with 1.0, which the author
+/// never wrote, so "invalid type: floating point `1.0`, expected u64" becomes what the field
+/// takes ("it takes a whole number, and campaigns and with_values set real numbers").
+fn without_probe(message: &str) -> String {
+    let Some(expected) = message.strip_prefix("invalid type: floating point `1.0`, expected ") else {
+        return message.to_owned();
+    };
+    let takes = match expected {
+        "u8" | "u16" | "u32" | "u64" | "usize" | "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number",
+        other => other,
+    };
+    format!("it takes {takes}, and campaigns and with_values set real numbers: give it in the file")
 }
