@@ -69,8 +69,7 @@ fn a_controllers_gain_override_is_blamed_where_it_is_given() {
     // The PID's defaults hold on every channel; kp = 10 on roll breaks kd × kp > ki there.
     let pid = include_str!("../../scenarios/pid.toml");
     let text = pid.replacen("[controllers.gains.roll]\n", "[controllers.gains.roll]\nkp = 10\n", 1);
-    let error = Scenario::parse(&text, Path::new("pid.toml")).expect_err("kp = 10");
-    let d = error.diagnostic().expect("a located error");
+    let d = located(&text);
     assert_eq!(d.field, "controllers[2].gains.roll.kp", "{d}");
     let line = text.lines().position(|l| l == "kp = 10").unwrap() + 1;
     assert_eq!(d.line, line, "{d}");
@@ -81,8 +80,7 @@ fn a_controllers_gain_override_is_blamed_where_it_is_given() {
         "[controllers.gains.roll]\nki = 1e300\n",
         1,
     );
-    let error = Scenario::parse(&text, Path::new("pid.toml")).expect_err("ki = 1e300");
-    let d = error.diagnostic().expect("a located error");
+    let d = located(&text);
     assert_eq!(d.field, "controllers[2].gains.roll.ki", "{d}");
     assert!(d.message.contains("ki = 1e300") && d.message.len() < 300, "{d}");
 }
@@ -91,8 +89,7 @@ fn a_controllers_gain_override_is_blamed_where_it_is_given() {
 fn a_tilt_wider_than_the_constraint_blames_max_tilt_under_position() {
     let figure_eight = include_str!("../../scenarios/figure-eight.toml");
     let text = figure_eight.replacen("max_tilt = 0.3 ", "max_tilt = 0.45 ", 1);
-    let error = Scenario::parse(&text, Path::new("figure-eight.toml")).expect_err("max_tilt = 0.45");
-    let d = error.diagnostic().expect("a located error");
+    let d = located(&text);
     assert_eq!(d.field, "position.max_tilt", "{d}");
     assert!(d.message.contains("sup|y_d| = 0.45 rad ≥ h_c = 0.4 rad"), "{d}");
     assert!(d.message.contains("lower [position] max_tilt"), "{d}");
@@ -137,11 +134,7 @@ fn loops_that_diverge_as_sampled_and_rotors_that_cannot_hover_are_refused() {
     assert_eq!(d.field, "vehicle.gravity", "{d}");
     let figure_eight = include_str!("../../scenarios/figure-eight.toml");
     let text = figure_eight.replacen("command_filter = 40.0 ", "command_filter = 1e300 ", 1);
-    let d = Scenario::parse(&text, Path::new("f.toml"))
-        .expect_err("1e300")
-        .diagnostic()
-        .unwrap()
-        .clone();
+    let d = located(&text);
     assert_eq!(d.field, "position.command_filter", "{d}");
     // The defaults, and the shipped lessons, still fly.
     for extra in [
