@@ -53,17 +53,16 @@ impl Series {
                 let y = vehicle.state.output(channel);
                 let y_d = frame.reference(i, channel).value;
                 let corridor = &frame.corridors[channel];
-                let mut row = [
-                    y,
-                    y_d,
-                    y - y_d,
-                    vehicle.command.channel(channel),
-                    corridor.lower,
-                    corridor.upper,
+                let keep = |value: f64, shown: bool| if shown { value } else { f64::NAN };
+                let state = frame.shows_state(i);
+                let row = [
+                    keep(y, state),
+                    keep(y_d, state),
+                    keep(y - y_d, state),
+                    keep(vehicle.command.channel(channel), vehicle.active),
+                    keep(corridor.lower, state),
+                    keep(corridor.upper, state),
                 ];
-                if !vehicle.active {
-                    row = [f64::NAN; 6];
-                }
                 row.into_iter().for_each(&mut push);
                 if let Some(slot) = sigma {
                     let value = vehicle.signals[channel][*slot];
@@ -74,7 +73,8 @@ impl Series {
     }
 
     /// The columns as one batch: `t` (s), then `<controller>/<channel>/<column>` in the channel's
-    /// unit (rad, or m for altitude; the input in N or N·m), NaN once a controller has stopped.
+    /// unit (rad, or m for altitude; the input in N or N·m), NaN once a controller has stopped
+    /// (its state at the step it stopped is kept, as [`Frame::shows_state`] says).
     pub fn into_batch(self) -> Result<RecordBatch, ArrowError> {
         let fields: Vec<Field> = self
             .keys

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import quadviz
+from conftest import columns
 from quadviz.gym import QuadvizEnv, QuadvizVectorEnv
 
 
@@ -166,3 +167,30 @@ def test_with_values_of_a_whole_number_field_says_what_it_takes(paper_path):
     with pytest.raises(quadviz.ScenarioError) as error:
         quadviz.Scenario.load(paper_path).with_values({"seed": 5})
     assert "it takes a whole number" in str(error.value) and "1.0" not in str(error.value), error.value
+
+
+@pytest.mark.parametrize("fails_from", [0.0, 0.5])
+def test_summary_and_series_agree_on_the_sample_of_a_fault(paper_path, fails_from):
+    """The state at which a fault is found is shown where it is finite; the input that failed
+    there is not. The summary's figures and the series follow the same rule."""
+    scenario = quadviz.Scenario.load(paper_path).with_values({"duration": 1.0})
+
+    class FailsLater:
+        name, level = "late", "wrench"
+
+        def command(self, obs):
+            if obs.t >= fails_from:
+                return [float("nan")] * 4
+            return [obs.mass * obs.g, 0.0, 0.0, 0.0]
+
+    result = quadviz.run(scenario, [FailsLater()])
+    mine = result.summary["controllers"][2]
+    assert mine["fault"]["time"] == pytest.approx(fails_from)
+    series = columns(result.series())
+    at = int(round(fails_from / scenario.dt))
+    for channel, figures in zip(["roll", "pitch", "yaw", "altitude"], mine["channels"]):
+        y = series[f"late/{channel}/y"]
+        assert np.isfinite(y[: at + 1]).all() and np.isnan(y[at + 1 :]).all(), channel
+        assert np.nanmax(np.abs(y)) == figures["max_abs_output"], channel
+        assert np.nanmax(np.abs(series[f"late/{channel}/eta1"])) == figures["max_abs_error"], channel
+        assert np.isnan(series[f"late/{channel}/input"][at:]).all(), channel

@@ -287,7 +287,7 @@ impl Recorder {
         }
         let mut events = Vec::new();
         for (i, (v, vehicle)) in self.bodies.iter_mut().zip(&frame.controllers).enumerate() {
-            if !vehicle.active {
+            if !frame.shows_state(i) {
                 continue;
             }
             let x = &vehicle.state;
@@ -360,9 +360,9 @@ impl Recorder {
         }
         self.rotors.push(time, row);
         row.clear();
-        for v in &frame.controllers {
+        for (i, v) in frame.controllers.iter().enumerate() {
             let [x, y, _, _] = v.state.horizontal();
-            row.extend([x, y].map(|p| if v.active { p } else { f64::NAN }));
+            row.extend([x, y].map(|p| if frame.shows_state(i) { p } else { f64::NAN }));
         }
         self.horizontal.push(time, row);
         self.extras.push(frame, time, row);

@@ -59,15 +59,14 @@ impl ChannelPlots {
     }
 
     /// One row of every plot at `time` (`row` is scratch). A controller that has stopped logs
-    /// NaN, which the viewer leaves out.
+    /// NaN, which the viewer leaves out: its state from the step after it stopped
+    /// ([`Frame::shows_state`]), its command and signals from that step.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let per_controller = |row: &mut Vec<f64>, value: &dyn Fn(&ControllerFrame) -> f64| {
-            row.extend(
-                frame
-                    .controllers
-                    .iter()
-                    .map(|v| if v.active { value(v) } else { f64::NAN }),
-            );
+        let per_controller = |row: &mut Vec<f64>, of_state: bool, value: &dyn Fn(&ControllerFrame) -> f64| {
+            row.extend(frame.controllers.iter().enumerate().map(|(i, v)| {
+                let shown = if of_state { frame.shows_state(i) } else { v.active };
+                if shown { value(v) } else { f64::NAN }
+            }));
         };
         for (channel, [output, input, disturbance]) in self.quantities.iter_mut() {
             let y_d = if self.own_reference[channel] {
@@ -78,10 +77,10 @@ impl ChannelPlots {
             let c = &frame.corridors[channel];
             row.clear();
             row.extend([y_d, y_d + c.barrier.above, y_d - c.barrier.below, c.upper, c.lower]);
-            per_controller(row, &|v| v.state.output(channel));
+            per_controller(row, true, &|v| v.state.output(channel));
             output.push(time, row);
             row.clear();
-            per_controller(row, &|v| v.command.channel(channel));
+            per_controller(row, false, &|v| v.command.channel(channel));
             input.push(time, row);
             disturbance.push(time, &[frame.disturbance[channel]]);
         }

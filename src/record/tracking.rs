@@ -69,18 +69,19 @@ impl Tracking {
         for (k, column) in self.axes.iter_mut().enumerate() {
             row.clear();
             row.push(trajectory[k].value);
-            row.extend(
-                frame
-                    .controllers
-                    .iter()
-                    .map(|v| if v.active { v.state.position()[k] } else { f64::NAN }),
-            );
+            row.extend((0..frame.controllers.len()).map(|i| {
+                if frame.shows_state(i) {
+                    frame.controllers[i].state.position()[k]
+                } else {
+                    f64::NAN
+                }
+            }));
             column.push(time, row);
         }
         for (column, channel) in self.tilt.iter_mut().zip(TILT) {
             row.clear();
             row.extend((0..frame.controllers.len()).map(|i| {
-                if frame.controllers[i].active {
+                if frame.shows_state(i) {
                     frame.reference(i, channel).value
                 } else {
                     f64::NAN

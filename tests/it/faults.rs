@@ -220,6 +220,21 @@ fn reaching_the_barrier_stops_the_blf_controller_and_the_recording_stays_valid()
         altitude.iter().all(|(_, v)| v.iter().all(|x| !x.is_infinite())),
         "no infinity is recorded"
     );
+    // The recording shows the step that reached the barrier, as the summary counts it: columns
+    // y_d, its barrier's two sides and the bounds, then one per controller.
+    for (i, blf) in controllers.iter().enumerate().skip(1) {
+        let error = |v: &Vec<f64>| (v[5 + i] - v[0]).abs();
+        let recorded = altitude
+            .iter()
+            .map(|(_, v)| error(v))
+            .filter(|e| !e.is_nan())
+            .fold(0.0, f64::max);
+        let counted = blf["channels"][3]["max_abs_error"].as_f64().unwrap();
+        assert!(
+            recorded >= 0.1 && recorded <= counted,
+            "recorded {recorded}, counted {counted}"
+        );
+    }
 }
 
 #[test]

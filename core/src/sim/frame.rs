@@ -43,7 +43,9 @@ pub struct ControllerFrame {
     /// This vehicle's own roll and pitch references now, under `[position]` (its position loop's
     /// tilt): they stand for the frame's.
     pub tilt: Option<[ReferenceSample; 2]>,
-    /// False once the controller has stopped on a fault: the frame is stale and not recorded.
+    /// False from the step at which the controller stopped on a fault: its command, signals and
+    /// rotors are stale from then on (its state at that step still happened: see
+    /// [`Frame::shows_state`]).
     pub active: bool,
 }
 
@@ -163,6 +165,15 @@ impl Frame {
         let t = self.time;
         self.references = references;
         self.corridors = PerChannel::from_fn(|c| constraints[c].at(t, &references[c]));
+    }
+
+    /// Whether vehicle `i`'s state belongs in this frame's figures, plots and series: while its
+    /// controller runs, and at the step it stopped if the state is finite (that state was reached;
+    /// the command that failed there was not flown). The summary, the recorder and the series
+    /// all go by this one rule; a vehicle's command, signals and rotors go by `active` alone.
+    pub fn shows_state(&self, i: usize) -> bool {
+        let vehicle = &self.controllers[i];
+        vehicle.active || (self.faults.iter().any(|(j, _)| *j == i) && vehicle.state.components().all(f64::is_finite))
     }
 
     /// y_d, ẏ_d and ÿ_d of `channel` for vehicle `i`: the frame's, or under `[position]` the

@@ -222,9 +222,7 @@ impl SummaryBuilder {
         self.summary.simulated_time = t;
         for (i, vehicle) in frame.controllers.iter().enumerate() {
             let fault = frame.faults.iter().find(|(j, _)| *j == i).map(|(_, fault)| fault);
-            // The state at which the fault was detected still happened: it counts like any other
-            // sample, unless it is not a number (a NaN has no size to count).
-            let counted = vehicle.active || (fault.is_some() && vehicle.state.components().all(f64::is_finite));
+            let counted = frame.shows_state(i);
             if let Some(fault) = fault {
                 let figures_to = if counted { t } else { self.tallies[i].end_time };
                 self.record_fault(i, t, fault, figures_to);
