@@ -115,4 +115,52 @@ mod tests {
         let error = rows(&file_with("law", "lqr")).unwrap_err().to_string();
         assert!(error.contains("its law \"lqr\": unknown variant `lqr`"), "{error}");
     }
+
+    #[test]
+    fn a_figure_with_no_finite_value_is_null_in_the_file_as_in_the_json_and_reads_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let paper = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")).unwrap();
+        std::fs::write(
+            dir.path().join("base.toml"),
+            paper.replace("duration = 10.0", "duration = 0.1"),
+        )
+        .unwrap();
+        let path = dir.path().join("c.toml");
+        let campaign = crate::campaign::Campaign::parse("base = \"base.toml\"\nruns = 1\n", &path).unwrap();
+        let mut result = campaign.simulate(0);
+        // A run whose figures overflowed, as a diverging one's do.
+        let summary = result.outcome.as_mut().unwrap();
+        let roll = &mut summary.controllers[0].channels[Channel::Roll];
+        (roll.rms_error, roll.chattering, roll.margin) = (f64::INFINITY, f64::NAN, f64::NEG_INFINITY);
+        roll.reaching_bound = Some(f64::INFINITY);
+        let json = serde_json::to_value(&summary.controllers[0].channels[Channel::Roll]).unwrap();
+        let rows = crate::campaign::results::rows(&campaign, &result);
+        let schema = schema(&[]);
+        let written = batch(&schema, &[], &rows).unwrap();
+        for name in [
+            "max_abs_output",
+            "margin",
+            "rms_error",
+            "chattering",
+            "reaching_time",
+            "reaching_bound",
+        ] {
+            let column = written.column_by_name(name).unwrap();
+            assert_eq!(
+                column.is_null(0),
+                json[name].is_null(),
+                "{name}: the file and the JSON agree"
+            );
+        }
+        assert!(written.column_by_name("rms_error").unwrap().is_null(0));
+        let file = dir.path().join("r.parquet");
+        let mut writer = ArrowWriter::try_new(std::fs::File::create(&file).unwrap(), schema, None).unwrap();
+        writer.write(&written).unwrap();
+        writer.close().unwrap();
+        let (_, read) = read(&file).unwrap();
+        // NaN for a null figure (NaN ≠ NaN, so compared as printed).
+        assert_eq!(format!("{read:?}"), format!("{rows:?}"));
+        assert!(read[0].metrics.as_ref().unwrap().rms_error.is_nan());
+        assert_eq!(read[0].metrics.as_ref().unwrap().reaching_bound, None);
+    }
 }

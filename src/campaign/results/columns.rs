@@ -1,124 +1,14 @@
-//! The results file's rows: one per run × controller × channel, as Arrow batches for Parquet
-//! (`writer` writes them, `reader` reads them back). Its columns are defined once, in
-//! [`COLUMNS`]: the schema, the writer and the reader all go by that table.
+//! The results file's columns, defined once in [`COLUMNS`]: how each holds its values in Arrow,
+//! and reaches them in a [`Row`].
 
 use std::sync::Arc;
 
 use arrow_array::{Array, ArrayRef, BooleanArray, Float64Array, RecordBatch, StringArray, UInt64Array};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 
-use super::runs::RunResult;
-use super::spec::Campaign;
+use super::{Metrics, Row};
 use crate::channel::Channel;
 use crate::control::Law;
-use crate::scenario::ControllerSpec;
-
-/// One run × controller × channel.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    pub run: u64,
-    pub seed: u64,
-    /// One per varied column, in the campaign's order.
-    pub values: Vec<f64>,
-    pub controller: String,
-    pub law: Law,
-    pub channel: Channel,
-    /// Why the run's scenario was rejected; then every metric is none.
-    pub rejected: Option<String>,
-    pub metrics: Option<Metrics>,
-}
-
-/// A channel's summary figures in a row (units as in the run summary).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Metrics {
-    pub max_abs_output: f64,
-    pub constraint_held: bool,
-    pub margin: f64,
-    pub time_outside_constraint: f64,
-    pub max_abs_error: f64,
-    pub reaching_time: Option<f64>,
-    pub reaching_bound: Option<f64>,
-    pub settling_time: Option<f64>,
-    pub rms_error: f64,
-    pub chattering: f64,
-    pub steady_chattering: f64,
-    pub fault: Option<String>,
-    pub fault_time: Option<f64>,
-    /// With a safety filter: the share of its control samples at which it changed the command,
-    /// and at which no input met every barrier condition (0–1); none without one.
-    pub filter_changed: Option<f64>,
-    pub filter_infeasible: Option<f64>,
-    /// With a safety filter: this channel's mean |u − u_nom| over the changed samples, N·m (N for
-    /// altitude); none without one.
-    pub filter_mean_change: Option<f64>,
-    /// Under `[position]`: the vehicle's RMS and max |p − p_d| over the run, m (the same on each
-    /// of its channels' rows); none without one.
-    pub position_rms_error: Option<f64>,
-    pub position_max_error: Option<f64>,
-    /// With a `[position] box`: the least distance from p to a face, m, negative where p left it;
-    /// none without one.
-    pub box_margin: Option<f64>,
-}
-
-/// The rows of one run, in controller then channel order.
-pub fn rows(campaign: &Campaign, result: &RunResult) -> Vec<Row> {
-    let spec = &result.spec;
-    let mut rows = Vec::with_capacity(campaign.base.controllers.len() * 4);
-    for (i, controller) in campaign.base.controllers.iter().enumerate() {
-        for channel in Channel::ALL {
-            let metrics = result.outcome.as_ref().ok().map(|summary| {
-                let c = &summary.controllers[i];
-                let m = &c.channels[channel];
-                Metrics {
-                    max_abs_output: m.max_abs_output,
-                    constraint_held: m.constraint_held,
-                    margin: m.margin,
-                    time_outside_constraint: m.time_outside_constraint,
-                    max_abs_error: m.max_abs_error,
-                    reaching_time: m.reaching_time,
-                    reaching_bound: m.reaching_bound,
-                    settling_time: m.settling_time,
-                    rms_error: m.rms_error,
-                    chattering: m.chattering,
-                    steady_chattering: m.steady_chattering,
-                    fault: c.fault.as_ref().map(|f| f.cause.clone()),
-                    fault_time: c.fault.as_ref().map(|f| f.time),
-                    filter_changed: c.safety_filter.as_ref().map(|f| share(f.changed, f.samples)),
-                    filter_infeasible: c.safety_filter.as_ref().map(|f| share(f.infeasible, f.samples)),
-                    filter_mean_change: c.safety_filter.as_ref().map(|f| f.mean_change[channel]),
-                    position_rms_error: c.position.as_ref().map(|p| p.rms_error),
-                    position_max_error: c.position.as_ref().map(|p| p.max_error),
-                    box_margin: c.position.as_ref().and_then(|p| p.box_margin),
-                }
-            });
-            rows.push(Row {
-                run: spec.index,
-                seed: spec.seed,
-                values: spec.values.clone(),
-                controller: controller.name.clone(),
-                law: law_of(controller),
-                channel,
-                rejected: result.outcome.as_ref().err().cloned(),
-                metrics,
-            });
-        }
-    }
-    rows
-}
-
-/// `count` of `samples` as a share, 0–1.
-fn share(count: u64, samples: u64) -> f64 {
-    count as f64 / samples.max(1) as f64
-}
-
-/// The law of a controller of a campaign's base scenario: a scenario file's ([`super::execute`]
-/// refuses a base with a controller of a library user's own).
-fn law_of(controller: &ControllerSpec) -> Law {
-    controller
-        .design
-        .law()
-        .expect("execute refuses bases with custom controllers")
-}
 
 /// A law by the name the file holds (the scenario file's own name for it).
 fn law_named(name: &str) -> Result<Law, String> {
@@ -150,7 +40,7 @@ enum Access {
 
 /// One column of the results file.
 #[derive(Clone, Copy)]
-pub(super) struct Column<'a> {
+pub(in crate::campaign) struct Column<'a> {
     pub name: &'a str,
     nullable: bool,
     access: Access,
@@ -162,7 +52,7 @@ const fn column(name: &'static str, nullable: bool, access: Access) -> Column<'s
 
 /// The row's metrics, to set one of them (a row with a metric has them all).
 fn metrics(row: &mut Row) -> &mut Metrics {
-    row.metrics.get_or_insert_with(Metrics::default)
+    row.metrics.get_or_insert_with(Metrics::unread)
 }
 
 /// A metric column, named as its [`Metrics`] field: a number, an optional number (`option`), a
@@ -205,11 +95,11 @@ macro_rules! metric {
 }
 
 /// Where the varied columns go in [`COLUMNS`]: after run and seed.
-pub(super) const VARIED_AT: usize = 2;
+pub(in crate::campaign) const VARIED_AT: usize = 2;
 
 /// Every column of the results file but the varied ones, which go at [`VARIED_AT`], named by
 /// their field (`Campaign::columns`), one f64 each.
-pub(super) static COLUMNS: [Column; 25] = [
+pub(in crate::campaign) static COLUMNS: [Column; 25] = [
     column("run", false, Access::U64(|r| r.run, |r, v| r.run = v)),
     column("seed", false, Access::U64(|r| r.seed, |r, v| r.seed = v)),
     column(
@@ -269,7 +159,7 @@ pub(super) static COLUMNS: [Column; 25] = [
 ];
 
 /// The columns of a file with these varied columns, in order.
-pub(super) fn layout(varied: &[String]) -> Vec<Column<'_>> {
+pub(in crate::campaign) fn layout(varied: &[String]) -> Vec<Column<'_>> {
     let varied = varied.iter().enumerate().map(|(k, name)| Column {
         name,
         nullable: false,
@@ -285,7 +175,7 @@ pub(super) fn layout(varied: &[String]) -> Vec<Column<'_>> {
 }
 
 /// A row with `varied` values and nothing set: what the reader sets a file's values into.
-pub(super) fn blank(varied: usize) -> Row {
+pub(in crate::campaign) fn blank(varied: usize) -> Row {
     Row {
         run: 0,
         seed: 0,
@@ -300,7 +190,7 @@ pub(super) fn blank(varied: usize) -> Row {
 }
 
 impl Column<'_> {
-    pub(super) fn data_type(&self) -> DataType {
+    pub(in crate::campaign) fn data_type(&self) -> DataType {
         match self.access {
             Access::U64(..) => DataType::UInt64,
             Access::Varied(_) | Access::F64(..) => DataType::Float64,
@@ -314,14 +204,18 @@ impl Column<'_> {
         match self.access {
             Access::U64(get, _) => Arc::new(UInt64Array::from_iter_values(rows.iter().map(get))),
             Access::Varied(k) => Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.values[k]))),
-            Access::F64(get, _) => Arc::new(rows.iter().map(get).collect::<Float64Array>()),
+            Access::F64(get, _) => Arc::new(
+                rows.iter()
+                    .map(|r| get(r).filter(|v| v.is_finite()))
+                    .collect::<Float64Array>(),
+            ),
             Access::Bool(get, _) => Arc::new(rows.iter().map(get).collect::<BooleanArray>()),
             Access::Str(get, _) => Arc::new(rows.iter().map(get).collect::<StringArray>()),
         }
     }
 
     /// Set this column's values, from `array`, into `rows`; or say why it is not this column.
-    pub(super) fn read(&self, array: &dyn Array, rows: &mut [Row]) -> Result<(), String> {
+    pub(in crate::campaign) fn read(&self, array: &dyn Array, rows: &mut [Row]) -> Result<(), String> {
         if !self.nullable && array.null_count() > 0 {
             return Err(format!("its column {} has nulls", self.name));
         }
@@ -366,7 +260,11 @@ pub fn schema(varied: &[String]) -> SchemaRef {
     Arc::new(Schema::new(fields))
 }
 
-pub(super) fn batch(schema: &SchemaRef, varied: &[String], rows: &[Row]) -> parquet::errors::Result<RecordBatch> {
+pub(in crate::campaign) fn batch(
+    schema: &SchemaRef,
+    varied: &[String],
+    rows: &[Row],
+) -> parquet::errors::Result<RecordBatch> {
     let arrays = layout(varied).iter().map(|c| c.array(rows)).collect();
     Ok(RecordBatch::try_new(schema.clone(), arrays)?)
 }
