@@ -30,7 +30,11 @@ fn main() -> ExitCode {
         Ok(()) => signals.exit_code(),
         Err(failure) => {
             eprintln!("{failure}");
-            ExitCode::from(failure.exit_code())
+            if failure.is_stop() {
+                signals.exit_code()
+            } else {
+                ExitCode::from(failure.exit_code())
+            }
         }
     }
 }

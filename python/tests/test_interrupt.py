@@ -5,6 +5,7 @@ and so does the run. SIGTERM stops a run cleanly, then ends the process as it wo
 Each child starts with the SIGINT disposition the test chooses, never the one pytest was given:
 a suite started as a background job of a script has SIGINT ignored, and passes that on."""
 
+import os
 import signal
 import subprocess
 import sys
@@ -93,3 +94,17 @@ def test_sigterm_stops_a_run_cleanly_and_ends_the_process_as_sigterm_does(paper_
     assert done.returncode == -signal.SIGTERM, done.stderr
     assert not list(tmp_path.glob(".*.partial")), "no temporary file left"
     assert 0 < roll_rows(path) < 10_001, "the steps up to the signal, in a whole recording"
+
+
+def test_ctrl_c_ends_the_wait_for_a_fifo_that_has_no_reader(paper_path, tmp_path):
+    fifo, started = tmp_path / "ff", tmp_path / "started"
+    os.mkfifo(fifo)
+    campaign = {"base": str(paper_path), "runs": 2, "seed": 1, "vary": [{"field": "vehicle.mass", "uniform": [0.6, 0.7]}]}
+    for call in (
+        f"quadviz.run(quadviz.Scenario.load({str(paper_path)!r}), save={str(fifo)!r})",
+        f"quadviz.campaign({campaign!r}, out={str(fifo)!r}, progress=False)",
+    ):
+        started.unlink(missing_ok=True)
+        script = f"import pathlib, quadviz\npathlib.Path({str(started)!r}).touch()\n{call}\n"
+        done = interrupted(script, started.exists)
+        assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, (call, done.stderr)

@@ -98,7 +98,7 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
     let mut writer = options
         .out
         .as_ref()
-        .map(|output| ResultsWriter::create(output, &columns, provenance))
+        .map(|output| ResultsWriter::create(output, &columns, provenance, &options.stop))
         .transpose()
         .with_context(|| format!("cannot write the results to {out}"))?;
     let mut batches = Vec::new();
@@ -169,12 +169,12 @@ pub fn execute(campaign: &Campaign, options: &CampaignOptions) -> anyhow::Result
         None => None,
     };
     let worst = match &options.out {
-        Some(output) => worst.write(campaign, &worst::folder_for(output.path()))?,
+        Some(output) => worst.write(campaign, &worst::folder_for(output.path()), &options.stop)?,
         None => Vec::new(),
     };
     if let (Some(picture), Some(output)) = (&picture, &options.save) {
         picture
-            .save(&campaign.name, output)
+            .save(&campaign.name, output, &options.stop)
             .with_context(|| format!("cannot write the recording to {}", output.path().display()))?;
     }
     Ok(CampaignReport {

@@ -4,6 +4,7 @@
 //! `allow_partial`, and then marked partial in the file, the summary and the table.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context as _, bail};
 
@@ -14,7 +15,13 @@ use super::writer::ResultsWriter;
 use crate::output::Output;
 
 /// Merge the results files `shards` into `out`; returns the summary of their rows.
-pub fn merge(shards: &[PathBuf], out: &Output, allow_partial: bool) -> anyhow::Result<CampaignSummary> {
+/// A FIFO at `out` is written once it has a reader, or not at all once `stop` is set.
+pub fn merge(
+    shards: &[PathBuf],
+    out: &Output,
+    allow_partial: bool,
+    stop: &AtomicBool,
+) -> anyhow::Result<CampaignSummary> {
     let mut files = Vec::with_capacity(shards.len());
     for path in shards {
         let reader = ResultsReader::open(path).with_context(|| format!("reading the results {}", path.display()))?;
@@ -100,7 +107,7 @@ pub fn merge(shards: &[PathBuf], out: &Output, allow_partial: bool) -> anyhow::R
         partial: partial.clone(),
         ..first.clone()
     };
-    let mut writer = ResultsWriter::create(out, &columns, provenance)
+    let mut writer = ResultsWriter::create(out, &columns, provenance, stop)
         .with_context(|| format!("cannot write the merged results to {}", out.path().display()))?;
     let mut stats = StatsBuilder::default();
     let mut runs = RunCheck::default();

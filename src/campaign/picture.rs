@@ -1,6 +1,8 @@
 //! The campaign as a picture, in a Rerun recording: per controller, the distribution of the
 //! margin (a histogram) and the margin against each varied parameter (scatters), with a layout.
 
+use std::sync::atomic::AtomicBool;
+
 use rerun::blueprint::{BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, Vertical};
 use rerun::{BarChart, Color, Points2D};
 
@@ -52,8 +54,8 @@ impl Picture {
 
     /// Write the recording to `path`. Both axes of a scatter are scaled to [0, 1] (a 2D view
     /// keeps its aspect), with their ranges in the view's title; larger margins are up.
-    pub fn save(&self, name: &str, output: &Output) -> anyhow::Result<()> {
-        let pending = output.begin()?;
+    pub fn save(&self, name: &str, output: &Output, stop: &AtomicBool) -> anyhow::Result<()> {
+        let pending = output.begin(stop)?;
         let margins = self.runs.values().flat_map(|(_, m)| m.iter().flatten().copied());
         let (lo, hi) = range(margins);
         let ranges: Vec<(f64, f64)> = (0..self.columns.len())

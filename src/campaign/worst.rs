@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use anyhow::Context as _;
 
@@ -94,7 +95,7 @@ impl WorstRuns {
 
     /// Write each as an ordinary scenario, `worst-CONTROLLER-K.toml`, into `folder` (checked by
     /// [`check_folder`]), in place of the set quadviz wrote there before.
-    pub fn write(&self, campaign: &Campaign, folder: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    pub fn write(&self, campaign: &Campaign, folder: &Path, stop: &AtomicBool) -> anyhow::Result<Vec<PathBuf>> {
         if self.keep == 0 {
             return Ok(Vec::new());
         }
@@ -121,7 +122,7 @@ impl WorstRuns {
                     campaign.scenario_text(&spec)
                 );
                 Output::resolve(&path, "a worst run")?
-                    .write(text.as_bytes())
+                    .write(text.as_bytes(), stop)
                     .with_context(|| format!("writing {}", path.display()))?;
                 written.push(path);
                 names.push(name);
@@ -138,7 +139,7 @@ impl WorstRuns {
             let _ = std::fs::remove_file(folder.join(name));
         }
         Output::resolve(&list, "the list of worst runs")?
-            .write((names.join("\n") + "\n").as_bytes())
+            .write((names.join("\n") + "\n").as_bytes(), stop)
             .with_context(|| format!("writing {}", list.display()))?;
         Ok(written)
     }

@@ -6,7 +6,7 @@
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -46,13 +46,19 @@ struct Open {
 }
 
 impl ResultsWriter {
-    pub fn create(output: &Output, columns: &[String], provenance: Provenance) -> anyhow::Result<Self> {
+    /// A FIFO is opened once it has a reader, or fails once `stop` is set.
+    pub fn create(
+        output: &Output,
+        columns: &[String],
+        provenance: Provenance,
+        stop: &AtomicBool,
+    ) -> anyhow::Result<Self> {
         let schema = schema(columns);
         let properties = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
             .build();
-        let mut pending = output.begin_unregistered()?;
+        let mut pending = output.begin_unregistered(stop)?;
         let file = pending.file().try_clone()?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(properties))?;
         let temp = (!output.in_place()).then(|| pending.path().to_owned());

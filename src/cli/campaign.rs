@@ -120,6 +120,7 @@ pub fn run_campaign(
         save,
     };
     let report = campaign::execute(campaign, &options).map_err(Failure::Run)?;
+    let stop = &options.stop;
     // A stop is said even with --quiet: what the user has now is not the whole campaign.
     if let Some(partial) = &report.summary.partial {
         match (&out, &report.results) {
@@ -135,7 +136,7 @@ pub fn run_campaign(
             (None, _) => eprintln!("quadviz: {partial}"),
         }
     }
-    write_summary(summary.as_ref(), &report.summary)?;
+    write_summary(summary.as_ref(), &report.summary, stop)?;
     every_run_rejected(&report.summary, out.as_ref())?;
     Ok(report)
 }
@@ -161,7 +162,7 @@ fn every_run_rejected(summary: &CampaignSummary, out: Option<&Output>) -> Result
     )))
 }
 
-pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
+pub(super) fn merge(plan: MergePlan, stop: &AtomicBool) -> Result<(), Failure> {
     let out = Output::resolve(&plan.out, "the merged results (--out)")?;
     let summary = plan
         .summary
@@ -187,12 +188,12 @@ pub(super) fn merge(plan: MergePlan) -> Result<(), Failure> {
     let mut outputs = vec![("the merged results (--out)", &out)];
     outputs.extend(summary.iter().map(|o| ("the summary (--summary)", o)));
     output::check_distinct(&inputs, &outputs)?;
-    let merged = campaign::merge(&files, &out, plan.partial).map_err(Failure::Run)?;
+    let merged = campaign::merge(&files, &out, plan.partial, stop).map_err(Failure::Run)?;
     if !plan.quiet {
         say!("{}", merged.table());
         say!("{} shard file(s) merged into {}", files.len(), out.path().display());
     }
-    write_summary(summary.as_ref(), &merged)
+    write_summary(summary.as_ref(), &merged, stop)
 }
 
 /// Whether a file found in a shard folder is the merge's own output (an earlier merge's).
@@ -200,9 +201,9 @@ fn is_output(path: &Path, out: &Output) -> bool {
     Output::resolve(path, "").is_ok_and(|found| found.same_file(out))
 }
 
-fn write_summary(output: Option<&Output>, summary: &CampaignSummary) -> Result<(), Failure> {
+fn write_summary(output: Option<&Output>, summary: &CampaignSummary, stop: &AtomicBool) -> Result<(), Failure> {
     match output {
-        Some(output) => super::failure::write_summary(output, summary).map_err(Failure::Run),
+        Some(output) => super::failure::write_summary(output, summary, stop).map_err(Failure::Run),
         None => Ok(()),
     }
 }

@@ -43,7 +43,7 @@ pub fn execute(plan: Plan, stop: Arc<AtomicBool>) -> Result<(), Failure> {
             Ok(())
         }
         Plan::Campaign(plan) => super::campaign::run(plan, stop),
-        Plan::Merge(plan) => super::campaign::merge(plan),
+        Plan::Merge(plan) => super::campaign::merge(plan, &stop),
         Plan::Run(plan) => {
             let Some(scenario) = load(&plan.scenario, &stop)? else {
                 return Ok(());
@@ -76,21 +76,22 @@ pub fn run_scenario(
     let record_settings = &mut scenario.record;
     record_settings.live_scalar_rate = scalars.unwrap_or(record_settings.live_scalar_rate);
     record_settings.live_pose_rate = poses.unwrap_or(record_settings.live_pose_rate);
-    let (report, pacing, served) = record(&scenario, plan, outputs.recording.as_ref(), stop, observe).map_err(|e| {
-        if let Some(recording) = outputs.recording.as_ref().filter(|o| !o.in_place()) {
-            eprintln!(
-                "quadviz: {} was not written; what was there before is untouched",
-                recording.path().display()
-            );
-        }
-        Failure::Run(e)
-    })?;
+    let (report, pacing, served) =
+        record(&scenario, plan, outputs.recording.as_ref(), stop.clone(), observe).map_err(|e| {
+            if let Some(recording) = outputs.recording.as_ref().filter(|o| !o.in_place()) {
+                eprintln!(
+                    "quadviz: {} was not written; what was there before is untouched",
+                    recording.path().display()
+                );
+            }
+            Failure::Run(e)
+        })?;
     if !plan.quiet {
         print_summary(&report, pacing, &plan.sinks);
     }
     // The recording is complete: a failure here leaves it in place.
     if let Some(output) = &outputs.summary {
-        write_summary(output, &report).map_err(Failure::Run)?;
+        write_summary(output, &report, &stop).map_err(Failure::Run)?;
     }
     // A viewer that missed the end: with a complete recording the run still did its job.
     if let Some(failure) = report.live.as_ref().and_then(|live| live.failure.as_ref()) {
@@ -164,7 +165,7 @@ fn record(
     // removes it): a failed or killed run leaves the previous recording as it was.
     let pending = recording
         .map(|output| {
-            let mut pending = output.begin()?;
+            let mut pending = output.begin(&stop)?;
             pending.write_back_early()?;
             Ok::<_, std::io::Error>(pending)
         })

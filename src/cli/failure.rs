@@ -50,6 +50,18 @@ impl Failure {
             Failure::Run(_) => 1,
         }
     }
+
+    /// A stop that ended the wait for a FIFO's reader: the command ends as the signal asked
+    /// (128 + its number), not as a failure.
+    pub fn is_stop(&self) -> bool {
+        let no_reader = |cause: &(dyn std::error::Error + 'static)| {
+            cause
+                .downcast_ref::<std::io::Error>()
+                .and_then(std::io::Error::get_ref)
+                .is_some_and(|inner| inner.is::<output::NoReader>())
+        };
+        matches!(self, Failure::Run(e) if e.chain().any(no_reader))
+    }
 }
 
 /// `read(path)` (an input: a file, a FIFO, standard input) on a thread of its own, so that a
@@ -77,10 +89,11 @@ pub fn read_input<T: Send + 'static>(stop: &AtomicBool, path: &Path, read: fn(&P
     value
 }
 
-/// Write a summary (a run's or a campaign's) as JSON to `output`.
-pub fn write_summary(output: &Output, summary: &impl serde::Serialize) -> anyhow::Result<()> {
+/// Write a summary (a run's or a campaign's) as JSON to `output` (a FIFO once it has a reader,
+/// or until `stop`).
+pub fn write_summary(output: &Output, summary: &impl serde::Serialize, stop: &AtomicBool) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(summary).context("encoding the summary")?;
     output
-        .write((json + "\n").as_bytes())
+        .write((json + "\n").as_bytes(), stop)
         .with_context(|| format!("writing the summary to {}", output.path().display()))
 }

@@ -17,8 +17,11 @@ mod write_back;
 use std::fmt;
 use std::fs::{self, File, Permissions};
 use std::io::{self, Write as _};
-use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _, PermissionsExt as _};
+use std::os::fd::AsRawFd as _;
+use std::os::unix::fs::{FileTypeExt as _, MetadataExt as _, OpenOptionsExt as _, PermissionsExt as _};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 pub use in_flight::{Registration, note_finished, settle};
 use write_back::WriteBack;
@@ -162,9 +165,10 @@ impl Output {
     }
 
     /// Start writing. Until [`Pending::commit`], the bytes go to a temporary file that a drop,
-    /// a failure or a hard stop removes, leaving what was at the path untouched.
-    pub fn begin(&self) -> io::Result<Pending> {
-        let mut pending = self.begin_unregistered()?;
+    /// a failure or a hard stop removes, leaving what was at the path untouched. A FIFO is
+    /// opened once it has a reader, or fails with [`NoReader`] once `stop` is set.
+    pub fn begin(&self, stop: &AtomicBool) -> io::Result<Pending> {
+        let mut pending = self.begin_unregistered(stop)?;
         if let Some(temp) = &pending.temp {
             pending.registration = Some(Registration::remove(temp.to_path_buf(), self.given.clone()));
         }
@@ -172,9 +176,9 @@ impl Output {
     }
 
     /// [`Self::begin`] for a writer that registers its own way to settle a hard stop.
-    pub(crate) fn begin_unregistered(&self) -> io::Result<Pending> {
+    pub(crate) fn begin_unregistered(&self, stop: &AtomicBool) -> io::Result<Pending> {
         if self.in_place {
-            let file = fs::OpenOptions::new().write(true).truncate(true).open(&self.target)?;
+            let file = open_in_place(&self.target, stop)?;
             return Ok(Pending {
                 output: self.clone(),
                 file,
@@ -200,9 +204,9 @@ impl Output {
         })
     }
 
-    /// Write `bytes` as the whole file.
-    pub fn write(&self, bytes: &[u8]) -> io::Result<()> {
-        let mut pending = self.begin()?;
+    /// Write `bytes` as the whole file (a FIFO once it has a reader, as [`Self::begin`] says).
+    pub fn write(&self, bytes: &[u8], stop: &AtomicBool) -> io::Result<()> {
+        let mut pending = self.begin(stop)?;
         pending.file().write_all(bytes)?;
         pending.commit()
     }
@@ -287,6 +291,46 @@ impl Pending {
     /// Where the output's file will be, once committed: its own path, or the device.
     pub fn target(&self) -> &Path {
         &self.output.target
+    }
+}
+
+/// How often a FIFO with no reader is tried again.
+const READER_POLL: Duration = Duration::from_millis(20);
+
+/// A FIFO had no reader when the run was stopped.
+#[derive(Debug, thiserror::Error)]
+#[error("stopped while waiting for a reader of the FIFO {0}: nothing was written")]
+pub struct NoReader(PathBuf);
+
+/// A device or a FIFO, opened to be written in place. A FIFO with no reader is waited for
+/// without blocking, so that a stop still ends the wait: a blocking open(2) would hold the
+/// process past every signal but SIGKILL.
+fn open_in_place(path: &Path, stop: &AtomicBool) -> io::Result<File> {
+    loop {
+        let opened = fs::OpenOptions::new()
+            .write(true)
+            .truncate(true)
+            .custom_flags(libc::O_NONBLOCK)
+            .open(path);
+        match opened {
+            Ok(file) => {
+                // Written like any file from here on: blocking while the reader catches up.
+                let fd = file.as_raw_fd();
+                // SAFETY: fcntl(2) on a descriptor this function owns, with F_GETFL / F_SETFL.
+                let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
+                if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags & !libc::O_NONBLOCK) } < 0 {
+                    return Err(io::Error::last_os_error());
+                }
+                return Ok(file);
+            }
+            Err(e) if e.raw_os_error() == Some(libc::ENXIO) => {
+                if stop.load(Ordering::SeqCst) {
+                    return Err(io::Error::other(NoReader(path.to_owned())));
+                }
+                std::thread::sleep(READER_POLL);
+            }
+            Err(e) => return Err(e),
+        }
     }
 }
 

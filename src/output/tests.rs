@@ -3,6 +3,9 @@ use std::os::unix::ffi::OsStrExt as _;
 
 use super::*;
 
+/// A stop never asked for.
+static RUNNING: AtomicBool = AtomicBool::new(false);
+
 fn c_path(path: &Path) -> CString {
     CString::new(path.as_os_str().as_bytes()).expect("no NUL in a temporary path")
 }
@@ -13,7 +16,7 @@ fn a_file_is_replaced_only_when_complete() {
     let path = dir.path().join("out.json");
     fs::write(&path, "previous").unwrap();
     let output = Output::resolve(&path, "the summary").unwrap();
-    let mut pending = output.begin().unwrap();
+    let mut pending = output.begin(&RUNNING).unwrap();
     pending.file().write_all(b"new").unwrap();
     assert_ne!(pending.path(), path, "written beside, not over, the file");
     assert_eq!(fs::read_to_string(&path).unwrap(), "previous");
@@ -24,7 +27,7 @@ fn a_file_is_replaced_only_when_complete() {
         "a dropped write leaves it"
     );
     assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1, "and no temporary file");
-    output.write(b"new").unwrap();
+    output.write(b"new", &RUNNING).unwrap();
     assert_eq!(fs::read_to_string(&path).unwrap(), "new");
 }
 
@@ -33,7 +36,10 @@ fn a_file_written_back_early_through_another_handle_replaces_the_old_one_whole()
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("run.rrd");
     fs::write(&path, "previous").unwrap();
-    let mut pending = Output::resolve(&path, "the recording").unwrap().begin().unwrap();
+    let mut pending = Output::resolve(&path, "the recording")
+        .unwrap()
+        .begin(&RUNNING)
+        .unwrap();
     pending.write_back_early().unwrap();
     // As Rerun does: the bytes go through a handle of its own, over several write-back periods.
     let mut writer = File::create(pending.path()).unwrap();
@@ -59,7 +65,10 @@ fn a_file_written_back_early_through_another_handle_replaces_the_old_one_whole()
 fn a_new_file_is_committed_without_anything_to_replace() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("new.rrd");
-    let mut pending = Output::resolve(&path, "the recording").unwrap().begin().unwrap();
+    let mut pending = Output::resolve(&path, "the recording")
+        .unwrap()
+        .begin(&RUNNING)
+        .unwrap();
     pending.write_back_early().unwrap();
     pending.file().write_all(b"new").unwrap();
     pending.commit().unwrap();
@@ -73,12 +82,18 @@ fn a_symlink_is_written_through_to_its_target() {
     let link = dir.path().join("link.json");
     fs::write(&target, "previous").unwrap();
     std::os::unix::fs::symlink(&target, &link).unwrap();
-    Output::resolve(&link, "the summary").unwrap().write(b"new").unwrap();
+    Output::resolve(&link, "the summary")
+        .unwrap()
+        .write(b"new", &RUNNING)
+        .unwrap();
     assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
     assert_eq!(fs::read_to_string(&target).unwrap(), "new");
     // A dangling link gets its target made.
     fs::remove_file(&target).unwrap();
-    Output::resolve(&link, "the summary").unwrap().write(b"again").unwrap();
+    Output::resolve(&link, "the summary")
+        .unwrap()
+        .write(b"again", &RUNNING)
+        .unwrap();
     assert_eq!(fs::read_to_string(&target).unwrap(), "again");
 }
 
@@ -94,7 +109,7 @@ fn a_fifo_is_written_in_place() {
     };
     let output = Output::resolve(&fifo, "the summary").unwrap();
     assert!(output.in_place());
-    output.write(b"through the pipe").unwrap();
+    output.write(b"through the pipe", &RUNNING).unwrap();
     assert_eq!(reader.join().unwrap(), b"through the pipe");
     assert!(fs::metadata(&fifo).unwrap().file_type().is_fifo(), "still a FIFO");
 }

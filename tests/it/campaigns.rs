@@ -130,7 +130,13 @@ fn rows_are_identical_whatever_the_threads_and_the_shards() {
         .map(|index| run(&format!("s{index}.parquet"), Some(2), Shard { index, count: 3 }).1)
         .collect();
     let merged = dir.path().join("merged.parquet");
-    let merged_summary = campaign::merge(&shards, &Output::resolve(&merged, "the merge").unwrap(), false).unwrap();
+    let merged_summary = campaign::merge(
+        &shards,
+        &Output::resolve(&merged, "the merge").unwrap(),
+        false,
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     assert_eq!(read(&merged), rows);
     assert_eq!(merged_summary.controllers, one_summary.controllers);
     // The grid: 15 runs at each mass; the masses are the run's own column.

@@ -150,3 +150,48 @@ fn a_whole_number_field_is_not_varied_and_the_message_quotes_no_value_the_file_l
         "{err}"
     );
 }
+
+#[test]
+fn one_signal_ends_the_wait_for_a_fifo_that_has_no_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scenario = write_paper_lasting(d, "short.toml", 0.2);
+    let c = campaign(d, 2, "vehicle.mass", [0.6, 0.8]);
+    let fifo = d.join("ff");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let cases: [(&str, Vec<std::ffi::OsString>); 3] = [
+        (
+            "--save",
+            vec![scenario.clone().into(), "--save".into(), fifo.clone().into()],
+        ),
+        (
+            "--summary",
+            vec![scenario.into(), "--summary".into(), fifo.clone().into()],
+        ),
+        (
+            "campaign --out",
+            vec!["campaign".into(), c.into(), "--out".into(), fifo.clone().into()],
+        ),
+    ];
+    for (what, args) in cases {
+        let mut child = quadviz()
+            .args(&args)
+            .arg("-q")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Long enough to be waiting for a reader (the runs last 0.2 s of simulated time).
+        std::thread::sleep(std::time::Duration::from_secs(2));
+        assert!(child.try_wait().unwrap().is_none(), "{what}: waits for a reader");
+        crate::common::send("TERM", child.id());
+        let code = crate::common::exit_within(&mut child, std::time::Duration::from_secs(30));
+        let err = std::io::read_to_string(child.stderr.take().unwrap()).unwrap();
+        assert_eq!(code, Some(143), "{what}: {err}");
+        assert!(
+            err.contains("stopped while waiting for a reader of the FIFO"),
+            "{what}: {err}"
+        );
+    }
+}
