@@ -1,7 +1,8 @@
 //! `cargo bench -p quadviz-core --bench splines [-- N …]`: the time to build (validate and
 //! solve) the minimum-snap and minimum-jerk splines through N waypoints, N = 100, 400, 1000 and
-//! 4000 unless given, medians of 5 builds each, interleaved. The waypoints wander over a few
-//! metres with segment times from 0.1 s to 50 s.
+//! 4000 unless given, medians of 5 builds each, interleaved; and to build the same minimum-snap
+//! spline again, as a campaign's next run does (its thread's last solution is reused). The
+//! waypoints wander over a few metres with segment times from 0.1 s to 50 s.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -50,15 +51,17 @@ fn main() {
     }
     for count in sizes {
         let (points, times) = route(count);
-        let (mut snap, mut jerk) = (Vec::new(), Vec::new());
+        let (mut snap, mut jerk, mut again) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..TIMINGS {
-            snap.push(build(&points, &times, Smoothness::Snap));
             jerk.push(build(&points, &times, Smoothness::Jerk));
+            snap.push(build(&points, &times, Smoothness::Snap));
+            again.push(build(&points, &times, Smoothness::Snap));
         }
         println!(
-            "{count} waypoints: minimum snap {:.3} ms, minimum jerk {:.3} ms (medians of {TIMINGS})",
+            "{count} waypoints: minimum snap {:.3} ms, minimum jerk {:.3} ms, the same snap again {:.3} ms (medians of {TIMINGS})",
             1e3 * median(snap),
-            1e3 * median(jerk)
+            1e3 * median(jerk),
+            1e3 * median(again)
         );
     }
 }

@@ -52,6 +52,33 @@ pub fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(Arc<AtomicBool>)
     value.map_err(|_| pyo3::exceptions::PyRuntimeError::new_err("quadviz's worker thread panicked"))
 }
 
+/// Run `work`, which writes nothing (a validation), on a thread of its own, and return its
+/// value; or, at Ctrl-C, the KeyboardInterrupt at once, leaving the thread to finish alone and
+/// its value to be dropped: a long validation (a spline through a million waypoints) has no
+/// point at which to stop.
+pub fn abandonable<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static) -> PyResult<T> {
+    let (done, value) = std::sync::mpsc::sync_channel(1);
+    std::thread::Builder::new()
+        .name("quadviz-validate".into())
+        .spawn(move || {
+            let _ = done.send(work());
+        })
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot start a thread: {e}")))?;
+    py.detach(move || {
+        loop {
+            match value.recv_timeout(SIGNAL_CHECK) {
+                Ok(value) => return Ok(value),
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Python::attach(|py| py.check_signals())?,
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                        "quadviz's validation thread panicked",
+                    ));
+                }
+            }
+        }
+    })
+}
+
 /// SIGTERM caught while Rust works, where its disposition is the default.
 struct Terminate {
     received: Arc<AtomicBool>,

@@ -11,6 +11,7 @@ use quadviz_core::scenario::fields::{self, FieldSet};
 use toml_edit::{Array, ArrayOfTables, DocumentMut, InlineTable, Item, Table, Value};
 
 use crate::ScenarioError;
+use crate::interrupt::abandonable;
 
 /// A validated scenario (the CLI's checks, with its located messages).
 #[pyclass(frozen, name = "Scenario", module = "quadviz")]
@@ -65,26 +66,36 @@ fn invalid_at_keys(error: quadviz_core::scenario::ScenarioError, made: &str) -> 
 }
 
 impl Scenario {
-    fn from_text(text: &str, file: PathBuf, source: PathBuf) -> PyResult<Self> {
-        let (inner, document) = CoreScenario::parse_document(text, &file).map_err(invalid)?;
-        Ok(Self {
-            inner,
-            document,
-            file,
-            source,
-        })
+    fn from_text(py: Python<'_>, text: String, file: PathBuf, source: PathBuf) -> PyResult<Self> {
+        abandonable(py, move || {
+            let (inner, document) = CoreScenario::parse_document(&text, &file).map_err(invalid)?;
+            Ok(Self {
+                inner,
+                document,
+                file,
+                source,
+            })
+        })?
     }
 
     /// `document`, validated; an error is located by its keys, as `made` says where the
     /// document came from: no line of a file the caller wrote holds it.
-    fn from_document(document: DocumentMut, file: PathBuf, source: PathBuf, made: &str) -> PyResult<Self> {
-        let inner = CoreScenario::from_document(document.clone(), &file).map_err(|e| invalid_at_keys(e, made))?;
-        Ok(Self {
-            inner,
-            document,
-            file,
-            source,
-        })
+    fn from_document(
+        py: Python<'_>,
+        document: DocumentMut,
+        file: PathBuf,
+        source: PathBuf,
+        made: String,
+    ) -> PyResult<Self> {
+        abandonable(py, move || {
+            let inner = CoreScenario::from_document(document.clone(), &file).map_err(|e| invalid_at_keys(e, &made))?;
+            Ok(Self {
+                inner,
+                document,
+                file,
+                source,
+            })
+        })?
     }
 
     /// The scenario's file, for the checks that no output replaces it.
@@ -198,20 +209,25 @@ fn value_of(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value>
 impl Scenario {
     /// Read and validate the scenario file at `path`.
     #[staticmethod]
-    fn load(path: PathBuf) -> PyResult<Self> {
-        // The CLI's reading first (size cap, UTF-8, a directory), with its messages; then the
-        // text, which that has shown to be readable, for the document.
-        CoreScenario::load(&path).map_err(invalid)?;
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| ScenarioError::new_err(format!("{}: {e}", path.display())))?;
-        Self::from_text(&text, path.clone(), absolute(&path))
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        // As the CLI reads it (size cap, UTF-8, a directory), with its messages.
+        let source = absolute(&path);
+        abandonable(py, move || {
+            let (inner, document) = CoreScenario::load_document(&path).map_err(invalid)?;
+            Ok(Self {
+                inner,
+                document,
+                file: path,
+                source,
+            })
+        })?
     }
 
     /// Validate scenario text; `name` stands for its file in messages and gives the default name.
     #[staticmethod]
     #[pyo3(signature = (text, name = "scenario.toml"))]
-    fn parse(text: &str, name: &str) -> PyResult<Self> {
-        Self::from_text(text, PathBuf::from(name), absolute(Path::new(name)))
+    fn parse(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
+        Self::from_text(py, text, PathBuf::from(name), absolute(Path::new(name)))
     }
 
     /// Validate a dict with the structure of the TOML file (`{"duration": 10.0, "channels":
@@ -222,7 +238,13 @@ impl Scenario {
         let mut document = DocumentMut::new();
         *document.as_table_mut() = table(structure, "")?;
         let made = format!("the dict given as {name}");
-        Self::from_document(document, PathBuf::from(name), absolute(Path::new(name)), &made)
+        Self::from_document(
+            structure.py(),
+            document,
+            PathBuf::from(name),
+            absolute(Path::new(name)),
+            made,
+        )
     }
 
     /// A copy with `values` (dotted field path → number, as a campaign names fields:
@@ -242,7 +264,7 @@ impl Scenario {
             }
         }
         let made = format!("{} with_values({})", self.file.display(), values.repr()?);
-        Self::from_document(document, self.file.clone(), self.source.clone(), &made)
+        Self::from_document(values.py(), document, self.file.clone(), self.source.clone(), made)
     }
 
     /// The scenario's name (its file's stem unless it gives one).

@@ -12,6 +12,7 @@ import sys
 import time
 
 import pyarrow.parquet as pq
+from conftest import ROOT
 
 
 def interrupted(script: str, ready, sigint=signal.SIG_DFL, send=signal.SIGINT) -> subprocess.CompletedProcess:
@@ -108,3 +109,42 @@ def test_ctrl_c_ends_the_wait_for_a_fifo_that_has_no_reader(paper_path, tmp_path
         script = f"import pathlib, quadviz\npathlib.Path({str(started)!r}).touch()\n{call}\n"
         done = interrupted(script, started.exists)
         assert done.returncode != 0 and "KeyboardInterrupt" in done.stderr, (call, done.stderr)
+
+
+def test_ctrl_c_interrupts_a_long_validation_at_once(tmp_path):
+    """A scenario through 100,000 waypoints takes seconds to validate; Ctrl-C during it raises
+    KeyboardInterrupt within a small part of that time, measured against the same load
+    uninterrupted in the same process."""
+    points = ", ".join(f"[{(k % 7) * 0.1:.1f}, {(k % 5) * 0.1:.1f}, {0.8 + (k % 3) * 0.05:.2f}]" for k in range(100_000))
+    times = ", ".join(f"{k * 0.5:.1f}" for k in range(100_000))
+    text = (ROOT / "scenarios" / "waypoints.toml").read_text()
+    start = text.index("reference = { kind = \"waypoints\"")
+    end = text.index("\n", start)
+    big = tmp_path / "big.toml"
+    big.write_text(text[:start] + f'reference = {{ kind = "waypoints", points = [{points}], times = [{times}] }}' + text[end:])
+    # Ctrl-C comes from outside the process, 0.2 s into the second load.
+    script = f"""
+import os, subprocess, time, quadviz
+started = time.monotonic()
+quadviz.Scenario.load({str(big)!r})
+whole = time.monotonic() - started
+subprocess.Popen(["sh", "-c", "sleep 0.2; kill -INT " + str(os.getpid())])
+asked = time.monotonic() + 0.2
+try:
+    quadviz.Scenario.load({str(big)!r})
+    print("not interrupted", whole)
+except KeyboardInterrupt:
+    print("interrupted", whole, time.monotonic() - asked)
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    words = done.stdout.split()
+    assert words and words[0] == "interrupted", (done.stdout, done.stderr)
+    whole, latency = float(words[1]), float(words[2])
+    assert whole > 0.5, f"the validation is long enough to interrupt: {whole} s"
+    assert latency < whole / 2, f"interrupted {latency} s after Ctrl-C; the whole load takes {whole} s"

@@ -267,6 +267,11 @@ impl Default for MetricsSettings {
 impl Scenario {
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        Self::load_document(path).map(|(scenario, _)| scenario)
+    }
+
+    /// [`Scenario::load`], and the document it parsed (as [`Scenario::parse_document`] gives it).
+    pub fn load_document(path: &Path) -> Result<(Scenario, toml_edit::DocumentMut), ScenarioError> {
         let read_error = |reason: String| ScenarioError::Read {
             path: path.to_owned(),
             reason,
@@ -293,7 +298,7 @@ impl Scenario {
                 ));
             }
         };
-        Scenario::parse(&text, path)
+        Scenario::parse_document(&text, path)
     }
 
     /// Validate scenario text; `file` names it in errors and gives the default name.

@@ -1,5 +1,8 @@
 //! The minimum-jerk and minimum-snap splines through timed waypoints.
 
+use std::cell::RefCell;
+use std::sync::Arc;
+
 use super::minimiser::{Pieces, solve};
 use super::{Smoothness, hold};
 use crate::reference::ReferenceSample;
@@ -26,7 +29,19 @@ pub struct Spline {
     times: Vec<f64>,
     smoothness: Smoothness,
     /// Per segment, per axis, the 2r coefficients c_j of Σ c_j τʲ (m), lowest power first.
-    pieces: Pieces,
+    pieces: Arc<Pieces>,
+}
+
+thread_local! {
+    /// The last spline built on this thread. A campaign's runs, whose waypoints do not vary in
+    /// the usual case, then solve it once per worker thread rather than once per run.
+    static LAST: RefCell<Option<Spline>> = const { RefCell::new(None) };
+}
+
+/// Whether two lists of numbers are the same bit for bit (so that −0 is not taken for 0, which
+/// could change the solution's bits).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 impl Spline {
@@ -74,13 +89,26 @@ impl Spline {
                 times[i - 1]
             ));
         }
-        let pieces = solve(points, times, smoothness.order())?;
-        Ok(Spline {
+        let solved_before = LAST.with_borrow(|last| {
+            last.as_ref()
+                .filter(|s| {
+                    s.smoothness == smoothness
+                        && same_bits(&s.times, times)
+                        && same_bits(s.points.as_flattened(), points.as_flattened())
+                })
+                .cloned()
+        });
+        if let Some(spline) = solved_before {
+            return Ok(spline);
+        }
+        let spline = Spline {
             points: points.to_vec(),
             times: times.to_vec(),
             smoothness,
-            pieces,
-        })
+            pieces: Arc::new(solve(points, times, smoothness.order())?),
+        };
+        LAST.with_borrow_mut(|last| *last = Some(spline.clone()));
+        Ok(spline)
     }
 
     /// Whether it minimises jerk or snap.
@@ -230,5 +258,22 @@ mod tests {
         for (c, e) in spline.pieces[0][0].iter().zip(expected) {
             assert!((c - e).abs() < 1e-12, "{:?}", spline.pieces[0][0]);
         }
+    }
+
+    #[test]
+    fn the_same_waypoints_are_solved_once_and_no_others_take_their_solution() {
+        let points = [[0.0, 0.0, 1.0], [2.0, -1.0, 0.8], [2.0, 2.0, 0.75]];
+        let times = [0.0, 2.0, 4.5];
+        let first = Spline::new(&points, &times, Smoothness::Snap).expect("valid");
+        let again = Spline::new(&points, &times, Smoothness::Snap).expect("valid");
+        assert!(Arc::ptr_eq(&first.pieces, &again.pieces), "solved once");
+        // −0 is not 0 to the cache, nor jerk snap: each is solved for itself.
+        let mut negative = points;
+        negative[0][0] = -0.0;
+        let other = Spline::new(&negative, &times, Smoothness::Snap).expect("valid");
+        assert!(!Arc::ptr_eq(&first.pieces, &other.pieces));
+        let jerk = Spline::new(&negative, &times, Smoothness::Jerk).expect("valid");
+        assert!(!Arc::ptr_eq(&other.pieces, &jerk.pieces));
+        assert_eq!(jerk.pieces[0][0].len(), 6);
     }
 }
