@@ -151,9 +151,7 @@ fn nested_table(dict: &Bound<'_, PyDict>, at: &str, depth: usize) -> PyResult<Ta
     check_depth(at, depth)?;
     let mut table = Table::new();
     for (key, value) in dict.iter() {
-        let key: String = key
-            .extract()
-            .map_err(|_| PyTypeError::new_err(format!("{at}: keys must be strings, got {key:?}")))?;
+        let key = key_of(&key, at)?;
         let path = if at.is_empty() {
             key.clone()
         } else {
@@ -162,6 +160,12 @@ fn nested_table(dict: &Bound<'_, PyDict>, at: &str, depth: usize) -> PyResult<Ta
         table.insert(&key, item(&value, &path, depth + 1)?);
     }
     Ok(table)
+}
+
+/// A dict's key, which TOML has only as a string.
+fn key_of(key: &Bound<'_, PyAny>, at: &str) -> PyResult<String> {
+    key.extract()
+        .map_err(|_| PyTypeError::new_err(format!("{at}: keys must be strings, got {key:?}")))
 }
 
 fn value_of(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value> {
@@ -187,7 +191,7 @@ fn value_of(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value>
     if let Ok(dict) = value.cast::<PyDict>() {
         let mut inline = InlineTable::new();
         for (key, v) in dict.iter() {
-            let key: String = key.extract()?;
+            let key = key_of(&key, at)?;
             inline.insert(&key, value_of(&v, &format!("{at}.{key}"), depth + 1)?);
         }
         return Ok(Value::InlineTable(inline));

@@ -229,6 +229,15 @@ impl Locator<'_> {
         // starts at the first key: that key is not the field.
         let about_root = e.span().is_none() || e.span() == self.document.and_then(|d| d.as_item().span());
         let mut field = if about_root { String::new() } else { self.path_at(at) };
+        // A document built in memory has no spans: toml_edit then names the keys in its text.
+        if e.span().is_none()
+            && let Some(keys) = e
+                .to_string()
+                .lines()
+                .find_map(|l| quoted_after(l.strip_prefix("in ")?, ""))
+        {
+            field = keys;
+        }
         if let Some(missing) = quoted_after(e.message(), "missing field") {
             field = if field.is_empty() {
                 missing
