@@ -34,8 +34,9 @@ class PD:
         e = x[[0, 2, 4, 6]] - r[:, 0]
         de = x[[1, 3, 5, 7]] - r[:, 1]
         a = r[:, 2] - self.kd * de - self.kp * e
-        u1 = obs.mass * (obs.g - a[3]) / (math.cos(x[0]) * math.cos(x[2]))
-        return np.array([u1, a[0] * obs.ix / obs.arm, a[1] * obs.iy / obs.arm, a[2] * obs.iz])
+        u1 = obs.mass * (obs.gravity - a[3]) / (math.cos(x[0]) * math.cos(x[2]))
+        arm = obs.arm_length
+        return np.array([u1, a[0] * obs.ix / arm, a[1] * obs.iy / arm, a[2] * obs.iz])
 
 
 def main():
@@ -45,9 +46,9 @@ def main():
     scenario = quadviz.Scenario.load(ROOT / "scenarios" / "paper.toml")
     result = quadviz.run(scenario, controllers=[PD()], save=args.save)
     print(result)
-    for controller in result.summary["controllers"]:
-        held = [c["constraint_held"] for c in controller["channels"]]
-        print(f"{controller['name']:8} holds its constraint on {sum(held)} of 4 channels")
+    for name, controller in result.summary.controllers.items():
+        held = [c.constraint_held for c in controller.channels]
+        print(f"{name:8} holds its constraint on {sum(held)} of 4 channels")
     series = result.series()
     worst = max(abs(v) for v in series.column("PD/roll/eta1").to_pylist())
     print(f"PD's largest roll error: {worst:.4f} rad")

@@ -1,13 +1,18 @@
 """Type stubs of quadviz._core (the Rust extension)."""
 
 from os import PathLike
-from typing import Any, Protocol, Sequence
+from typing import Any, Literal
+
+from .summary import CampaignSummary, RunSummary
 
 import numpy as np
 import numpy.typing as npt
 import pyarrow as pa
 
 LEVELS: list[str]
+__version__: str
+DEFAULT_WEB_PORT: int
+DEFAULT_GRPC_PORT: int
 
 class ScenarioError(ValueError):
     """A scenario that cannot be read or is not valid; the message locates the problem."""
@@ -44,11 +49,15 @@ class Scenario:
     def warnings(self) -> list[str]: ...
 
 class Observation:
-    """What a Python controller sees at one control sample."""
+    """What a Python controller sees at one control sample, its model of the vehicle named as
+    the scenario file's ``[vehicle]`` names it (the short names are aliases)."""
 
     @property
-    def t(self) -> float:
+    def time(self) -> float:
         """s."""
+    @property
+    def t(self) -> float:
+        """``time``, short."""
     @property
     def state(self) -> npt.NDArray[np.float64]:
         """(12,): φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ (rad, m, per s; z down)."""
@@ -63,13 +72,19 @@ class Observation:
         """(4,): each channel's upper bound now."""
     @property
     def mass(self) -> float:
-        """kg (the controller's model of the vehicle, as for the rest)."""
+        """kg."""
     @property
-    def g(self) -> float:
+    def gravity(self) -> float:
         """m/s²."""
     @property
-    def arm(self) -> float:
+    def g(self) -> float:
+        """``gravity``, short."""
+    @property
+    def arm_length(self) -> float:
         """m."""
+    @property
+    def arm(self) -> float:
+        """``arm_length``, short."""
     @property
     def ix(self) -> float:
         """kg·m²."""
@@ -80,29 +95,38 @@ class Observation:
     def iz(self) -> float:
         """kg·m²."""
     @property
+    def rotor_inertia(self) -> float:
+        """kg·m²."""
+    @property
     def jr(self) -> float:
-        """Rotor inertia, kg·m²."""
+        """``rotor_inertia``, short."""
+    @property
+    def thrust_coefficient(self) -> float:
+        """N·s²: a rotor's thrust is bΩ²."""
     @property
     def b(self) -> float:
-        """Thrust coefficient, N·s²."""
+        """``thrust_coefficient``, short."""
+    @property
+    def drag_coefficient(self) -> float:
+        """N·m·s²: a rotor's yaw torque is dΩ²."""
     @property
     def d(self) -> float:
-        """Drag coefficient, N·m·s²."""
+        """``drag_coefficient``, short."""
 
-class Result:
-    """A finished run."""
+class RunResult:
+    """A finished run: its summary, its series, and the web viewer it serves, if any."""
 
     @property
-    def summary(self) -> dict[str, Any]:
-        """The CLI's ``--summary`` ``metrics``."""
-    def series(self) -> pa.Table:
-        """One row per frame: ``t`` (s) and ``<controller>/<channel>/<y|y_d|eta1|input|lower|upper|sigma>``,
-        float64, handed over through Arrow's C data interface."""
+    def summary(self) -> RunSummary:
+        """The run's figures, typed; ``.to_dict()`` gives the CLI's ``--summary`` ``metrics``."""
+    def series(self, layout: Literal["wide", "long"] = "wide") -> pa.Table:
+        """The run's time series, wide (``t`` and ``<controller>/<channel>/<signal>``) or long
+        (``controller``, ``channel``, ``signal``, ``t``, ``value``)."""
     @property
     def samples(self) -> int: ...
     @property
     def viewer_url(self) -> str | None:
-        """The served web viewer's address (``viewer="serve"``), until :meth:`close`."""
+        """The served web viewer's address (``viewer=Serve()``), until :meth:`close`."""
     def close(self) -> None:
         """Stop serving the web viewer."""
 
@@ -113,8 +137,8 @@ class CampaignResult:
     def results(self) -> pa.Table:
         """The results file's columns and rows."""
     @property
-    def summary(self) -> dict[str, Any]:
-        """The CLI's ``--summary`` file."""
+    def summary(self) -> CampaignSummary:
+        """The campaign's figures, typed; ``.to_dict()`` gives the CLI's ``--summary`` file."""
     @property
     def runs_done(self) -> int: ...
     @property
@@ -155,19 +179,15 @@ class Batch:
     ]: ...
     def __len__(self) -> int: ...
 
-class PythonController(Protocol):
-    name: str
-    level: str
-    def command(self, obs: Observation) -> Sequence[float] | npt.ArrayLike: ...
-
 def run(
     scenario: Scenario,
-    controllers: list[PythonController] | None = None,
+    controllers: list[Any] | None = None,
     save: str | PathLike[str] | None = None,
-    viewer: str | None = None,
-    ports: tuple[int, int] | None = None,
+    spawn: bool = False,
+    serve: tuple[int, int] | None = None,
+    connect: str | None = None,
     speed: float | None = None,
-) -> Result: ...
+) -> RunResult: ...
 def campaign(
     campaign: str | PathLike[str] | dict[str, Any],
     out: str | PathLike[str] | None = None,

@@ -7,6 +7,7 @@ use arrow_array::RecordBatch;
 use arrow_schema::SchemaRef;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 use quadviz::campaign::{Campaign, MAX_THREADS, Shard, results_schema};
 use quadviz::cli::{self, CampaignPlan, Failure};
@@ -21,6 +22,7 @@ use crate::scenario;
 #[pyclass(frozen, name = "CampaignResult", module = "quadviz")]
 pub struct CampaignResult {
     summary: String,
+    typed: PyOnceLock<Py<PyAny>>,
     table: String,
     schema: SchemaRef,
     batches: Vec<RecordBatch>,
@@ -39,10 +41,11 @@ impl CampaignResult {
         ArrowStream::table(py, self.schema.clone(), self.batches.clone())
     }
 
-    /// The summary, as the CLI's `--summary` file gives it.
+    /// The summary (a ``quadviz.CampaignSummary``; ``.to_dict()`` gives the CLI's
+    /// ``--summary`` file), built once.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?.call_method1("loads", (&self.summary,))
+        crate::typed(py, &self.typed, "CampaignSummary", &self.summary)
     }
 
     /// The CLI's summary table.
@@ -129,6 +132,7 @@ pub fn campaign(
         .map_err(|e| PyRuntimeError::new_err(format!("cannot serialise the summary: {e}")))?;
     Ok(CampaignResult {
         summary,
+        typed: PyOnceLock::new(),
         table: report.summary.table(),
         schema: results_schema(&campaign.columns()),
         batches: report.batches,

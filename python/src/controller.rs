@@ -3,11 +3,13 @@
 
 use std::sync::{Arc, Mutex};
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayMethods};
+use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use quadviz_core::channel::{Channel, PerChannel};
+use quadviz_core::channel::PerChannel;
 use quadviz_core::control::{Command, ControlFault, Controller, Decision, Observation as CoreObservation};
+
+use crate::observation::Observation;
 use quadviz_core::plant::Inputs;
 use quadviz_core::scenario::Scenario;
 
@@ -258,93 +260,4 @@ fn keep_thread_state() {
             }
         }
     });
-}
-
-/// What a Python controller sees at one control sample (`obs` in `command(self, obs)`).
-#[pyclass(frozen, name = "Observation", module = "quadviz")]
-pub struct Observation {
-    /// s.
-    #[pyo3(get)]
-    t: f64,
-    state: [f64; 12],
-    /// Per channel: y_d, ẏ_d, ÿ_d.
-    reference: [f64; 12],
-    lower: [f64; 4],
-    upper: [f64; 4],
-    #[pyo3(get)]
-    mass: f64,
-    #[pyo3(get)]
-    g: f64,
-    #[pyo3(get)]
-    arm: f64,
-    #[pyo3(get)]
-    ix: f64,
-    #[pyo3(get)]
-    iy: f64,
-    #[pyo3(get)]
-    iz: f64,
-    #[pyo3(get)]
-    jr: f64,
-    #[pyo3(get)]
-    b: f64,
-    #[pyo3(get)]
-    d: f64,
-}
-
-impl Observation {
-    fn new(o: &CoreObservation) -> Self {
-        let mut reference = [0.0; 12];
-        for (k, channel) in Channel::ALL.into_iter().enumerate() {
-            let r = &o.references[channel];
-            reference[3 * k..3 * k + 3].copy_from_slice(&[r.value, r.rate, r.acceleration]);
-        }
-        let m = o.model;
-        Self {
-            t: o.time,
-            state: o.state.to_array(),
-            reference,
-            lower: Channel::ALL.map(|c| o.corridors[c].lower),
-            upper: Channel::ALL.map(|c| o.corridors[c].upper),
-            mass: m.mass,
-            g: m.gravity,
-            arm: m.arm_length,
-            ix: m.ix,
-            iy: m.iy,
-            iz: m.iz,
-            jr: m.rotor_inertia,
-            b: m.thrust_coefficient,
-            d: m.drag_coefficient,
-        }
-    }
-}
-
-#[pymethods]
-impl Observation {
-    /// The state as the sensors give it, (12,): φ, φ̇, θ, θ̇, ψ, ψ̇, z, ż, x, ẋ, y, ẏ.
-    #[getter]
-    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.state)
-    }
-
-    /// (4, 3): y_d, ẏ_d, ÿ_d for roll, pitch, yaw, altitude.
-    #[getter]
-    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        Ok(PyArray1::from_slice(py, &self.reference).reshape([4, 3])?.into_any())
-    }
-
-    /// (4,): each channel's lower bound y_lo now.
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.lower)
-    }
-
-    /// (4,): each channel's upper bound y_hi now.
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.upper)
-    }
-
-    fn __repr__(&self) -> String {
-        format!("Observation(t={})", self.t)
-    }
 }

@@ -7,24 +7,25 @@ mod campaign;
 mod controller;
 mod gym;
 mod interrupt;
+mod observation;
 mod scenario;
 mod series;
 
-use std::ffi::OsString;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
 use arrow_array::RecordBatch;
-use clap::Parser as _;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 use pyo3::types::PyList;
-use quadviz::cli::{self, Cli, Failure, Plan, RunPlan, ServedViewer, Sinks};
+use quadviz::cli::{self, Complete, Failure, Live, RunPlan, Serve, ServedViewer, Sinks};
 
 use arrow::ArrowStream;
-use controller::{Observation, Raised, RaisedSlot};
+use controller::{Raised, RaisedSlot};
 use interrupt::interruptible;
+use observation::Observation;
 use scenario::Scenario;
 use series::Series;
 
@@ -42,9 +43,20 @@ create_exception!(
 );
 
 /// A finished run: its summary, its series, and the web viewer it serves, if any.
-#[pyclass(frozen, name = "Result", module = "quadviz")]
+///
+/// Attributes
+/// ----------
+/// summary : RunSummary
+///     The run's figures per controller and channel, typed.
+/// samples : int
+///     The number of frames (steps + 1 for a run that reached its end).
+/// viewer_url : str or None
+///     The address of the web viewer this run serves (``viewer=Serve()``), until ``close()``.
+#[pyclass(frozen, name = "RunResult", module = "quadviz")]
 struct RunResult {
+    /// The summary's JSON, and the typed summary built from it at its first reading.
     summary: String,
+    typed: PyOnceLock<Py<PyAny>>,
     table: String,
     batch: RecordBatch,
     /// Serves until closed or dropped.
@@ -54,17 +66,43 @@ struct RunResult {
 
 #[pymethods]
 impl RunResult {
-    /// The run's summary, as the CLI's `--summary` file gives it under `metrics`.
+    /// The run's summary (a ``quadviz.RunSummary``; ``.to_dict()`` gives the CLI's
+    /// ``--summary`` ``metrics``), built once.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?.call_method1("loads", (&self.summary,))
+        typed(py, &self.typed, "RunSummary", &self.summary)
     }
 
-    /// A `pyarrow.Table`, one row per frame: `t` (s), then per controller and channel
-    /// `<controller>/<channel>/{y, y_d, eta1, input, lower, upper}` and `sigma` where the law has
-    /// one. Handed over through Arrow's C data interface, without a copy.
-    fn series<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        ArrowStream::table(py, self.batch.schema(), vec![self.batch.clone()])
+    /// The run's time series.
+    ///
+    /// Parameters
+    /// ----------
+    /// layout : {"wide", "long"}, optional
+    ///     ``"wide"`` (the default): one row per frame, ``t`` (s) then a column per controller,
+    ///     channel and signal, ``<controller>/<channel>/{y, y_d, eta1, input, lower, upper}`` and
+    ///     ``sigma`` where the law has one, handed over without a copy. ``"long"``: one row per
+    ///     frame and signal, ``controller``, ``channel``, ``signal`` (dictionary-encoded), ``t``
+    ///     and ``value``, to filter and group by.
+    ///
+    /// Returns
+    /// -------
+    /// pyarrow.Table
+    ///     Values in the channel's unit (rad, or m for altitude; inputs in N·m, or N), NaN once
+    ///     a controller has stopped.
+    #[pyo3(signature = (layout = "wide"))]
+    fn series<'py>(&self, py: Python<'py>, layout: &str) -> PyResult<Bound<'py, PyAny>> {
+        let batch = match layout {
+            "wide" => self.batch.clone(),
+            "long" => {
+                series::long(&self.batch).map_err(|e| PyRuntimeError::new_err(format!("the long series: {e}")))?
+            }
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "layout={other:?} is not a layout: \"wide\" or \"long\""
+                )));
+            }
+        };
+        ArrowStream::table(py, batch.schema(), vec![batch])
     }
 
     /// The number of frames (steps + 1 for a run that reached its end).
@@ -92,92 +130,71 @@ impl RunResult {
     }
 
     fn __repr__(&self) -> String {
-        format!("Result(samples={})", self.batch.num_rows())
+        format!("RunResult(samples={})", self.batch.num_rows())
     }
 }
 
-/// The CLI's arguments for a run of `scenario` with these sinks and pacing (so that their
-/// checks and defaults are the CLI's); no sinks when neither `save` nor `viewer` is given.
+/// `cell`'s typed summary, built at the first call as `quadviz.summary.<class>.from_json(json)`.
+pub(crate) fn typed<'py>(
+    py: Python<'py>,
+    cell: &PyOnceLock<Py<PyAny>>,
+    class: &str,
+    json: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    cell.get_or_try_init(py, || {
+        let built = py
+            .import("quadviz.summary")?
+            .getattr(class)?
+            .call_method1("from_json", (json,))?;
+        Ok::<_, PyErr>(built.unbind())
+    })
+    .map(|summary| summary.bind(py).clone())
+}
+
+/// The run plan for `scenario` with these sinks and pacing: a complete recording at `save`, a
+/// live viewer spawned, served on `serve`'s (web, gRPC) ports or reached at `connect`'s URL. An
+/// argument that is not valid is a ValueError naming it.
 fn run_plan(
     scenario: &Scenario,
     save: Option<PathBuf>,
-    viewer: Option<&str>,
-    ports: Option<(u16, u16)>,
+    spawn: bool,
+    serve: Option<(u16, u16)>,
+    connect: Option<&str>,
     speed: Option<f64>,
 ) -> PyResult<RunPlan> {
-    if ports.is_some() && viewer != Some("serve") {
-        return Err(PyValueError::new_err(
-            "ports=(web, grpc) are the ports of the served web viewer: give them with viewer=\"serve\", or leave them out",
-        ));
-    }
-    if let Some(speed) = speed.filter(|s| !(s.is_finite() && *s >= 0.0)) {
-        return Err(PyValueError::new_err(format!(
-            "speed = {speed:?} is not valid: simulated seconds per wall second, > 0 (1.0 is real time), or 0 for as fast as possible"
-        )));
-    }
-    let mut args: Vec<OsString> = vec!["quadviz".into(), scenario.source().into()];
-    if let Some(path) = &save {
-        args.extend(["--save".into(), path.into()]);
-    }
-    match viewer {
-        None => {}
-        Some("spawn") => args.push("--spawn".into()),
-        Some("serve") => {
-            args.push("--serve".into());
-            if let Some((web, grpc)) = ports {
-                let ports = [
-                    "--web-port".into(),
-                    web.to_string(),
-                    "--grpc-port".into(),
-                    grpc.to_string(),
-                ];
-                args.extend(ports.map(OsString::from));
-            }
+    let live = match (spawn, serve, connect) {
+        (false, None, None) => None,
+        (true, None, None) => Some(Live::Spawn),
+        (false, Some((web, grpc)), None) => Some(Live::Serve(Serve::local(web, grpc))),
+        (false, None, Some(url)) => {
+            Some(Live::connect(url).map_err(|e| PyValueError::new_err(format!("viewer=Connect(url={url:?}): {e}")))?)
         }
-        Some(url) if url.contains("://") => args.extend(["--connect".into(), url.into()]),
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "viewer {other:?} is not valid: \"spawn\" (a Rerun viewer window), \"serve\" (the web \
-                 viewer, at Result.viewer_url) or a viewer's URL (rerun+http://host:9876/proxy)"
-            )));
-        }
-    }
-    match speed {
-        None => {}
-        Some(0.0) => args.push("--fast".into()),
-        Some(x) => args.extend(["--speed".into(), x.to_string().into()]),
-    }
-    let plan = Cli::try_parse_from(args)
-        .map_err(|e| PyValueError::new_err(e.render().to_string()))?
-        .plan()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let Plan::Run(mut plan) = plan else {
-        return Err(PyRuntimeError::new_err("quadviz: these arguments do not make a run"));
+        _ => return Err(PyValueError::new_err("viewer=: give one viewer")),
     };
-    if save.is_none() && viewer.is_none() {
-        plan.sinks = Sinks {
-            complete: None,
-            live: None,
-        };
-    }
-    plan.quiet = true;
-    Ok(plan)
+    let sinks = Sinks {
+        complete: save.map(Complete::File),
+        live,
+    };
+    RunPlan::library(scenario.source(), sinks, speed)
+        .map_err(|e| PyValueError::new_err(format!("speed = {} is not valid: {e}", speed.unwrap_or_default())))
 }
 
 /// Run `scenario` to its end, with `controllers` (Python objects) beside its own, recorded as
 /// the CLI records it.
 #[pyfunction]
-#[pyo3(signature = (scenario, controllers = None, save = None, viewer = None, ports = None, speed = None))]
+#[pyo3(signature = (scenario, controllers = None, save = None, spawn = false, serve = None, connect = None, speed = None))]
+#[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
     scenario: &Bound<'_, Scenario>,
     controllers: Option<&Bound<'_, PyList>>,
     save: Option<PathBuf>,
-    viewer: Option<&str>,
-    ports: Option<(u16, u16)>,
+    spawn: bool,
+    serve: Option<(u16, u16)>,
+    connect: Option<&str>,
     speed: Option<f64>,
 ) -> PyResult<RunResult> {
-    let plan = run_plan(scenario.get(), save, viewer, ports, speed)?;
+    let plan = run_plan(scenario.get(), save, spawn, serve, connect, speed)?;
     let mut scenario = scenario.get().inner.clone();
     let failure = RaisedSlot::default();
     for object in controllers.into_iter().flat_map(|list| list.iter()) {
@@ -211,6 +228,7 @@ fn run(
         .map_err(|e| PyRuntimeError::new_err(format!("cannot build the series: {e}")))?;
     Ok(RunResult {
         summary,
+        typed: PyOnceLock::new(),
         table: report.summary.table(),
         viewer_url: served.as_ref().map(|s| s.url.clone()),
         served: Mutex::new(served),
@@ -257,6 +275,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("ControllerError", py.get_type::<ControllerError>())?;
     m.add("LEVELS", controller::LEVELS.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("DEFAULT_WEB_PORT", cli::DEFAULT_WEB_PORT)?;
+    m.add("DEFAULT_GRPC_PORT", cli::DEFAULT_GRPC_PORT)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     Ok(())
 }

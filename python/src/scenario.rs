@@ -211,7 +211,21 @@ fn value_of(value: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<Value>
 
 #[pymethods]
 impl Scenario {
-    /// Read and validate the scenario file at `path`.
+    /// Read and validate a scenario file.
+    ///
+    /// Parameters
+    /// ----------
+    /// path : str or os.PathLike
+    ///     The TOML file (``scenarios/reference.toml`` documents every field).
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///
+    /// Raises
+    /// ------
+    /// ScenarioError
+    ///     Located at the file, line and field, saying what is valid.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         // As the CLI reads it (size cap, UTF-8, a directory), with its messages.
@@ -227,15 +241,42 @@ impl Scenario {
         })?
     }
 
-    /// Validate scenario text; `name` stands for its file in messages and gives the default name.
+    /// Validate scenario text.
+    ///
+    /// Parameters
+    /// ----------
+    /// text : str
+    ///     A scenario file's text.
+    /// name : str, optional
+    ///     Stands for its file in messages and gives the default name. Default ``"scenario.toml"``.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
     #[staticmethod]
     #[pyo3(signature = (text, name = "scenario.toml"))]
     fn parse(py: Python<'_>, text: String, name: &str) -> PyResult<Self> {
         Self::from_text(py, text, PathBuf::from(name), absolute(Path::new(name)))
     }
 
-    /// Validate a dict with the structure of the TOML file (`{"duration": 10.0, "channels":
-    /// {"roll": {...}}, "controllers": [{...}]}`); `name` stands for its file in messages.
+    /// Validate a dict with the structure of the TOML file.
+    ///
+    /// Parameters
+    /// ----------
+    /// structure : dict
+    ///     What ``tomllib.load`` gives for a scenario file: ``{"duration": 10.0, "channels":
+    ///     {"roll": {...}}, "controllers": [{...}]}``.
+    /// name : str, optional
+    ///     Stands for its file in messages. Default ``"scenario.toml"``.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
+    ///
+    /// Raises
+    /// ------
+    /// ScenarioError, TypeError
+    ///     Located by the dict's key path.
     #[staticmethod]
     #[pyo3(signature = (structure, name = "scenario.toml"))]
     fn from_dict(structure: &Bound<'_, PyDict>, name: &str) -> PyResult<Self> {
@@ -251,9 +292,18 @@ impl Scenario {
         )
     }
 
-    /// A copy with `values` (dotted field path → number, as a campaign names fields:
-    /// `"vehicle.mass"`, `"channels.*.disturbance.phase"`, `"controllers.SMC.gains.roll.kappa"`,
-    /// `"position.reference.center.2"`) written in, validated again.
+    /// A copy with fields set, validated again.
+    ///
+    /// Parameters
+    /// ----------
+    /// values : dict of str to float
+    ///     Dotted field path → number, as a campaign names fields: ``"vehicle.mass"``,
+    ///     ``"channels.*.disturbance.phase"``, ``"controllers.SMC.gains.roll.kappa"``,
+    ///     ``"position.reference.center.2"``.
+    ///
+    /// Returns
+    /// -------
+    /// Scenario
     fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut document = self.document.clone();
         let field_set = FieldSet::new(&self.document, &self.inner);

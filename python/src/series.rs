@@ -3,7 +3,8 @@
 
 use std::sync::Arc;
 
-use arrow_array::{ArrayRef, Float64Array, RecordBatch};
+use arrow_array::types::UInt16Type;
+use arrow_array::{Array, ArrayRef, DictionaryArray, Float64Array, RecordBatch, StringArray, UInt16Array};
 use arrow_schema::{ArrowError, DataType, Field, Schema};
 use quadviz_core::channel::Channel;
 use quadviz_core::scenario::Scenario;
@@ -88,4 +89,66 @@ impl Series {
             .collect();
         RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
     }
+}
+
+/// `wide`'s columns long: one row per frame and column, with `controller`, `channel` and
+/// `signal` (dictionary-encoded, so that polars and pandas read them as categories), `t` (s)
+/// and `value` (the column's unit), frame by frame within each column, the columns in `wide`'s
+/// order. The form to filter and group by controller, channel or signal.
+pub fn long(wide: &RecordBatch) -> Result<RecordBatch, ArrowError> {
+    let schema = wide.schema();
+    let t = wide
+        .column(0)
+        .as_any()
+        .downcast_ref::<Float64Array>()
+        .ok_or_else(|| ArrowError::SchemaError("the series' first column is not t".into()))?;
+    let frames = wide.num_rows();
+    let mut names: [Vec<String>; 3] = Default::default();
+    let mut keys: [Vec<u16>; 3] = Default::default();
+    let mut times = Vec::with_capacity(frames * (wide.num_columns() - 1));
+    let mut values = Vec::with_capacity(times.capacity());
+    for (field, column) in schema.fields().iter().zip(wide.columns()).skip(1) {
+        // `<controller>/<channel>/<signal>`: a controller's name may hold '/', the others not.
+        let mut parts = field.name().rsplitn(3, '/');
+        let (signal, channel, controller) = (parts.next(), parts.next(), parts.next());
+        let (Some(signal), Some(channel), Some(controller)) = (signal, channel, controller) else {
+            return Err(ArrowError::SchemaError(format!(
+                "column {:?} is not controller/channel/signal",
+                field.name()
+            )));
+        };
+        for (k, part) in [controller, channel, signal].into_iter().enumerate() {
+            let key = match names[k].iter().position(|n| n == part) {
+                Some(key) => key,
+                None => {
+                    names[k].push(part.to_owned());
+                    names[k].len() - 1
+                }
+            };
+            let key = u16::try_from(key).map_err(|_| ArrowError::SchemaError("too many names".into()))?;
+            keys[k].extend(std::iter::repeat_n(key, frames));
+        }
+        let column = column
+            .as_any()
+            .downcast_ref::<Float64Array>()
+            .ok_or_else(|| ArrowError::SchemaError(format!("column {:?} is not f64", field.name())))?;
+        times.extend_from_slice(t.values());
+        values.extend_from_slice(column.values());
+    }
+    let categories = ["controller", "channel", "signal"];
+    let mut fields = Vec::new();
+    let mut columns: Vec<ArrayRef> = Vec::new();
+    for ((name, keys), values) in categories.into_iter().zip(keys).zip(names) {
+        let dictionary = DictionaryArray::<UInt16Type>::try_new(
+            UInt16Array::from(keys),
+            std::sync::Arc::new(StringArray::from(values)),
+        )?;
+        fields.push(Field::new(name, dictionary.data_type().clone(), false));
+        columns.push(Arc::new(dictionary));
+    }
+    fields.push(Field::new("t", DataType::Float64, false));
+    columns.push(Arc::new(Float64Array::from(times)));
+    fields.push(Field::new("value", DataType::Float64, false));
+    columns.push(Arc::new(Float64Array::from(values)));
+    RecordBatch::try_new(Arc::new(Schema::new(fields)), columns)
 }

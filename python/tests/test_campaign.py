@@ -58,7 +58,7 @@ def test_threads_and_dict_give_the_same_table(root, campaign_file):
     one = quadviz.campaign(campaign_file, threads=1, progress=False)
     every = quadviz.campaign(spec(root), progress=False)
     assert one.results.equals(every.results)
-    assert one.summary["controllers"] == every.summary["controllers"]
+    assert one.summary.controllers == every.summary.controllers
 
 
 def test_summary_equals_cli(root, campaign_file, tmp_path):
@@ -71,7 +71,7 @@ def test_summary_equals_cli(root, campaign_file, tmp_path):
         check=True,
         capture_output=True,
     )
-    assert quadviz.campaign(campaign_file, progress=False).summary == json.loads(summary.read_text())
+    assert quadviz.campaign(campaign_file, progress=False).summary.to_dict() == json.loads(summary.read_text())
 
 
 def test_out_writes_the_cli_file(campaign_file, tmp_path):

@@ -47,26 +47,25 @@ def test_pd_flies_beside_smc_blf(paper_path):
     result = quadviz.run(scenario, controllers=[pd])
     assert pd.calls == scenario.steps + 1
     summary = result.summary
-    names = [c["name"] for c in summary["controllers"]]
-    assert names == ["SMC", "SMC-BLF", "PD"]
-    mine = summary["controllers"][2]
-    assert mine["law"] == "python"
-    assert mine["fault"] is None
-    assert mine["end_time"] == pytest.approx(scenario.duration)
-    for channel, figures in zip(CHANNELS, mine["channels"]):
-        assert figures["constraint_held"], channel
-        assert figures["max_abs_error"] < 0.2, channel
+    assert list(summary.controllers) == ["SMC", "SMC-BLF", "PD"]
+    mine = summary.controllers["PD"]
+    assert mine.law == "python"
+    assert mine.fault is None
+    assert mine.end_time == pytest.approx(scenario.duration)
+    for channel, figures in mine.channels.items():
+        assert figures.constraint_held, channel
+        assert figures.max_abs_error < 0.2, channel
         # Only δ = sin t is left once settled: |η| ≈ 1/kp.
-        assert figures["rms_error"] < 0.02, channel
+        assert figures.rms_error < 0.02, channel
     series = columns(result.series())
-    for channel, figures in zip(CHANNELS, mine["channels"]):
+    for channel, figures in mine.channels.items():
         eta1 = series[f"PD/{channel}/eta1"]
         assert eta1.shape == (scenario.steps + 1,)
-        assert np.max(np.abs(eta1)) == figures["max_abs_error"]
+        assert np.max(np.abs(eta1)) == figures.max_abs_error
         assert f"PD/{channel}/sigma" not in series
     # The built-ins fly as without it.
     alone = quadviz.run(scenario).summary
-    assert summary["controllers"][:2] == alone["controllers"]
+    assert [summary.controllers[n] for n in ("SMC", "SMC-BLF")] == list(alone.controllers.values())
 
 
 def test_inputs_are_what_it_commanded(paper_path):
@@ -172,14 +171,13 @@ class Attitude:
     def command(self, obs):
         x, ref = obs.state, obs.reference
         wanted = ref[3, 2] - 25.0 * (x[6] - ref[3, 0]) - 10.0 * (x[7] - ref[3, 1])
-        u1 = obs.mass * (obs.g - wanted) / (math.cos(x[0]) * math.cos(x[2]))
+        u1 = obs.mass * (obs.gravity - wanted) / (math.cos(x[0]) * math.cos(x[2]))
         return [u1, ref[0, 0], ref[1, 0], ref[2, 0]]
 
 
 def test_a_python_controller_flies_at_the_attitude_level(paper_path):
     result = quadviz.run(quadviz.Scenario.load(paper_path), controllers=[Attitude()])
-    mine = next(c for c in result.summary["controllers"] if c["name"] == "attitude")
-    assert mine["fault"] is None
+    assert result.summary.controllers["attitude"].fault is None
     series = columns(result.series())
     late = series["t"] >= 2.0
     # The attitude loop's PD lags by kd/kp · |ẏ_d| ≤ 0.1 · 0.1 rad; δ/kp ≤ 1/400 rad.
@@ -195,7 +193,7 @@ class Spin:
     name, level = "spin", "rotor_speeds"
 
     def command(self, obs):
-        return [math.sqrt(obs.mass * obs.g / (4.0 * obs.b))] * 4
+        return [math.sqrt(obs.mass * obs.gravity / (4.0 * obs.thrust_coefficient))] * 4
 
 
 def test_rotor_speeds_from_python_reach_the_rotors_as_they_are(paper_path):

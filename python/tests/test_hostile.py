@@ -89,7 +89,7 @@ def test_a_controller_must_return_numbers(short, answer, named):
 
 def test_arguments_that_mean_nothing_or_are_out_of_range_are_refused(short):
     scenario = quadviz.Scenario.load(short)
-    with pytest.raises(ValueError, match='viewer="serve"'):
+    with pytest.raises(TypeError, match="ports"):
         quadviz.run(scenario, ports=(8000, 8001))
     with pytest.raises(ValueError, match="speed = -1(.0)? is not valid") as error:
         quadviz.run(scenario, speed=-1.0)
@@ -184,13 +184,13 @@ def test_summary_and_series_agree_on_the_sample_of_a_fault(paper_path, fails_fro
             return [obs.mass * obs.g, 0.0, 0.0, 0.0]
 
     result = quadviz.run(scenario, [FailsLater()])
-    mine = result.summary["controllers"][2]
-    assert mine["fault"]["time"] == pytest.approx(fails_from)
+    mine = result.summary.controllers["late"]
+    assert mine.fault.time == pytest.approx(fails_from)
     series = columns(result.series())
     at = int(round(fails_from / scenario.dt))
-    for channel, figures in zip(["roll", "pitch", "yaw", "altitude"], mine["channels"]):
+    for channel, figures in mine.channels.items():
         y = series[f"late/{channel}/y"]
         assert np.isfinite(y[: at + 1]).all() and np.isnan(y[at + 1 :]).all(), channel
-        assert np.nanmax(np.abs(y)) == figures["max_abs_output"], channel
-        assert np.nanmax(np.abs(series[f"late/{channel}/eta1"])) == figures["max_abs_error"], channel
+        assert np.nanmax(np.abs(y)) == figures.max_abs_output, channel
+        assert np.nanmax(np.abs(series[f"late/{channel}/eta1"])) == figures.max_abs_error, channel
         assert np.isnan(series[f"late/{channel}/input"][at:]).all(), channel

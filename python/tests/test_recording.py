@@ -45,7 +45,7 @@ def test_python_controller_flies_in_the_recording(paper_path, tmp_path):
     assert len(t) == result.samples
     np.testing.assert_array_equal(values[:, names.index("PD")], series["PD/roll/y"])
     np.testing.assert_array_equal(values[:, names.index("SMC-BLF")], series["SMC-BLF/roll/y"])
-    assert [c["name"] for c in result.summary["controllers"]] == ["SMC", "SMC-BLF", "PD"]
+    assert list(result.summary.controllers) == ["SMC", "SMC-BLF", "PD"]
 
 
 def test_save_never_replaces_the_scenario(paper_path):
@@ -79,7 +79,7 @@ def free_port():
 def test_served_viewer_serves_until_closed(paper_path):
     short = quadviz.Scenario.load(paper_path).with_values({"duration": 0.5})
     ports = (free_port(), free_port())
-    result = quadviz.run(short, viewer="serve", ports=ports, speed=0)
+    result = quadviz.run(short, viewer=quadviz.Serve(*ports), speed=0)
     try:
         assert result.viewer_url is not None and str(ports[0]) in result.viewer_url
         with urllib.request.urlopen(f"http://127.0.0.1:{ports[0]}/", timeout=10) as page:

@@ -29,8 +29,8 @@ def test_summary_equals_cli(root, paper_path, paper_result, tmp_path):
         capture_output=True,
     )
     expected = json.loads(out.read_text())["metrics"]
-    assert paper_result.summary == expected
-    assert [c["name"] for c in paper_result.summary["controllers"]] == ["SMC", "SMC-BLF"]
+    assert paper_result.summary.to_dict() == expected
+    assert list(paper_result.summary.controllers) == ["SMC", "SMC-BLF"]
 
 
 def test_series_shape(paper_result):
@@ -49,24 +49,23 @@ def test_series_shape(paper_result):
 def test_series_agree_with_summary(paper_result):
     series = columns(paper_result.series())
     summary = paper_result.summary
-    for controller in summary["controllers"]:
-        name = controller["name"]
-        for channel, figures in zip(CHANNELS, controller["channels"]):
+    for name, controller in summary.controllers.items():
+        for channel, figures in controller.channels.items():
             prefix = f"{name}/{channel}"
             y, y_d, eta1 = (series[f"{prefix}/{k}"] for k in ("y", "y_d", "eta1"))
             assert np.all(np.isfinite(eta1))
             assert np.array_equal(eta1, y - y_d)
-            assert np.max(np.abs(eta1)) == figures["max_abs_error"]
-            assert np.max(np.abs(y)) == figures["max_abs_output"]
+            assert np.max(np.abs(eta1)) == figures.max_abs_error
+            assert np.max(np.abs(y)) == figures.max_abs_output
             lower, upper = series[f"{prefix}/lower"], series[f"{prefix}/upper"]
             held = bool(np.all((y >= lower) & (y <= upper)))
-            assert held == figures["constraint_held"]
+            assert held == figures.constraint_held
 
 
 def test_paper_constraints_differ(paper_result):
     # The paper's point: SMC leaves the corridor, SMC-BLF does not. Guards the check above
     # against passing only because both are the same.
-    held = {c["name"]: [ch["constraint_held"] for ch in c["channels"]] for c in paper_result.summary["controllers"]}
+    held = {n: [ch.constraint_held for ch in c.channels] for n, c in paper_result.summary.controllers.items()}
     assert held == {"SMC": [False] * 4, "SMC-BLF": [True] * 4}
 
 

@@ -47,3 +47,57 @@ def test_parameters_match_the_extension():
                 continue
             real = [p for p in inspect.signature(member).parameters if p not in ("self", "$self", "cls", "type")]
             assert real == [p for p in parameters if p != "self"], f"{name}.{method}"
+
+
+def public_callables():
+    """Every public function, class and method a user reaches from ``quadviz`` and its typed
+    summaries, with its name."""
+    import quadviz
+    import quadviz.summary
+
+    for module in (quadviz, quadviz.summary):
+        for name in module.__all__:
+            thing = getattr(module, name)
+            # Type aliases (``Level``, ``Viewer``) are documented where they are defined.
+            if not (inspect.isclass(thing) or inspect.isroutine(thing)):
+                continue
+            yield f"{module.__name__}.{name}", thing
+            if inspect.isclass(thing):
+                for member, value in vars(thing).items():
+                    if member.startswith("_") or isinstance(value, property) or not callable(getattr(thing, member)):
+                        continue
+                    yield f"{module.__name__}.{name}.{member}", getattr(thing, member)
+
+
+def parameters_of(thing) -> list[str]:
+    try:
+        signature = inspect.signature(thing)
+    except (TypeError, ValueError):
+        return []
+    return [p for p in signature.parameters if p not in ("self", "cls", "$self", "type")]
+
+
+def test_every_public_function_and_class_has_numpydoc_sections():
+    """A docstring on each; a Parameters section on each function or method that takes any, a
+    Returns section on each that returns something, and an Attributes section on each class
+    with fields (numpydoc's layout, as numpy and pandas write it)."""
+    missing = []
+    for name, thing in public_callables():
+        doc = inspect.getdoc(thing) or ""
+        if not doc:
+            missing.append(f"{name}: no docstring")
+            continue
+        if inspect.isclass(thing):
+            fields = [f for f in getattr(thing, "__dataclass_fields__", {}) if not f.startswith("_")]
+            if fields and "Attributes\n----------" not in doc:
+                missing.append(f"{name}: no Attributes section")
+            continue
+        if parameters_of(thing) and "Parameters\n----------" not in doc:
+            missing.append(f"{name}: no Parameters section")
+        try:
+            returns = inspect.signature(thing).return_annotation
+        except (TypeError, ValueError):
+            returns = None
+        if returns not in (None, "None", inspect.Signature.empty) and "Returns\n-------" not in doc:
+            missing.append(f"{name}: no Returns section")
+    assert missing == []

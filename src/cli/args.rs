@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use std::str::FromStr;
 
 use clap::{Parser, Subcommand};
+
+use super::plan::{DEFAULT_GRPC_PORT, DEFAULT_MEMORY_LIMIT, DEFAULT_WEB_PORT, check_speed};
 use rerun::external::re_uri::ProxyUri;
 
 #[derive(Debug, Parser)]
@@ -201,37 +203,26 @@ pub struct SinkArgs {
 
     /// The IPv4 address --serve listens on: this machine only by default (reach it through an
     /// SSH tunnel); 0.0.0.0 for every network it is on.
-    #[arg(long, value_name = "IP", default_value = "127.0.0.1", requires = "serve")]
+    #[arg(long, value_name = "IP", default_value_t = Ipv4Addr::LOCALHOST, requires = "serve")]
     pub bind: Ipv4Addr,
 
     /// The HTTP port of the web viewer, with --serve.
-    #[arg(long, value_name = "PORT", default_value_t = 9090, requires = "serve")]
+    #[arg(long, value_name = "PORT", default_value_t = DEFAULT_WEB_PORT, requires = "serve")]
     pub web_port: u16,
 
     /// The gRPC port of the recording, with --serve.
-    #[arg(long, value_name = "PORT", default_value_t = rerun::DEFAULT_SERVER_PORT, requires = "serve")]
+    #[arg(long, value_name = "PORT", default_value_t = DEFAULT_GRPC_PORT, requires = "serve")]
     pub grpc_port: u16,
 
     /// How much of the recording --serve keeps for browsers that join late, e.g. 2GB or 25%
     /// (of the memory); beyond it the oldest data is dropped.
-    #[arg(long, value_name = "LIMIT", default_value = "25%", value_parser = parse_memory_limit, requires = "serve")]
+    #[arg(long, value_name = "LIMIT", default_value = DEFAULT_MEMORY_LIMIT, value_parser = parse_memory_limit, requires = "serve")]
     pub server_memory_limit: String,
 }
 
-/// The range of `--speed`, simulated seconds per wall second.
-const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
-
 fn parse_speed(text: &str) -> Result<f64, String> {
     let speed: f64 = text.parse().map_err(|_| format!("'{text}' is not a number"))?;
-    if SPEED_RANGE.contains(&speed) {
-        Ok(speed)
-    } else {
-        Err(format!(
-            "simulated seconds per wall second must be in [{}, {}], got {speed}",
-            SPEED_RANGE.start(),
-            SPEED_RANGE.end()
-        ))
-    }
+    check_speed(speed)
 }
 
 /// `I/N` with I < N.

@@ -27,6 +27,6 @@ pub use campaign::run_campaign;
 pub use campaign_plan::{CampaignPlan, MergePlan};
 pub use execute::{execute, run_scenario};
 pub use failure::Failure;
-pub use plan::{Complete, Live, Plan, RunPlan, Serve, Sinks};
+pub use plan::{Complete, DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, Live, Plan, RunPlan, Serve, Sinks};
 pub use serve::ServedViewer;
 pub use signals::Signals;

@@ -69,6 +69,29 @@ pub enum Live {
     Serve(Serve),
 }
 
+/// `--serve`'s HTTP port for the web viewer, by default.
+pub const DEFAULT_WEB_PORT: u16 = 9090;
+/// `--serve`'s gRPC port for the recording, by default: Rerun's own.
+pub const DEFAULT_GRPC_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
+/// How much of the recording `--serve` keeps for late browsers, by default.
+pub const DEFAULT_MEMORY_LIMIT: &str = "25%";
+
+/// The range of `--speed`, simulated seconds per wall second.
+const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
+
+/// `speed`, simulated seconds per wall second, if it is in [`SPEED_RANGE`].
+pub(super) fn check_speed(speed: f64) -> Result<f64, String> {
+    if SPEED_RANGE.contains(&speed) {
+        Ok(speed)
+    } else {
+        Err(format!(
+            "simulated seconds per wall second must be in [{}, {}], got {speed}",
+            SPEED_RANGE.start(),
+            SPEED_RANGE.end()
+        ))
+    }
+}
+
 /// Where `--serve` listens.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Serve {
@@ -77,6 +100,30 @@ pub struct Serve {
     pub grpc_port: u16,
     /// As `--server-memory-limit` gave it (already checked).
     pub memory_limit: String,
+}
+
+impl Serve {
+    /// On this machine only, on these ports, keeping the default share of memory.
+    pub fn local(web_port: u16, grpc_port: u16) -> Self {
+        Serve {
+            bind: Ipv4Addr::LOCALHOST,
+            web_port,
+            grpc_port,
+            memory_limit: DEFAULT_MEMORY_LIMIT.to_owned(),
+        }
+    }
+}
+
+impl Live {
+    /// A viewer running at `url`, or why `url` is not a viewer's address.
+    pub fn connect(url: &str) -> Result<Live, String> {
+        ProxyUri::from_str(url).map(Live::Connect).map_err(|e| {
+            format!(
+                "{url:?} is not a viewer's address ({e}); e.g. {}",
+                rerun::DEFAULT_CONNECT_URL
+            )
+        })
+    }
 }
 
 impl Complete {
@@ -159,6 +206,28 @@ fn default_viewer_url() -> ProxyUri {
 }
 
 impl RunPlan {
+    /// A run of `scenario` into `sinks` for a library caller: at `speed` simulated seconds per
+    /// wall second (0: as fast as possible; none: as [`RunPlan::pacing`] decides), with no
+    /// summary table or file; or why `speed` is not valid.
+    pub fn library(scenario: PathBuf, sinks: Sinks, speed: Option<f64>) -> Result<Self, String> {
+        let explicit_pacing = match speed {
+            None => None,
+            Some(0.0) => Some(Pacing::AsFastAsPossible),
+            Some(speed) => Some(Pacing::RealTime {
+                speed: check_speed(speed).map_err(|e| format!("{e}, or 0 for as fast as possible"))?,
+            }),
+        };
+        Ok(RunPlan {
+            scenario,
+            sinks,
+            explicit_pacing,
+            summary: None,
+            quiet: true,
+            large: false,
+            live_rates: (None, None),
+        })
+    }
+
     /// How fast the run goes: as asked; otherwise in real time when a live viewer watches
     /// (`watched`: one was asked for and could be opened), and as fast as possible when only
     /// saving or when there is no recording at all (nobody would be watching).
