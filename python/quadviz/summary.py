@@ -262,8 +262,40 @@ class ControllerSummary:
     position: PositionSummary | None = None
 
 
+class FromJson:
+    """A summary built from the JSON the Rust side writes, which it keeps for ``to_dict()``."""
+
+    _json: str
+
+    @classmethod
+    def from_json(cls, text: str):
+        """Build it from the summary's JSON text.
+
+        Parameters
+        ----------
+        text : str
+            The JSON of a run's summary (the ``metrics`` of a ``--summary`` file) or of a
+            campaign's (its ``--summary`` file).
+
+        Returns
+        -------
+        RunSummary or CampaignSummary
+            This class.
+        """
+        return dataclasses.replace(_build(cls, json.loads(text)), _json=text)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The summary as the JSON's dict: a fresh copy, for ``json.dump`` or editing.
+
+        Returns
+        -------
+        dict
+        """
+        return json.loads(self._json)
+
+
 @dataclasses.dataclass(frozen=True)
-class RunSummary:
+class RunSummary(FromJson):
     """A run's summary: the CLI's ``--summary`` file's ``metrics``.
 
     Attributes
@@ -286,30 +318,6 @@ class RunSummary:
     controllers: ByName[ControllerSummary]
     steady_from: float
     _json: str = dataclasses.field(default="", repr=False, compare=False)
-
-    @classmethod
-    def from_json(cls, text: str) -> RunSummary:
-        """Build it from the summary's JSON text.
-
-        Parameters
-        ----------
-        text : str
-            The JSON of a run's summary (the ``metrics`` of a ``--summary`` file).
-
-        Returns
-        -------
-        RunSummary
-        """
-        return dataclasses.replace(_build(cls, json.loads(text)), _json=text)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The summary as the JSON's dict: a fresh copy, for ``json.dump`` or editing.
-
-        Returns
-        -------
-        dict
-        """
-        return json.loads(self._json)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -381,7 +389,7 @@ class CampaignControllerStats:
 
 
 @dataclasses.dataclass(frozen=True)
-class CampaignSummary:
+class CampaignSummary(FromJson):
     """A campaign's summary: the CLI's ``campaign --summary`` file.
 
     Attributes
@@ -410,30 +418,6 @@ class CampaignSummary:
     interrupted: bool
     partial: str | None
     _json: str = dataclasses.field(default="", repr=False, compare=False)
-
-    @classmethod
-    def from_json(cls, text: str) -> CampaignSummary:
-        """Build it from the campaign summary's JSON text.
-
-        Parameters
-        ----------
-        text : str
-            The JSON of a campaign's summary.
-
-        Returns
-        -------
-        CampaignSummary
-        """
-        return dataclasses.replace(_build(cls, json.loads(text)), _json=text)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The summary as the JSON's dict: a fresh copy.
-
-        Returns
-        -------
-        dict
-        """
-        return json.loads(self._json)
 
 
 def _build(kind: Any, value: Any) -> Any:
