@@ -20,6 +20,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from . import Level
 from ._core import Batch, Scenario
 
 CHANNELS = ("roll", "pitch", "yaw", "altitude")
@@ -56,7 +57,7 @@ class _Episodes:
         scenario: Scenario | str | os.PathLike,
         count: int,
         *,
-        level: str = "wrench",
+        level: Level = "wrench",
         control_rate: float | None = None,
         reward: dict[str, float] | None = None,
         randomize: dict[str, tuple[float, float]] | None = None,
@@ -156,8 +157,9 @@ class QuadvizEnv(gymnasium.Env):
     - ``name``: the agent's name (default ``"agent"``).
 
     The observation has 32 numbers, named in ``OBSERVATION_NAMES``; ``vehicle`` holds the
-    vehicle's parameters (``mass``, ``g``, ``arm``, ``ix``, ``iy``, ``iz``, ``jr``, ``b``,
-    ``d``), as a Python controller's observation has them.
+    vehicle's parameters as the scenario file's ``[vehicle]`` names them (``mass``, ``gravity``,
+    ``arm_length``, ``ix``, ``iy``, ``iz``, ``rotor_inertia``, ``thrust_coefficient``,
+    ``drag_coefficient``), as a Python controller's observation has them.
     """
 
     metadata = {"render_modes": []}

@@ -13,8 +13,9 @@ def pd_wrench(state, reference, v):
     e = state[[0, 2, 4, 6]] - reference[:, 0]
     de = state[[1, 3, 5, 7]] - reference[:, 1]
     a = reference[:, 2] - 60.0 * e - 15.0 * de
-    u1 = v["mass"] * (v["g"] - a[3]) / (np.cos(state[0]) * np.cos(state[2]))
-    return np.array([u1, v["ix"] * a[0] / v["arm"], v["iy"] * a[1] / v["arm"], v["iz"] * a[2]])
+    u1 = v["mass"] * (v["gravity"] - a[3]) / (np.cos(state[0]) * np.cos(state[2]))
+    arm = v["arm_length"]
+    return np.array([u1, v["ix"] * a[0] / arm, v["iy"] * a[1] / arm, v["iz"] * a[2]])
 
 
 def unpack(observation):
@@ -55,7 +56,7 @@ def test_the_action_flies_from_the_sample_it_answers(paper):
         name, level = "PD", "wrench"
 
         def command(self, obs):
-            v = {k: getattr(obs, k) for k in ("mass", "g", "arm", "ix", "iy", "iz")}
+            v = {k: getattr(obs, k) for k in ("mass", "gravity", "arm_length", "ix", "iy", "iz")}
             return pd_wrench(obs.state, obs.reference, v)
 
     series = columns(quadviz.run(paper, controllers=[PD()]).series())
@@ -89,7 +90,7 @@ def test_reward_terms_are_configurable(paper):
     for name, weights in {"tracking": {"violation": 0.0}, "alive": {"tracking": 0.0, "violation": 0.0, "alive": 1.0}}.items():
         env = QuadvizEnv(paper, reward=weights)
         env.reset(seed=0)
-        rewards[name] = env.step(np.array([env.vehicle["mass"] * env.vehicle["g"], 0, 0, 0]))[1]
+        rewards[name] = env.step(np.array([env.vehicle["mass"] * env.vehicle["gravity"], 0, 0, 0]))[1]
     assert rewards["tracking"] < 0
     assert rewards["alive"] == 1.0
     with pytest.raises(ValueError, match="tracking"):
@@ -127,7 +128,7 @@ def test_vector_env_resets_at_the_next_step(paper):
     short = paper.with_values({"duration": 0.01})
     vector = QuadvizVectorEnv(short, 2)
     first, _ = vector.reset(seed=3)
-    hover = np.tile([vector.vehicle["mass"] * vector.vehicle["g"], 0, 0, 0], (2, 1))
+    hover = np.tile([vector.vehicle["mass"] * vector.vehicle["gravity"], 0, 0, 0], (2, 1))
     ended = False
     steps = 0
     while not ended:

@@ -103,7 +103,7 @@ def test_a_gym_environment_refuses_what_it_cannot_fly(paper_path):
         QuadvizEnv(scenario, randomize={"vehicle.mass": (-0.5, 2.0)})
     env = QuadvizEnv(scenario)
     env.reset(seed=0)
-    hover = np.array([env.vehicle["mass"] * env.vehicle["g"], 0.0, 0.0, 0.0])
+    hover = np.array([env.vehicle["mass"] * env.vehicle["gravity"], 0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match=r"shape \(4,\), not \(2, 2\)"):
         env.step(hover.reshape(2, 2))
     with pytest.raises(ValueError, match="NaN"):

@@ -137,23 +137,12 @@ impl Batch {
         )
     }
 
-    /// The base scenario's vehicle, named as a Python controller's observation names it: mass
-    /// (kg), g (m/s²), arm (m), ix, iy, iz, jr (kg·m²), b (N·s²), d (N·m·s²).
+    /// The base scenario's vehicle, named as the file's `[vehicle]` names it: mass (kg),
+    /// gravity (m/s²), arm_length (m), ix, iy, iz, rotor_inertia (kg·m²), thrust_coefficient
+    /// (N·s²), drag_coefficient (N·m·s²).
     fn vehicle<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let v = &self.vehicle;
         let dict = PyDict::new(py);
-        let values = [
-            ("mass", v.mass),
-            ("g", v.gravity),
-            ("arm", v.arm_length),
-            ("ix", v.ix),
-            ("iy", v.iy),
-            ("iz", v.iz),
-            ("jr", v.rotor_inertia),
-            ("b", v.thrust_coefficient),
-            ("d", v.drag_coefficient),
-        ];
-        for (name, value) in values {
+        for (name, value, _) in self.vehicle.parameters() {
             dict.set_item(name, value)?;
         }
         Ok(dict)
