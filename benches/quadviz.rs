@@ -19,7 +19,7 @@
 //!    process: wall time, recording size, peak RSS; and 10 minutes, to show time is linear.
 //! 5. campaign: 1000 runs of paper.toml (2 controllers × 10 s at 1 kHz, 2×10⁷ controller-steps):
 //!    wall time on every core and on one, the parallel efficiency, the per-core speed against a
-//!    plain loop of the same math (benches/plain.rs) as a ratio, and peak RSS at 1000 and 10000
+//!    plain loop of the same math (benches/support/plain.rs) as a ratio, and peak RSS at 1000 and 10000
 //!    runs (child processes).
 //! 6. paused: a live viewer (Rerun's gRPC server, `rerun` on PATH) paused with SIGSTOP for 5 s
 //!    from 2 s into a 12 s real-time run that also saves: the run's wall time, missed deadlines,

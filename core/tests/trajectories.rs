@@ -1,4 +1,4 @@
-//! Position references (`core/src/trajectory.rs`): the analytic derivatives, the splines' constraints and
+//! Position references (`core/src/trajectory/`): the analytic derivatives, the splines' constraints and
 //! minimality, the bounds, and the errors.
 
 use quadviz_core::reference::ReferenceSample;

@@ -14,6 +14,7 @@ mod campaign_lanes;
 mod campaigns;
 mod custom_controller;
 mod deploy;
+mod doc_paths;
 mod end_to_end;
 mod faults;
 mod figures;
