@@ -6,9 +6,10 @@
 //! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them; a
 //! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table.
 //!
-//! The layers, each importing only those before it: `lanes` (arithmetic over SIMD lanes) →
-//! `channel` → `plant`, `integrate`, `reference`, `trajectory`, `disturbance`, `motors`,
-//! `sensors` → `control` → `constraint` → `scenario` → `sim` → `summary`.
+//! The layers, each importing only those before it (a test holds the code to this line):
+//! `lanes` (arithmetic over SIMD lanes) → `channel` → `integrate`, `reference`, `motors` →
+//! `plant`, `disturbance`, `trajectory` → `sensors` → `control` → `constraint` → `scenario` →
+//! `sim` → `summary` → `batch` (runs stepped in lanes).
 
 //! # Glossary
 //!

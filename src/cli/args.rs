@@ -7,7 +7,6 @@ use std::str::FromStr;
 
 use clap::{Parser, Subcommand};
 
-use super::plan::{DEFAULT_GRPC_PORT, DEFAULT_MEMORY_LIMIT, DEFAULT_WEB_PORT, check_speed};
 use rerun::external::re_uri::ProxyUri;
 
 #[derive(Debug, Parser)]
@@ -218,6 +217,29 @@ pub struct SinkArgs {
     /// (of the memory); beyond it the oldest data is dropped.
     #[arg(long, value_name = "LIMIT", default_value = DEFAULT_MEMORY_LIMIT, value_parser = parse_memory_limit, requires = "serve")]
     pub server_memory_limit: String,
+}
+
+/// `--serve`'s HTTP port for the web viewer, by default.
+pub const DEFAULT_WEB_PORT: u16 = 9090;
+/// `--serve`'s gRPC port for the recording, by default: Rerun's own.
+pub const DEFAULT_GRPC_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
+/// How much of the recording `--serve` keeps for late browsers, by default.
+pub const DEFAULT_MEMORY_LIMIT: &str = "25%";
+
+/// The range of `--speed`, simulated seconds per wall second.
+const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
+
+/// `speed`, simulated seconds per wall second, if it is in [`SPEED_RANGE`].
+pub(super) fn check_speed(speed: f64) -> Result<f64, String> {
+    if SPEED_RANGE.contains(&speed) {
+        Ok(speed)
+    } else {
+        Err(format!(
+            "simulated seconds per wall second must be in [{}, {}], got {speed}",
+            SPEED_RANGE.start(),
+            SPEED_RANGE.end()
+        ))
+    }
 }
 
 fn parse_speed(text: &str) -> Result<f64, String> {

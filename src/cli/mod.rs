@@ -22,11 +22,11 @@ mod serve;
 mod signals;
 mod size;
 
-pub use args::{CampaignArgs, CampaignCommand, Cli, Command, RunArgs, SinkArgs};
+pub use args::{CampaignArgs, CampaignCommand, Cli, Command, DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, RunArgs, SinkArgs};
 pub use campaign::run_campaign;
 pub use campaign_plan::{CampaignPlan, MergePlan};
 pub use execute::{execute, run_scenario};
 pub use failure::Failure;
-pub use plan::{Complete, DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT, Live, Plan, RunPlan, Serve, Sinks};
+pub use plan::{Complete, Live, Plan, RunPlan, Serve, Sinks};
 pub use serve::ServedViewer;
 pub use signals::Signals;

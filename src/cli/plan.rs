@@ -7,7 +7,7 @@ use std::str::FromStr;
 
 use rerun::external::re_uri::ProxyUri;
 
-use super::args::{Cli, Command, RunArgs, SinkArgs};
+use super::args::{Cli, Command, DEFAULT_MEMORY_LIMIT, RunArgs, SinkArgs, check_speed};
 use super::campaign_plan::{CampaignPlan, CampaignTask, MergePlan};
 use crate::sim::Pacing;
 
@@ -67,29 +67,6 @@ pub enum Live {
     Connect(ProxyUri),
     /// The web viewer and the recording, served by quadviz.
     Serve(Serve),
-}
-
-/// `--serve`'s HTTP port for the web viewer, by default.
-pub const DEFAULT_WEB_PORT: u16 = 9090;
-/// `--serve`'s gRPC port for the recording, by default: Rerun's own.
-pub const DEFAULT_GRPC_PORT: u16 = rerun::DEFAULT_SERVER_PORT;
-/// How much of the recording `--serve` keeps for late browsers, by default.
-pub const DEFAULT_MEMORY_LIMIT: &str = "25%";
-
-/// The range of `--speed`, simulated seconds per wall second.
-const SPEED_RANGE: std::ops::RangeInclusive<f64> = 1e-3..=1e3;
-
-/// `speed`, simulated seconds per wall second, if it is in [`SPEED_RANGE`].
-pub(super) fn check_speed(speed: f64) -> Result<f64, String> {
-    if SPEED_RANGE.contains(&speed) {
-        Ok(speed)
-    } else {
-        Err(format!(
-            "simulated seconds per wall second must be in [{}, {}], got {speed}",
-            SPEED_RANGE.start(),
-            SPEED_RANGE.end()
-        ))
-    }
 }
 
 /// Where `--serve` listens.

@@ -226,3 +226,43 @@ fn the_core_depends_on_no_recorder_table_format_or_command_line() {
         .collect();
     assert!(forbidden.is_empty(), "the core pulls in {forbidden:?}");
 }
+
+/// The core's layers as `core/src/lib.rs` states them ("The layers, each importing only those
+/// before it …: `a` → `b`, `c` → …"), in order, each a group of modules; `//!` and the
+/// parentheses between them are left out.
+fn stated_layers() -> Vec<Vec<String>> {
+    let lib = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("core/src/lib.rs")).unwrap();
+    let marker = "The layers, each importing only those before it";
+    let after = lib.find(marker).expect("core/src/lib.rs states its layers") + marker.len();
+    let start = after + lib[after..].find(':').expect("a colon before the layers") + 1;
+    let end = start + lib[start..].find(".\n").expect("the statement ends with a full stop");
+    lib[start..end]
+        .replace("//!", "")
+        .split('→')
+        .map(|group| group.split('`').skip(1).step_by(2).map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn the_cores_modules_import_only_the_layers_before_them() {
+    let layers = stated_layers();
+    assert!(layers.len() > 5 && layers.iter().all(|g| !g.is_empty()), "{layers:?}");
+    let layer_of = |module: &str| layers.iter().position(|g| g.iter().any(|m| m == module));
+    let graph = graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("core/src"), &[]);
+    let mut broken = Vec::new();
+    for (module, imports) in &graph {
+        let Some(own) = layer_of(module) else {
+            broken.push(format!("core/src/lib.rs states no layer for `{module}`"));
+            continue;
+        };
+        for import in imports {
+            match layer_of(import) {
+                Some(layer) if layer < own => {}
+                _ => broken.push(format!(
+                    "`{module}` (layer {own}) imports `{import}`, not a layer before it"
+                )),
+            }
+        }
+    }
+    assert!(broken.is_empty(), "{layers:?}\n{}", broken.join("\n"));
+}
