@@ -89,7 +89,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml");
     let mut scenario = Scenario::load(paper.as_ref())?;
     scenario.add_controller("PID", || Box::new(Pid::new()))?;
-    let recording = quadviz::record::stream_builder(&scenario, false).save(&out)?;
+    let recording = quadviz::record::stream_builder().save(&out)?;
+    quadviz::record::send_layout(&recording, &scenario, false)?;
     let recordings = Recordings {
         complete: Some(recording),
         live: None,

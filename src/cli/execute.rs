@@ -15,7 +15,7 @@ use super::plan::{Complete, Live, Plan, RunPlan, Sinks};
 use super::serve::{self, ServedViewer};
 use super::size;
 use crate::output::{self, Output, Pending};
-use crate::record::stream_builder;
+use crate::record::{send_layout, stream_builder};
 use crate::scenario::Scenario;
 use crate::session::{self, Recordings, RunOptions, RunReport};
 use crate::sim::{Frame, Pacing};
@@ -215,7 +215,7 @@ fn open_live(
     pacing: Pacing,
 ) -> anyhow::Result<(Option<RecordingStream>, Option<ServedViewer>)> {
     let paced = matches!(pacing, Pacing::RealTime { .. });
-    let builder = stream_builder(scenario, paced).batcher_config(crate::record::LIVE_BATCHER);
+    let builder = stream_builder().batcher_config(crate::record::LIVE_BATCHER);
     let (rec, served) = match live {
         Live::Connect(url) => {
             check_viewer_listens(url)?;
@@ -246,6 +246,7 @@ fn open_live(
             (rec, Some(served))
         }
     };
+    send_layout(&rec, scenario, paced)?;
     rec.send_recording_name(scenario.name.clone()).ok();
     Ok((Some(rec), served))
 }
@@ -257,7 +258,8 @@ fn open_complete(
     pending: Option<&Pending>,
     pacing: Pacing,
 ) -> anyhow::Result<RecordingStream> {
-    let builder = stream_builder(scenario, matches!(pacing, Pacing::RealTime { .. }));
+    let paced = matches!(pacing, Pacing::RealTime { .. });
+    let builder = stream_builder();
     let opened = match (complete, pending) {
         (Complete::File(_), Some(pending)) => builder.save(pending.path()),
         (Complete::File(path), None) => builder.save(path),
@@ -270,6 +272,7 @@ fn open_complete(
             anyhow::Error::from(e).root_cause()
         )
     })?;
+    send_layout(&rec, scenario, paced)?;
     rec.send_recording_name(scenario.name.clone()).ok();
     Ok(rec)
 }

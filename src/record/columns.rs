@@ -5,7 +5,7 @@ use std::sync::Arc;
 use arrow_array::Float64Array;
 use nalgebra::UnitQuaternion;
 use rerun::{
-    Color, LineStrips3D, Quaternion, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn, Timeline,
+    Color, LineStrips3D, Quaternion, Radius, RecordingStream, Scalars, SerializedComponentBatch, TimeColumn, Timeline,
     Transform3D,
 };
 
@@ -119,8 +119,8 @@ pub(super) struct TrailColumn {
 }
 
 impl TrailColumn {
-    /// Drawn this thick, m.
-    const RADIUS: f32 = 0.004;
+    /// Drawn this thick on screen (UI points), however large the scene.
+    const RADIUS: f32 = 2.0;
 
     pub(super) fn new(entity: String, color: Color) -> Self {
         Self {
@@ -147,7 +147,7 @@ impl TrailColumn {
         let columns = LineStrips3D::update_fields()
             .with_strips(self.strips.drain(..))
             .with_colors(std::iter::repeat_n(self.color, rows))
-            .with_radii(std::iter::repeat_n(Self::RADIUS, rows))
+            .with_radii(std::iter::repeat_n(Radius::new_ui_points(Self::RADIUS), rows))
             .columns_of_unit_batches()?;
         rec.send_columns(self.entity.as_str(), [times], columns)?;
         Ok(values)

@@ -74,10 +74,11 @@ impl Quantity {
 pub struct SignalPlot {
     pub name: &'static str,
     pub symbol: &'static str,
-    /// Per channel, the unit every series gives, if they agree.
-    pub units: PerChannel<Option<&'static str>>,
     /// (controller index, slot of the signal in its values), one per series.
     pub series: Vec<(usize, usize)>,
+    /// Each series' unit per channel: laws may define a signal of one name differently (SMC's V
+    /// = σ²/2 is in (rad/s)², SMC-BLF's V = |σ| + ½ ln(k²/(k² − η1²)) in rad/s).
+    pub units: Vec<PerChannel<&'static str>>,
 }
 
 /// The signal plots of a scenario's controllers, in the order they first declare them. A
@@ -89,15 +90,13 @@ pub fn signal_plots(scenario: &Scenario) -> Vec<SignalPlot> {
             match plots.iter_mut().find(|p| p.name == signal.name) {
                 Some(plot) => {
                     plot.series.push((i, slot));
-                    for (channel, unit) in plot.units.iter_mut() {
-                        *unit = unit.filter(|u| *u == signal.units[channel]);
-                    }
+                    plot.units.push(signal.units);
                 }
                 None => plots.push(SignalPlot {
                     name: signal.name,
                     symbol: signal.symbol,
-                    units: signal.units.map(Some),
                     series: vec![(i, slot)],
+                    units: vec![signal.units],
                 }),
             }
         }

@@ -12,8 +12,9 @@ mod notices;
 mod plots;
 mod style;
 mod tracking;
+pub mod viewport;
 
-pub use blueprint::stream_builder;
+pub use blueprint::{send_layout, stream_builder};
 pub use live::{LIVE_BATCHER, LiveFeed, LiveReport, Thinned};
 
 use std::collections::VecDeque;
@@ -101,9 +102,9 @@ pub struct Recorder {
     cadence: Cadence,
     /// Whether to log the rotors' saturation (with `[motors]`; without, clamping is logged).
     motors: bool,
-    /// Half the width of the 3D constraint planes, m, if the altitude bounds move (the planes
-    /// are then logged over time).
-    moving_planes: Option<f32>,
+    /// Half the length and width of the 3D constraint planes, m, if the altitude bounds move
+    /// (the planes are then logged over time).
+    moving_planes: Option<[f32; 2]>,
     horizontal_display: HorizontalDisplay,
     flush_rows: usize,
     buffered_rows: usize,
@@ -154,6 +155,10 @@ impl Recorder {
             }
         }
         let tracking = Tracking::new(&rec, scenario)?;
+        // The static parts go out before the first block of columns, which would otherwise pass
+        // them in the batcher: a viewer reading the file drew the first plots unstyled and the 3D
+        // scene without its airframes. A failing sink shows at the next `check_sink`.
+        rec.flush_async().ok();
         Ok(Self {
             rec,
             bodies,
@@ -172,7 +177,7 @@ impl Recorder {
             motors: !scenario.motors.is_ideal(),
             moving_planes: match scenario.channels[Channel::Altitude].constraint.bounds {
                 Bounds::Between { lower, upper } if !style::is_constant(&lower) || !style::is_constant(&upper) => {
-                    Some(style::plane_half_width(scenario))
+                    Some(style::plane_half_extents(scenario))
                 }
                 _ => None,
             },
@@ -278,12 +283,12 @@ impl Recorder {
         }
         let pose_due = frame.step.is_multiple_of(self.cadence.pose_every);
         let trail_due = frame.step.is_multiple_of(self.cadence.trail_every);
-        if let Some(half_width) = self.moving_planes
+        if let Some(half_extents) = self.moving_planes
             && trail_due
         {
             let c = &frame.corridors[Channel::Altitude];
             self.rec.set_duration_secs(TIMELINE, frame.time);
-            style::log_corridor_planes(&self.rec, half_width, c.lower, c.upper, false)?;
+            style::log_corridor_planes(&self.rec, half_extents, c.lower, c.upper, false)?;
         }
         let mut events = Vec::new();
         for (i, (v, vehicle)) in self.bodies.iter_mut().zip(&frame.controllers).enumerate() {

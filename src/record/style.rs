@@ -1,14 +1,14 @@
 //! What a recording logs once, statically: axes, lanes, airframes, the constraint plane and the
 //! styling (names, colours, widths) of every series.
 
-use rerun::{Color, LineStrips3D, RecordingStream, SeriesLines, Transform3D, ViewCoordinates};
+use rerun::{Color, LineStrips3D, Radius, RecordingStream, SeriesLines, Transform3D, ViewCoordinates};
 
 use super::layout::{self, Quantity, SignalPlot};
 use super::{RecordResult, airframe};
 use crate::channel::Channel;
 use crate::constraint::Bounds;
 use crate::reference::Reference;
-use crate::scenario::Scenario;
+use crate::scenario::{ChannelReference, Scenario};
 
 /// A colour darkened by `k` in (0, 1].
 pub(super) fn shade(c: Color, k: f32) -> Color {
@@ -34,9 +34,9 @@ pub(super) fn log_static(rec: &RecordingStream, scenario: &Scenario, signals: &[
     log_constraint_planes(rec, scenario)
 }
 
-/// Each controller's lane, its airframe and its reference ghost.
+/// Each controller's lane, its airframe (labelled with its name) and its reference ghost.
 fn log_lanes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
-    let arm = scenario.vehicle.arm_length as f32;
+    let arm = scenario.vehicle.arm_length as f32 * airframe_scale(scenario);
     let count = scenario.controllers.len();
     let colors = colors(scenario);
     for (i, spec) in scenario.controllers.iter().enumerate() {
@@ -47,16 +47,26 @@ fn log_lanes(rec: &RecordingStream, scenario: &Scenario) -> RecordResult<()> {
             format!("{lane}/body/airframe"),
             &LineStrips3D::new(airframe::strips(arm))
                 .with_colors([colors[i]])
-                .with_radii([0.006]),
+                .with_radii([Radius::new_ui_points(1.5)])
+                .with_labels([spec.name.as_str()])
+                .with_show_labels(true),
         )?;
         rec.log_static(
             format!("{lane}/reference/airframe"),
             &LineStrips3D::new(airframe::strips(arm))
                 .with_colors([Color::from_unmultiplied_rgba(160, 160, 160, 140)])
-                .with_radii([0.003]),
+                .with_radii([Radius::new_ui_points(0.75)]),
         )?;
     }
     Ok(())
+}
+
+/// How much larger than life the airframes are drawn: enough to span a tenth of the scene (a
+/// 9 cm Crazyflie over a 2 m figure eight is a speck otherwise), never smaller than life.
+pub(super) fn airframe_scale(scenario: &Scenario) -> f32 {
+    let across = 2.9 * scenario.vehicle.arm_length as f32;
+    let [x, y] = plane_half_extents(scenario);
+    (2.0 * x.max(y) / 10.0 / across).max(1.0)
 }
 
 /// Names, colours and widths of every plotted series.
@@ -190,11 +200,11 @@ fn log_constraint_planes(rec: &RecordingStream, scenario: &Scenario) -> RecordRe
     match constraint.bounds {
         Bounds::Symmetric(h_c) => rec.log_static(
             layout::FLOOR,
-            &plane(plane_half_width(scenario), h_c, "altitude constraint z = h_c"),
+            &plane(plane_half_extents(scenario), h_c, "altitude constraint z = h_c"),
         ),
         Bounds::Between { lower, upper } if is_constant(&lower) && is_constant(&upper) => log_corridor_planes(
             rec,
-            plane_half_width(scenario),
+            plane_half_extents(scenario),
             lower.sample(0.0).value,
             upper.sample(0.0).value,
             true,
@@ -211,13 +221,13 @@ pub(super) fn is_constant(bound: &Reference) -> bool {
 /// The floor (z = y_hi) and ceiling (z = y_lo) planes, statically or at the stream's time.
 pub(super) fn log_corridor_planes(
     rec: &RecordingStream,
-    half_width: f32,
+    half_extents: [f32; 2],
     lower: f64,
     upper: f64,
     fixed: bool,
 ) -> RecordResult<()> {
-    let floor = plane(half_width, upper, "floor: upper bound on z");
-    let ceiling = plane(half_width, lower, "ceiling: lower bound on z");
+    let floor = plane(half_extents, upper, "floor: upper bound on z");
+    let ceiling = plane(half_extents, lower, "ceiling: lower bound on z");
     if fixed {
         rec.log_static(layout::FLOOR, &floor)?;
         rec.log_static(layout::CEILING, &ceiling)
@@ -237,21 +247,52 @@ fn lane_spacing(scenario: &Scenario) -> f64 {
     }
 }
 
-/// Half the width (m) of a plane that spans every lane (and, under `[position]`, the trajectory).
-pub(super) fn plane_half_width(scenario: &Scenario) -> f32 {
+/// Half the length (x) and width (y) of a plane that spans every lane and, under `[position]`,
+/// the trajectory, m.
+pub(super) fn plane_half_extents(scenario: &Scenario) -> [f32; 2] {
     let lanes = (scenario.controllers.len().saturating_sub(1) as f32 * lane_spacing(scenario) as f32) / 2.0 + 0.5;
-    let reach = scenario.position.as_ref().map_or(0.0, |p| {
-        p.trajectory.sup_abs(0).max(p.trajectory.sup_abs(1)) as f32 + 0.5
-    });
-    lanes.max(reach)
+    let reach = |axis| {
+        scenario
+            .position
+            .as_ref()
+            .map_or(0.0, |p| p.trajectory.sup_abs(axis) as f32 + 0.3)
+    };
+    [reach(0).max(0.6), reach(1).max(lanes)]
 }
 
-/// A rectangle `2 half_width` wide across the lanes at depth `z`, m.
-fn plane(half_width: f32, z: f64, label: &str) -> LineStrips3D {
+/// The box the 3D view frames (least and greatest corners, m): the constraint planes across the
+/// lanes or the trajectory, in depth from the start and the reference to the planes.
+pub(super) fn scene_bounds(scenario: &Scenario) -> ([f32; 3], [f32; 3]) {
+    let [x, y] = plane_half_extents(scenario);
+    let altitude = &scenario.channels[Channel::Altitude];
+    let mut depths = vec![altitude.initial.0];
+    if let ChannelReference::Signal(reference) = &altitude.reference {
+        depths.push(reference.sample(0.0).value);
+    }
+    match altitude.constraint.bounds {
+        Bounds::Symmetric(h_c) => depths.push(h_c),
+        Bounds::Between { lower, upper } => depths.extend([lower.sample(0.0).value, upper.sample(0.0).value]),
+    }
+    if let Some(position) = &scenario.position {
+        depths.extend(
+            position
+                .trajectory
+                .polyline(scenario.duration, 200)
+                .iter()
+                .map(|p| p[2]),
+        );
+    }
+    let (lo, hi) = depths.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &z| {
+        (lo.min(z), hi.max(z))
+    });
+    ([-x, -y, lo as f32], [x, y, hi as f32])
+}
+
+/// A rectangle `2 x` long and `2 y` wide at depth `z`, m.
+fn plane([x, y]: [f32; 2], z: f64, label: &str) -> LineStrips3D {
     let z = z as f32;
-    let (x, y) = (0.6, half_width);
     LineStrips3D::new([[[x, -y, z], [x, y, z], [-x, y, z], [-x, -y, z], [x, -y, z]]])
         .with_colors([Color::from_rgb(200, 30, 30)])
-        .with_radii([0.005])
+        .with_radii([Radius::new_ui_points(1.0)])
         .with_labels([label])
 }

@@ -2,7 +2,7 @@
 //! waypoints), x, y and z of every vehicle against the trajectory's, and each vehicle's own roll
 //! and pitch references, which its position loop sets.
 
-use rerun::{Color, LineStrips3D, Points3D, RecordingStream, SeriesLines};
+use rerun::{Color, LineStrips3D, Points3D, Radius, RecordingStream, SeriesLines};
 
 use super::RecordResult;
 use super::columns::ScalarColumn;
@@ -108,14 +108,16 @@ fn log_trajectory(rec: &RecordingStream, trajectory: &Trajectory, duration: f64)
         layout::TRAJECTORY,
         &LineStrips3D::new([line.collect::<Vec<_>>()])
             .with_colors([grey])
-            .with_radii([0.003])
+            .with_radii([Radius::new_ui_points(1.0)])
             .with_labels(["p_d(t)"]),
     )?;
     if let Trajectory::Waypoints(spline) = trajectory {
         let points = spline.points().iter().map(|p| p.map(|v| v as f32));
         rec.log_static(
             layout::WAYPOINTS,
-            &Points3D::new(points).with_colors([grey]).with_radii([0.02]),
+            &Points3D::new(points)
+                .with_colors([grey])
+                .with_radii([Radius::new_ui_points(3.0)]),
         )?;
     }
     Ok(())

@@ -19,7 +19,8 @@ fn paper() -> Scenario {
 
 /// `scenario` recorded to `rrd` through the library, as a user of it would.
 fn record(scenario: &Scenario, rrd: &Path) -> quadviz::summary::Summary {
-    let recording = quadviz::record::stream_builder(scenario, false).save(rrd).unwrap();
+    let recording = quadviz::record::stream_builder().save(rrd).unwrap();
+    quadviz::record::send_layout(&recording, scenario, false).unwrap();
     let recordings = Recordings {
         complete: Some(recording),
         live: None,

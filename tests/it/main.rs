@@ -22,6 +22,7 @@ mod flags_live;
 mod floor;
 mod hostile_inputs;
 mod hostile_pass;
+mod layout;
 mod live;
 mod merge;
 mod never_destroy;

@@ -104,12 +104,15 @@ const SIGNALS: [Signal; 2] = [
     Signal {
         name: "lyapunov",
         symbol: "V",
-        // σ²/2 for SMC, |σ| plus a dimensionless barrier term for SMC-BLF: the proof's units.
+        // V = σ²/2 (eq. 26; smc-sat and super-twisting too): σ's units squared. SMC-BLF's V is
+        // another function, in σ's units (BLF_SIGNALS).
         units: PerChannel::new(["(rad/s)²", "(rad/s)²", "(rad/s)²", "(m/s)²"]),
     },
 ];
 
-/// SMC-BLF's V = |σ| + ½ ln(k²/(k² − η1²)) has σ's units.
+/// SMC-BLF's V = |σ| + ½ ln(k²/(k² − η1²)) has σ's units: its barrier term is a number, and
+/// eq. 46's T ≤ (√2/κ) √V0 is in seconds with this law's κ (κ √(2|σ|) is an acceleration, so
+/// κ is in (rad/s)^½/s) only if V is in rad/s.
 const BLF_SIGNALS: [Signal; 2] = [
     SIGNALS[0],
     Signal {
