@@ -13,6 +13,7 @@ mod distribution;
 mod execute;
 mod merge;
 mod picture;
+mod picture_axes;
 mod provenance;
 mod reader;
 mod results;

@@ -3,13 +3,19 @@
 
 use std::sync::atomic::AtomicBool;
 
-use rerun::blueprint::{BarChartView, Blueprint, ContainerLike, Horizontal, Spatial2DView, Tabs, Vertical};
+use rerun::external::re_sdk_types::blueprint::archetypes::{PlotLegend, VisualBounds2D};
+use rerun::external::re_sdk_types::blueprint::components;
+use rerun::external::re_sdk_types::datatypes::Range2D;
 use rerun::{BarChart, Color, Points2D};
 
+use super::picture_axes as axes;
 use super::results::Row;
 use super::sample::Sample;
 use crate::output::Output;
+use crate::record::viewport::{self, Container, Node, View};
 use crate::scenario::Scenario;
+
+const APPLICATION: &str = "quadviz-campaign";
 
 /// Bins of the margin histogram.
 const BINS: usize = 40;
@@ -52,8 +58,9 @@ impl Picture {
         self.runs.offer(first.run, (first.values.clone(), margins));
     }
 
-    /// Write the recording to `path`. Both axes of a scatter are scaled to [0, 1] (a 2D view
-    /// keeps its aspect), with their ranges in the view's title; larger margins are up.
+    /// Write the recording to `path`. A scatter's axes are scaled to [0, 1] (a 2D view keeps its
+    /// aspect and draws no axes), and drawn in the scene with their ticks at the real values;
+    /// larger margins are up.
     pub fn save(&self, name: &str, output: &Output, stop: &AtomicBool) -> anyhow::Result<()> {
         let pending = output.begin(stop)?;
         let margins = self.runs.values().flat_map(|(_, m)| m.iter().flatten().copied());
@@ -61,11 +68,11 @@ impl Picture {
         let ranges: Vec<(f64, f64)> = (0..self.columns.len())
             .map(|c| range(self.runs.values().map(|(values, _)| values[c])))
             .collect();
-        let rec = rerun::RecordingStreamBuilder::new("quadviz-campaign")
-            .with_blueprint(self.blueprint((lo, hi), &ranges))
-            .save(pending.path())?;
+        let rec = rerun::RecordingStreamBuilder::new(APPLICATION).save(pending.path())?;
+        viewport::send(&rec, APPLICATION, self.layout(), None)?;
         rec.send_recording_name(name.to_owned()).ok();
-        let unit = |v: f64, (a, b): (f64, f64)| if b > a { ((v - a) / (b - a)) as f32 } else { 0.5 };
+        let width = if hi > lo { (hi - lo) / BINS as f64 } else { 1.0 };
+        let centres: Vec<f64> = (0..BINS).map(|b| lo + (b as f64 + 0.5) * width).collect();
         for (k, (controller, color)) in self.controllers.iter().enumerate() {
             let mut counts = vec![0u64; BINS];
             for m in self.runs.values().filter_map(|(_, m)| m[k]) {
@@ -73,7 +80,10 @@ impl Picture {
             }
             rec.log_static(
                 format!("campaign/{controller}/margin"),
-                &BarChart::new(counts).with_color(*color),
+                &BarChart::new(counts)
+                    .with_abscissa(centres.as_slice())
+                    .with_widths([width as f32])
+                    .with_color(*color),
             )?;
             for (c, column) in self.columns.iter().enumerate() {
                 let points: Vec<[f32; 2]> = self
@@ -81,10 +91,12 @@ impl Picture {
                     .values()
                     .filter_map(|(values, m)| m[k].map(|m| [unit(values[c], ranges[c]), 1.0 - unit(m, (lo, hi))]))
                     .collect();
+                let entity = format!("campaign/{controller}/against/{column}");
                 rec.log_static(
-                    format!("campaign/{controller}/against/{column}"),
+                    entity.as_str(),
                     &Points2D::new(points).with_colors([*color]).with_radii([0.006]),
                 )?;
+                axes::log(&rec, &entity, column, ranges[c], (lo, hi))?;
             }
         }
         rec.flush_blocking()?;
@@ -94,27 +106,37 @@ impl Picture {
         Ok(())
     }
 
-    fn blueprint(&self, (lo, hi): (f64, f64), ranges: &[(f64, f64)]) -> Blueprint {
+    /// Per controller, a column: the histogram above, the scatters below in tabs.
+    fn layout(&self) -> Container {
         let columns = self.controllers.iter().map(|(controller, _)| {
-            let histogram = BarChartView::new(format!(
-                "{controller}: runs by least margin, {BINS} bins from {lo:.4} to {hi:.4}"
-            ))
-            .with_origin(format!("/campaign/{controller}/margin"));
-            let scatters = self.columns.iter().zip(ranges).map(|(column, (a, b))| {
-                ContainerLike::from(
-                    Spatial2DView::new(format!(
-                        "{controller}: margin {lo:.4}…{hi:.4} (up) against {column} {a:.4}…{b:.4} (right)"
-                    ))
-                    .with_origin(format!("/campaign/{controller}/against/{column}")),
+            let histogram = View::bar_chart(
+                format!("{controller}: runs by least margin (rad or m)"),
+                format!("/campaign/{controller}/margin"),
+            )
+            .with(&PlotLegend::new().with_visible(false));
+            let (x, y) = axes::SHOWN;
+            let shown = VisualBounds2D::new(components::VisualBounds2D(Range2D {
+                x_range: x.into(),
+                y_range: y.into(),
+            }));
+            // The tab shows the field's name: the controller heads the column.
+            let scatters = self.columns.iter().map(|column| {
+                Node::from(
+                    View::spatial_2d(column.as_str(), format!("/campaign/{controller}/against/{column}")).with(&shown),
                 )
             });
-            ContainerLike::from(Vertical::new([
-                ContainerLike::from(histogram),
-                Tabs::new(scatters).into(),
+            Node::from(Container::vertical([
+                histogram.into(),
+                Container::tabs(scatters).into(),
             ]))
         });
-        Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
+        Container::horizontal(columns)
     }
+}
+
+/// Where `v` lies in `(a, b)`, from 0 to 1 (the middle when the range is a point).
+fn unit(v: f64, (a, b): (f64, f64)) -> f32 {
+    if b > a { ((v - a) / (b - a)) as f32 } else { 0.5 }
 }
 
 /// The least and greatest of `values`.
