@@ -12,10 +12,14 @@ use rerun::external::re_uri::ProxyUri;
 #[command(
     name = "quadviz",
     version,
-    about = "Simulate a quadrotor under finite-time SMC and SMC-BLF and record it to Rerun",
-    long_about = "Simulate a quadrotor under finite-time sliding mode control (SMC) and SMC with a \
-barrier Lyapunov function (SMC-BLF), at 1 kHz, and stream poses, constraint bands, sliding \
-variables and inputs to Rerun.\n\n\
+    about = "Fly quadrotors under six control laws, a CBF safety filter or your own controller, side by side, \
+and record them to Rerun",
+    long_about = "Simulate quadrotors side by side at 1 kHz, each on its own copy of the 12-state plant: \
+under six control laws (smc, smc-blf, smc-blf-rate, smc-sat, super-twisting, pid), any of them behind a \
+CBF safety filter, or a controller of your own through the library; on fixed or moving output \
+constraints, or flying a trajectory. Poses, constraint bands, the controllers' signals (σ, V, …), \
+inputs and rotor speeds stream to Rerun, live or to a file; `quadviz campaign` runs Monte Carlo \
+campaigns of a scenario into Parquet.\n\n\
 Examples:\n  quadviz scenarios/paper.toml --save paper.rrd   # headless: record to a file\n  \
 quadviz scenarios/paper.toml                     # live, in a spawned Rerun viewer\n  \
 quadviz scenarios/paper.toml --serve             # live, in a browser (on this or another machine)\n  \
