@@ -88,8 +88,8 @@ fn output_title(scenario: &Scenario, channel: Channel) -> String {
     let bands = match (own, spec.constraint.varies()) {
         (true, true) => "each vehicle's y_d (pale), y_lo, y_hi (red)",
         (true, false) => "each vehicle's y_d (pale), ±h_c (red)",
-        (false, true) => "y_d and its k band (grey), y_lo, y_hi (red)",
-        (false, false) => "y_d ± h_b (grey), ±h_c (red)",
+        (false, true) => "y_d (gold), k band (grey), y_lo, y_hi (red)",
+        (false, false) => "y_d (gold) ± h_b (grey), ±h_c (red)",
     };
     format!("{name} ({unit}): {bands}")
 }
@@ -98,12 +98,10 @@ fn output_title(scenario: &Scenario, channel: Channel) -> String {
 fn topics(scenario: &Scenario, paced: bool) -> Vec<Node> {
     let mut tabs = Vec::new();
     if scenario.position.is_some() {
-        let axes = layout::AXES.into_iter().enumerate().map(|(k, axis)| {
-            plot(
-                format!("{axis} (m) against the trajectory's {axis}_d"),
-                &layout::position(k),
-            )
-        });
+        let axes = layout::AXES
+            .into_iter()
+            .enumerate()
+            .map(|(k, axis)| plot(format!("{axis} (m) with {axis}_d (gold)"), &layout::position(k)));
         tabs.push(Container::horizontal(axes).named("position x, y, z").into());
     }
     for signal in layout::signal_plots(scenario) {

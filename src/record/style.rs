@@ -10,6 +10,10 @@ use crate::constraint::Bounds;
 use crate::reference::Reference;
 use crate::scenario::{ChannelReference, Scenario};
 
+/// The reference's colour (y_d, and the trajectory's x_d, y_d, z_d): gold shows on the viewer's
+/// dark plots and on the white of `examples/figures.py` (black did not show in the viewer).
+pub(super) const REFERENCE: Color = Color(rerun::datatypes::Rgba32::from_rgb(230, 170, 30));
+
 /// A colour darkened by `k` in (0, 1].
 pub(super) fn shade(c: Color, k: f32) -> Color {
     let [r, g, b, _] = c.to_array();
@@ -74,11 +78,7 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario, signals: &[Sign
     let count = scenario.controllers.len();
     let colors = colors(scenario);
     let names: Vec<&str> = scenario.controllers.iter().map(|c| c.name.as_str()).collect();
-    let (black, grey, red) = (
-        Color::from_rgb(20, 20, 20),
-        Color::from_rgb(120, 120, 120),
-        Color::from_rgb(200, 30, 30),
-    );
+    let (gold, grey, red) = (REFERENCE, Color::from_rgb(120, 120, 120), Color::from_rgb(200, 30, 30));
     for (channel, spec) in scenario.channels.iter() {
         // The paper's names where the constraint is the paper's |y| ≤ h_c with a fixed h_b.
         let bands = if spec.constraint.varies() {
@@ -89,7 +89,7 @@ fn log_series_styles(rec: &RecordingStream, scenario: &Scenario, signals: &[Sign
         for quantity in Quantity::ALL {
             let style = match quantity {
                 Quantity::Output => SeriesLines::new()
-                    .with_colors([black, grey, grey, red, red].into_iter().chain(colors.iter().copied()))
+                    .with_colors([gold, grey, grey, red, red].into_iter().chain(colors.iter().copied()))
                     .with_names(bands.into_iter().chain(names.iter().copied()))
                     .with_widths(
                         [1.0, 1.0, 1.0, 2.0, 2.0]

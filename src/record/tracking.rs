@@ -41,7 +41,7 @@ impl Tracking {
             rec.log_static(
                 layout::position(k),
                 &SeriesLines::new()
-                    .with_colors(std::iter::once(Color::from_rgb(20, 20, 20)).chain(colors.iter().copied()))
+                    .with_colors(std::iter::once(super::style::REFERENCE).chain(colors.iter().copied()))
                     .with_names(std::iter::once(format!("{axis}_d")).chain(names.iter().map(|n| format!("{n} {axis}"))))
                     .with_widths(std::iter::once(1.0).chain(std::iter::repeat_n(1.5, count))),
             )?;

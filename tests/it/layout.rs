@@ -147,7 +147,7 @@ fn the_papers_layout_has_the_scene_and_outputs_then_a_tab_per_topic_and_no_legen
     let titles = titles(&views);
     assert!(titles.contains(&"3D (NED: z down)"), "{titles:?}");
     assert!(
-        titles.contains(&"roll (rad): y_d ± h_b (grey), ±h_c (red)"),
+        titles.contains(&"roll (rad): y_d (gold) ± h_b (grey), ±h_c (red)"),
         "{titles:?}"
     );
     // SMC's V = σ²/2 and SMC-BLF's V = |σ| + ½ ln(…) are two functions, each in its own unit.
