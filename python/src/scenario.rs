@@ -66,9 +66,16 @@ fn invalid_at_keys(error: quadviz_core::scenario::ScenarioError, made: &str) -> 
 }
 
 impl Scenario {
-    fn from_text(py: Python<'_>, text: String, file: PathBuf, source: PathBuf) -> PyResult<Self> {
+    /// The scenario `validate` makes of `file`, validated on a thread of its own (Ctrl-C
+    /// abandons it); `source` is the file no output may replace.
+    fn validated(
+        py: Python<'_>,
+        file: PathBuf,
+        source: PathBuf,
+        validate: impl FnOnce(&Path) -> PyResult<(CoreScenario, DocumentMut)> + Send + 'static,
+    ) -> PyResult<Self> {
         abandonable(py, move || {
-            let (inner, document) = CoreScenario::parse_document(&text, &file).map_err(invalid)?;
+            let (inner, document) = validate(&file)?;
             Ok(Self {
                 inner,
                 document,
@@ -76,6 +83,12 @@ impl Scenario {
                 source,
             })
         })?
+    }
+
+    fn from_text(py: Python<'_>, text: String, file: PathBuf, source: PathBuf) -> PyResult<Self> {
+        Self::validated(py, file, source, move |file| {
+            CoreScenario::parse_document(&text, file).map_err(invalid)
+        })
     }
 
     /// `document`, validated; an error is located by its keys, as `made` says where the
@@ -87,15 +100,10 @@ impl Scenario {
         source: PathBuf,
         made: String,
     ) -> PyResult<Self> {
-        abandonable(py, move || {
-            let inner = CoreScenario::from_document(document.clone(), &file).map_err(|e| invalid_at_keys(e, &made))?;
-            Ok(Self {
-                inner,
-                document,
-                file,
-                source,
-            })
-        })?
+        Self::validated(py, file, source, move |file| {
+            let inner = CoreScenario::from_document(document.clone(), file).map_err(|e| invalid_at_keys(e, &made))?;
+            Ok((inner, document))
+        })
     }
 
     /// The scenario's file, for the checks that no output replaces it.
@@ -230,15 +238,9 @@ impl Scenario {
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         // As the CLI reads it (size cap, UTF-8, a directory), with its messages.
         let source = absolute(&path);
-        abandonable(py, move || {
-            let (inner, document) = CoreScenario::load_document(&path).map_err(invalid)?;
-            Ok(Self {
-                inner,
-                document,
-                file: path,
-                source,
-            })
-        })?
+        Self::validated(py, path, source, |path| {
+            CoreScenario::load_document(path).map_err(invalid)
+        })
     }
 
     /// Validate scenario text.
