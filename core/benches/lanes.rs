@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use pulp::{Simd, WithSimd};
-use quadviz_core::lanes::{sin_cos, sin_cos1};
+use quadviz_core::lanes::{Lanes, sin_cos, sin_cos1};
 
 const VALUES: usize = 4096;
 const PASSES: usize = 200;
@@ -23,8 +23,8 @@ impl WithSimd for Pass<'_> {
         let (head, tail) = S::as_simd_f64s(self.0);
         let mut acc = simd.splat_f64s(0.0);
         for lanes in head {
-            let (s, c) = sin_cos(simd, *lanes);
-            acc = simd.add_f64s(acc, simd.add_f64s(s, c));
+            let (s, c) = sin_cos(Lanes::new(simd, *lanes));
+            acc = simd.add_f64s(acc, (s + c).value());
         }
         let lanes: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&acc));
         lanes.iter().sum::<f64>() + tail.iter().map(|x| sin_cos1(*x).0).sum::<f64>()

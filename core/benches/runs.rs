@@ -4,6 +4,10 @@
 //! frames, no summary), all measured in this run, interleaved: medians of 3 timings of 1000 runs
 //! of scenarios/paper.toml (2 controllers × 10 s at 1 kHz: 2 × 10⁷ controller-steps a timing).
 //! Two threads take half the runs each, as a campaign's workers take groups of runs.
+//!
+//! It fails (exit 1) if 8 lanes (AVX-512) on one thread are below twice the plain loop, or below
+//! 1.5× per 4 lanes against 1 lane: a SIMD operation left outside the lanes' compiled context (a
+//! closure that was not inlined, say) is a call, and shows here.
 
 use std::path::Path;
 use std::time::Instant;
@@ -66,8 +70,23 @@ fn main() {
         alone / 1e6,
         alone / plain
     );
+    let mut failures = Vec::new();
+    let narrowest = speed(median(one[0].clone()));
     for (i, width) in widths.iter().enumerate() {
         let (single, double) = (median(one[i].clone()), median(two[i].clone()));
+        let gain = speed(single) / narrowest;
+        if *width > 1 && gain < 1.5 * (*width as f64 / 4.0) {
+            failures.push(format!(
+                "{width} lanes are {gain:.2}× 1 lane, below {:.1}×",
+                1.5 * (*width as f64 / 4.0)
+            ));
+        }
+        if *width == 8 && speed(single) < 2.0 * plain {
+            failures.push(format!(
+                "{width} lanes are {:.2}× the plain loop, below 2×",
+                speed(single) / plain
+            ));
+        }
         println!(
             "  in lanes, {width} wide: one thread {:.2} ({:.2}× the plain loop, {:.2}× alone); two threads {:.2} ({:.0} % parallel efficiency)",
             speed(single) / 1e6,
@@ -76,5 +95,9 @@ fn main() {
             speed(double) / 1e6,
             100.0 * single / (2.0 * double)
         );
+    }
+    if !failures.is_empty() {
+        eprintln!("the lanes are slow: {}", failures.join("; "));
+        std::process::exit(1);
     }
 }

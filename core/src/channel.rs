@@ -6,6 +6,10 @@ use std::ops::{Index, IndexMut};
 
 use serde::Serialize;
 
+use pulp::Simd;
+
+use crate::lanes::{Gather, MAX};
+
 /// A controlled output: roll φ, pitch θ, yaw ψ (rad) or altitude z (m, down).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Channel {
@@ -142,6 +146,21 @@ impl<T> Index<Channel> for PerChannel<T> {
 impl<T> IndexMut<Channel> for PerChannel<T> {
     fn index_mut(&mut self, channel: Channel) -> &mut T {
         &mut self.0[channel.index()]
+    }
+}
+
+/// Each channel's value in lanes.
+impl<T: Gather> Gather for PerChannel<T> {
+    type Lanes<S: Simd> = PerChannel<T::Lanes<S>>;
+
+    #[inline(always)]
+    fn gather<S: Simd>(simd: S, each: impl Fn(usize) -> Self) -> Self::Lanes<S> {
+        PerChannel(<[T; 4]>::gather(simd, |lane| each(lane).0))
+    }
+
+    #[inline(always)]
+    fn scatter<S: Simd>(lanes: &Self::Lanes<S>) -> [Self; MAX] {
+        <[T; 4]>::scatter::<S>(&lanes.0).map(PerChannel)
     }
 }
 

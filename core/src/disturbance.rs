@@ -1,13 +1,12 @@
 //! Disturbances δ(t) per channel: a sum of a constant, a sinusoid, a gust and seeded noise.
 
-use pulp::{Scalar, Simd};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use crate::channel::{Channel, PerChannel};
 use crate::integrate::StagePoint;
-use crate::lanes::sin1;
+use crate::lanes::{Real, sin1};
 
 /// The disturbance on one channel, in the channel's acceleration units (rad/s² or m/s²):
 /// δ(t) = constant + amplitude · sin(omega t + phase) + gust(t) + noise_k, every part optional.
@@ -46,12 +45,12 @@ impl Disturbance {
     /// The deterministic part of δ at time `t` (s): everything but the noise.
     pub fn deterministic(&self, t: f64) -> f64 {
         let sine = self.argument(t).map_or(0.0, sin1);
-        self.parts().lane_compose(Scalar::new(), t, sine)
+        self.parts().lane_compose(t, sine)
     }
 
     /// ω t + φ: the argument of the sinusoid at `t`, rad; none without a sinusoid (amplitude 0).
     pub fn argument(&self, t: f64) -> Option<f64> {
-        (self.amplitude != 0.0).then(|| self.parts().lane_argument(Scalar::new(), t))
+        (self.amplitude != 0.0).then(|| self.parts().lane_argument(t))
     }
 
     /// Its deterministic parts as numbers ([`DisturbanceParts`]).
@@ -86,7 +85,7 @@ impl Disturbance {
 }
 
 /// A disturbance's deterministic parts as numbers: one run's (`V = f64`) or, over lanes, W runs'
-/// (`pulp::Simd::f64s`). The gust is its window [start, end) (s) and magnitude; without one, an
+/// ([`crate::lanes::Lanes`]). The gust is its window [start, end) (s) and magnitude; without one, an
 /// empty window at +∞.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisturbanceParts<V = f64> {
@@ -101,28 +100,34 @@ pub struct DisturbanceParts<V = f64> {
     pub gust_magnitude: V,
 }
 
-impl<V: Copy> DisturbanceParts<V> {
+impl<V: Real> DisturbanceParts<V> {
     /// ω t + φ (rad) in each lane.
     #[inline(always)]
-    pub fn lane_argument<S: Simd<f64s = V>>(&self, simd: S, t: V) -> V {
-        simd.add_f64s(simd.mul_f64s(self.omega, t), self.phase)
+    pub fn lane_argument(&self, t: V) -> V {
+        self.omega * t + self.phase
     }
 
     /// constant + amplitude · `sine` (none where the amplitude is 0) + the gust at `t`, in each
     /// lane.
     #[inline(always)]
-    pub fn lane_compose<S: Simd<f64s = V>>(&self, simd: S, t: V, sine: V) -> V {
-        let zero = simd.splat_f64s(0.0);
-        let wave = simd.mul_f64s(self.amplitude, sine);
-        let wave = simd.select_f64s(simd.equal_f64s(self.amplitude, zero), zero, wave);
-        let gusting = simd.and_m64s(
-            simd.not_m64s(simd.less_than_f64s(t, self.gust_start)),
-            simd.less_than_f64s(t, self.gust_end),
-        );
-        let gust = simd.select_f64s(gusting, self.gust_magnitude, zero);
-        simd.add_f64s(simd.add_f64s(self.constant, wave), gust)
+    pub fn lane_compose(&self, t: V, sine: V) -> V {
+        let zero = t.splat(0.0);
+        let wave = V::select(self.amplitude.equals(zero), zero, self.amplitude * sine);
+        let gusting = !t.less_than(self.gust_start) & t.less_than(self.gust_end);
+        let gust = V::select(gusting, self.gust_magnitude, zero);
+        self.constant + wave + gust
     }
 }
+
+crate::lanewise!(DisturbanceParts {
+    constant,
+    amplitude,
+    omega,
+    phase,
+    gust_start,
+    gust_end,
+    gust_magnitude
+});
 
 /// δ for all four channels: the deterministic parts are evaluated at the RK4 stage points, the
 /// noise is drawn once per step and held. Every controller in a run sees the same values.

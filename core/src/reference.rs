@@ -3,10 +3,7 @@
 
 use serde::Deserialize;
 
-use pulp::Scalar;
-use pulp::Simd;
-
-use crate::lanes::sin_cos1;
+use crate::lanes::{Real, sin_cos1};
 
 /// y_d, ẏ_d, ÿ_d at one instant (units of the channel: rad or m, per s, per s²).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -17,7 +14,7 @@ pub struct ReferenceSample {
 }
 
 /// offset + amplitude · sin(ω t + φ), or · cos, as a sine or cosine reference has it (or bound):
-/// one run's (`V = f64`) or, over lanes, W runs' (`pulp::Simd::f64s`).
+/// one run's (`V = f64`) or, over lanes, W runs' ([`crate::lanes::Lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sinusoid<V = f64> {
     /// Channel units.
@@ -32,26 +29,24 @@ pub struct Sinusoid<V = f64> {
     pub cosine: bool,
 }
 
-impl<V: Copy> Sinusoid<V> {
+impl<V: Real> Sinusoid<V> {
     /// ω t + φ (rad) in each lane.
     #[inline(always)]
-    pub fn lane_argument<S: Simd<f64s = V>>(&self, simd: S, t: V) -> V {
-        simd.add_f64s(simd.mul_f64s(self.omega, t), self.phase)
+    pub fn lane_argument(&self, t: V) -> V {
+        self.omega * t + self.phase
     }
 
     /// y_d, ẏ_d and ÿ_d in each lane from the sine `s` and cosine `c` of the argument: with f the
     /// sine (f′ = cos) or the cosine (f′ = −sin), offset + a f, a ω f′ and −a ω² f.
     #[inline(always)]
-    pub fn lane_sample<S: Simd<f64s = V>>(&self, simd: S, s: V, c: V) -> [V; 3] {
-        let (f, slope) = if self.cosine { (c, simd.neg_f64s(s)) } else { (s, c) };
+    pub fn lane_sample(&self, s: V, c: V) -> [V; 3] {
+        let (f, slope) = if self.cosine { (c, -s) } else { (s, c) };
         let (a, omega) = (self.amplitude, self.omega);
-        [
-            simd.add_f64s(self.offset, simd.mul_f64s(a, f)),
-            simd.mul_f64s(simd.mul_f64s(a, omega), slope),
-            simd.mul_f64s(simd.mul_f64s(simd.mul_f64s(simd.neg_f64s(a), omega), omega), f),
-        ]
+        [self.offset + a * f, a * omega * slope, -a * omega * omega * f]
     }
 }
+
+crate::lanewise!(Sinusoid { offset, amplitude, omega, phase } same { cosine });
 
 /// A reference trajectory for one channel. In a scenario: `reference = { kind = "...", ... }`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -135,7 +130,7 @@ impl Reference {
     /// ω t + φ of a sinusoid (rad), whose sine and cosine [`Self::sample_from`] takes; none for
     /// the other kinds.
     pub fn argument(&self, t: f64) -> Option<f64> {
-        self.sinusoid().map(|s| s.lane_argument(Scalar::new(), t))
+        self.sinusoid().map(|s| s.lane_argument(t))
     }
 
     /// Its sinusoid, if it is a sine or a cosine.
@@ -174,7 +169,7 @@ impl Reference {
             },
             Reference::Sine { .. } | Reference::Cosine { .. } => {
                 let sinusoid = self.sinusoid().expect("a sine or a cosine is a sinusoid");
-                let [value, rate, acceleration] = sinusoid.lane_sample(Scalar::new(), s, c);
+                let [value, rate, acceleration] = sinusoid.lane_sample(s, c);
                 ReferenceSample {
                     value,
                     rate,

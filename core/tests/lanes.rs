@@ -3,7 +3,7 @@
 //! width it was stepped at.
 
 use pulp::{Simd, WithSimd};
-use quadviz_core::lanes::{sin_cos, sin_cos1};
+use quadviz_core::lanes::{Lanes, sin_cos, sin_cos1};
 
 #[path = "support/widths.rs"]
 mod widths;
@@ -86,7 +86,8 @@ impl WithSimd for AtWidth<'_> {
         let (head, tail) = S::as_simd_f64s(self.0);
         let mut out = Vec::with_capacity(self.0.len());
         for lanes in head {
-            let (s, c) = sin_cos(simd, *lanes);
+            let (s, c) = sin_cos(Lanes::new(simd, *lanes));
+            let (s, c) = (s.value(), c.value());
             let s: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&s));
             let c: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&c));
             out.extend(s.iter().copied().zip(c.iter().copied()));

@@ -4,6 +4,7 @@
 
 use pulp::{Simd, WithSimd};
 use quadviz_core::control::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, Slope};
+use quadviz_core::lanes::Gather;
 use quadviz_core::reference::ReferenceSample;
 
 #[path = "support/widths.rs"]
@@ -110,52 +111,28 @@ impl WithSimd for InLanes<'_> {
         let width = S::F64_LANES;
         let mut out = Vec::with_capacity(self.cases.len());
         for group in self.cases.chunks_exact(width) {
-            let lanes = |f: &dyn Fn(&Case) -> f64| -> S::f64s {
-                let values: Vec<f64> = group.iter().map(f).collect();
-                S::as_simd_f64s(&values).0[0]
-            };
-            let gains = Gains {
-                c1: lanes(&|c| c.gains.c1),
-                kappa: lanes(&|c| c.gains.kappa),
-                l_delta: lanes(&|c| c.gains.l_delta),
-                phi: lanes(&|c| c.gains.phi),
-                k1: lanes(&|c| c.gains.k1),
-                k2: lanes(&|c| c.gains.k2),
-                l_rate: lanes(&|c| c.gains.l_rate),
-                beta: lanes(&|c| c.gains.beta),
-            };
-            let law = SlidingLaw {
+            let case = |lane: usize| &group[lane];
+            let law = SlidingLaw::gather(simd, |lane| SlidingLaw {
                 law: self.kind,
-                gains,
+                gains: case(lane).gains,
                 disturbance_term: self.term,
                 signed_barrier_term: self.signed,
-                twisting: lanes(&|c| c.twisting),
-            };
-            let slope = Slope {
-                c1: lanes(&|c| c.slope.c1),
-                compensation: lanes(&|c| c.slope.compensation),
-                rate: lanes(&|c| c.slope.rate),
-            };
+                twisting: case(lane).twisting,
+            });
+            let slope = Slope::gather(simd, |lane| case(lane).slope);
             let errors = Errors::lanes(
-                simd,
-                [lanes(&|c| c.y[0]), lanes(&|c| c.y[1])],
-                [lanes(&|c| c.reference.value), lanes(&|c| c.reference.rate)],
-                simd.add_f64s(slope.c1, slope.compensation),
+                <[f64; 2]>::gather(simd, |lane| case(lane).y),
+                <[f64; 2]>::gather(simd, |lane| [case(lane).reference.value, case(lane).reference.rate]),
+                slope.lane_value(),
             );
-            let barrier = Barrier {
-                below: lanes(&|c| c.barrier.below),
-                above: lanes(&|c| c.barrier.above),
-            };
-            let terms = [
-                lanes(&|c| c.terms[0]),
-                lanes(&|c| c.terms[1]),
-                lanes(&|c| c.reference.acceleration),
-            ];
-            let (u, outside) = law.lane_input(simd, &errors, &slope, terms, &barrier);
-            let u: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&u));
-            let outside = simd.select_f64s(outside, simd.splat_f64s(1.0), simd.splat_f64s(0.0));
-            let outside: &[f64] = bytemuck::cast_slice(std::slice::from_ref(&outside));
-            out.extend((0..width).map(|lane| (outside[lane] == 0.0).then(|| u[lane].to_bits())));
+            let barrier = Barrier::gather(simd, |lane| case(lane).barrier);
+            let terms = <[f64; 3]>::gather(simd, |lane| {
+                let c = case(lane);
+                [c.terms[0], c.terms[1], c.reference.acceleration]
+            });
+            let (u, outside) = law.lane_input(&errors, &slope, terms, &barrier);
+            let (u, outside) = (f64::scatter::<S>(&u), bool::scatter::<S>(&outside));
+            out.extend((0..width).map(|lane| (!outside[lane]).then(|| u[lane].to_bits())));
         }
         out
     }

@@ -4,6 +4,7 @@
 
 use pulp::{Simd, WithSimd};
 use quadviz_core::channel::PerChannel;
+use quadviz_core::lanes::Gather;
 use quadviz_core::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 
 #[path = "support/widths.rs"]
@@ -96,32 +97,14 @@ impl WithSimd for InLanes<'_> {
         let width = S::F64_LANES;
         let mut out = Vec::with_capacity(self.0.len());
         for group in self.0.chunks_exact(width) {
-            let lanes = |f: &dyn Fn(&Case) -> f64| -> S::f64s {
-                let values: Vec<f64> = group.iter().map(f).collect();
-                S::as_simd_f64s(&values).0[0]
-            };
-            let coefficients = Coefficients {
-                a1: lanes(&|c| c.coefficients.a1),
-                a2: lanes(&|c| c.coefficients.a2),
-                a3: lanes(&|c| c.coefficients.a3),
-                a4: lanes(&|c| c.coefficients.a4),
-                a5: lanes(&|c| c.coefficients.a5),
-                b1: lanes(&|c| c.coefficients.b1),
-                b2: lanes(&|c| c.coefficients.b2),
-                b3: lanes(&|c| c.coefficients.b3),
-                mass: lanes(&|c| c.coefficients.mass),
-                gravity: lanes(&|c| c.coefficients.gravity),
-            };
-            let x: [S::f64s; 12] = std::array::from_fn(|i| lanes(&|c| c.x[i]));
-            let u: [S::f64s; 4] = std::array::from_fn(|i| lanes(&|c| c.u[i]));
-            let disturbance = PerChannel::new(std::array::from_fn(|i| lanes(&|c| c.disturbance[i])));
-            let attitude = Attitude::from_angles(simd, [x[0], x[2], x[4]]);
-            let dx = coefficients.lane_derivative(simd, &x, &attitude, &u, lanes(&|c| c.omega_r), &disturbance);
-            let components: Vec<&[f64]> = dx
-                .iter()
-                .map(|v| bytemuck::cast_slice(std::slice::from_ref(v)))
-                .collect();
-            out.extend((0..width).map(|lane| std::array::from_fn(|i| components[i][lane])));
+            let coefficients = Coefficients::gather(simd, |lane| group[lane].coefficients);
+            let x = <[f64; 12]>::gather(simd, |lane| group[lane].x);
+            let u = <[f64; 4]>::gather(simd, |lane| group[lane].u);
+            let disturbance = PerChannel::<f64>::gather(simd, |lane| PerChannel::new(group[lane].disturbance));
+            let attitude = Attitude::from_angles([x[0], x[2], x[4]]);
+            let omega_r = f64::gather(simd, |lane| group[lane].omega_r);
+            let dx = <[f64; 12]>::scatter::<S>(&coefficients.lane_derivative(&x, &attitude, &u, omega_r, &disturbance));
+            out.extend_from_slice(&dx[..width]);
         }
         out
     }

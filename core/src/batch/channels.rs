@@ -7,50 +7,43 @@
 use pulp::Simd;
 
 use super::group::Group;
-use super::vectors::{MAX, gather, scatter};
 use crate::channel::{Channel, PerChannel};
-use crate::lanes::sin_cos;
+use crate::lanes::{Gather, Lanes, MAX, sin_cos};
 use crate::reference::{ReferenceSample, Sinusoid};
 
 /// One channel's reference and corridor at the current step, in lanes.
 #[derive(Clone, Copy)]
-pub(super) struct ChannelLanes<V> {
+pub(super) struct ChannelLanes<S: Simd> {
     /// y_d, ẏ_d, ÿ_d.
-    pub reference: [V; 3],
+    pub reference: [Lanes<S>; 3],
     /// The bounds y_lo ≤ y ≤ y_hi.
-    pub lower: V,
-    pub upper: V,
+    pub lower: Lanes<S>,
+    pub upper: Lanes<S>,
     /// The barrier: k_a below the reference, k_b above.
-    pub below: V,
-    pub above: V,
+    pub below: Lanes<S>,
+    pub above: Lanes<S>,
 }
 
 /// How each channel of a group is sampled, and its lanes now.
 pub(super) struct Channels<S: Simd> {
     /// The channel's sinusoids, where every lane's reference is one of the same kind.
-    sinusoids: PerChannel<Option<Sinusoid<S::f64s>>>,
+    sinusoids: PerChannel<Option<Sinusoid<Lanes<S>>>>,
     /// Whether every lane's constraint on the channel is fixed.
     fixed: PerChannel<bool>,
-    pub now: PerChannel<ChannelLanes<S::f64s>>,
+    pub now: PerChannel<ChannelLanes<S>>,
 }
 
 impl Group {
     /// How this group's channels are sampled.
     #[inline(always)]
     pub fn channels<S: Simd>(&self, simd: S) -> Channels<S> {
-        let zero = simd.splat_f64s(0.0);
+        let zero = Lanes::splat_in(simd, 0.0);
         let sinusoids = PerChannel::from_fn(|channel| {
             let each: Vec<Sinusoid> = (self.runs.iter())
                 .filter_map(|run| run.references[channel].signal().and_then(|r| r.sinusoid()))
                 .collect();
             let alike = each.len() == self.runs.len() && each.iter().all(|s| s.cosine == each[0].cosine);
-            alike.then(|| Sinusoid {
-                offset: gather::<S>(|lane| each[lane].offset),
-                amplitude: gather::<S>(|lane| each[lane].amplitude),
-                omega: gather::<S>(|lane| each[lane].omega),
-                phase: gather::<S>(|lane| each[lane].phase),
-                cosine: each[0].cosine,
-            })
+            alike.then(|| Sinusoid::gather(simd, |lane| each[lane]))
         });
         let now = ChannelLanes {
             reference: [zero; 3],
@@ -71,32 +64,32 @@ impl Group {
     #[inline(always)]
     pub fn sample_channels<S: Simd>(&mut self, simd: S, channels: &mut Channels<S>) {
         let first = self.runs.iter().all(|run| run.frame.step == 0);
-        let time = gather::<S>(|lane| self.runs[lane].frame.time);
+        let time = f64::gather(simd, |lane| self.runs[lane].frame.time);
         for channel in Channel::ALL {
             let sinusoid = channels.sinusoids[channel].filter(|_| !first);
             let lanes = &mut channels.now[channel];
             if let Some(sinusoid) = sinusoid {
-                let (s, c) = sin_cos(simd, sinusoid.lane_argument(simd, time));
-                lanes.reference = sinusoid.lane_sample(simd, s, c);
+                let (s, c) = sin_cos(sinusoid.lane_argument(time));
+                lanes.reference = sinusoid.lane_sample(s, c);
             } else {
                 self.sample_alone(simd, channel);
                 let runs = &self.runs;
-                let reference = |lane: usize| &runs[lane].frame.references[channel];
-                lanes.reference = [
-                    gather::<S>(|l| reference(l).value),
-                    gather::<S>(|l| reference(l).rate),
-                    gather::<S>(|l| reference(l).acceleration),
-                ];
+                let reference = |lane: usize| runs[lane].frame.references[channel];
+                lanes.reference = <[f64; 3]>::gather(simd, |lane| {
+                    let r = reference(lane);
+                    [r.value, r.rate, r.acceleration]
+                });
             }
             if first || !channels.fixed[channel] {
                 if sinusoid.is_some() {
                     // The runs' frames need the references their corridors move with.
-                    let [value, rate, acceleration] = lanes.reference.map(scatter::<S>);
+                    let each = <[f64; 3]>::scatter::<S>(&lanes.reference);
                     for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
+                        let [value, rate, acceleration] = each[lane];
                         run.frame.references[channel] = ReferenceSample {
-                            value: value[lane],
-                            rate: rate[lane],
-                            acceleration: acceleration[lane],
+                            value,
+                            rate,
+                            acceleration,
                         };
                     }
                 }
@@ -107,10 +100,10 @@ impl Group {
                 }
                 let runs = &self.runs;
                 let corridor = |lane: usize| &runs[lane].frame.corridors[channel];
-                lanes.lower = gather::<S>(|l| corridor(l).lower);
-                lanes.upper = gather::<S>(|l| corridor(l).upper);
-                lanes.below = gather::<S>(|l| corridor(l).barrier.below);
-                lanes.above = gather::<S>(|l| corridor(l).barrier.above);
+                [lanes.lower, lanes.upper, lanes.below, lanes.above] = <[f64; 4]>::gather(simd, |lane| {
+                    let c = corridor(lane);
+                    [c.lower, c.upper, c.barrier.below, c.barrier.above]
+                });
             }
         }
     }
@@ -126,8 +119,8 @@ impl Group {
                 .and_then(|r| r.argument(run.frame.time));
         }
         let (s, c) = if arguments.iter().any(Option::is_some) {
-            let (s, c) = sin_cos(simd, gather::<S>(|lane| arguments[lane].unwrap_or(0.0)));
-            (scatter::<S>(s), scatter::<S>(c))
+            let (s, c) = sin_cos(f64::gather(simd, |lane| arguments[lane].unwrap_or(0.0)));
+            (f64::scatter::<S>(&s), f64::scatter::<S>(&c))
         } else {
             ([0.0; MAX], [0.0; MAX])
         };

@@ -5,16 +5,15 @@
 use pulp::Simd;
 
 use super::group::Group;
-use super::vectors::{MAX, gather};
 use crate::channel::PerChannel;
 use crate::disturbance::DisturbanceParts;
-use crate::lanes::sin_cos;
+use crate::lanes::{Gather, Lanes, MAX, Real, sin_cos};
 
 /// A group's disturbances per channel, in lanes.
 pub(super) struct Disturbances<S: Simd> {
-    parts: PerChannel<DisturbanceParts<S::f64s>>,
+    parts: PerChannel<DisturbanceParts<Lanes<S>>>,
     /// The deterministic parts at the runs' current time: the next step's start.
-    deterministic: PerChannel<S::f64s>,
+    deterministic: PerChannel<Lanes<S>>,
     /// Whether any run's disturbance draws noise.
     noisy: bool,
 }
@@ -23,24 +22,12 @@ impl Group {
     /// This group's disturbances, at t = 0.
     #[inline(always)]
     pub fn disturbances<S: Simd>(&self, simd: S) -> Disturbances<S> {
-        let each: Vec<PerChannel<DisturbanceParts>> = (self.runs.iter())
-            .map(|run| run.disturbance.channels().map(|d| d.parts()))
-            .collect();
-        let parts = PerChannel::from_fn(|channel| {
-            let lanes = |f: fn(&DisturbanceParts) -> f64| gather::<S>(|lane| f(&each[lane][channel]));
-            DisturbanceParts {
-                constant: lanes(|p| p.constant),
-                amplitude: lanes(|p| p.amplitude),
-                omega: lanes(|p| p.omega),
-                phase: lanes(|p| p.phase),
-                gust_start: lanes(|p| p.gust_start),
-                gust_end: lanes(|p| p.gust_end),
-                gust_magnitude: lanes(|p| p.gust_magnitude),
-            }
+        let parts = PerChannel::<DisturbanceParts>::gather(simd, |lane| {
+            self.runs[lane].disturbance.channels().map(|d| d.parts())
         });
-        let start = simd.splat_f64s(0.0);
+        let start = Lanes::splat_in(simd, 0.0);
         Disturbances {
-            deterministic: PerChannel::from_fn(|channel| composed(simd, &parts[channel], start)),
+            deterministic: PerChannel::from_fn(|channel| composed(&parts[channel], start)),
             parts,
             noisy: (self.runs.iter()).any(|run| run.disturbance.channels().values().any(|d| d.noise != 0.0)),
         }
@@ -49,7 +36,7 @@ impl Group {
     /// δ per channel at the start, middle and end of the step from the runs' current time, in
     /// lanes, each running run's noise held over it; then the next step's noise is drawn.
     #[inline(always)]
-    pub fn disturb<S: Simd>(&mut self, simd: S, disturbances: &mut Disturbances<S>) -> [PerChannel<S::f64s>; 3] {
+    pub fn disturb<S: Simd>(&mut self, simd: S, disturbances: &mut Disturbances<S>) -> [PerChannel<Lanes<S>>; 3] {
         let mut noise = [PerChannel::<f64>::default(); MAX];
         if disturbances.noisy {
             for (noise, run) in noise.iter_mut().zip(&mut self.runs).filter(|(_, run)| !run.done) {
@@ -57,17 +44,18 @@ impl Group {
             }
         }
         let runs = &self.runs;
-        let time = gather::<S>(|lane| runs[lane].frame.time);
-        let dt = simd.splat_f64s(runs[0].dt);
-        let middle = simd.add_f64s(time, simd.mul_f64s(simd.splat_f64s(0.5), dt));
-        let end = simd.add_f64s(time, dt);
-        let mut points = [PerChannel::from_fn(|_| simd.splat_f64s(0.0)); 3];
+        let time = f64::gather(simd, |lane| runs[lane].frame.time);
+        let dt = runs[0].dt;
+        let middle = time + dt * 0.5;
+        let end = time + dt;
+        let held = PerChannel::<f64>::gather(simd, |lane| noise[lane]);
+        let mut points = [PerChannel::from_fn(|_| time.splat(0.0)); 3];
         for (channel, parts) in disturbances.parts.iter() {
-            let held = gather::<S>(|lane| noise[lane][channel]);
-            let at_end = composed(simd, parts, end);
-            points[0][channel] = simd.add_f64s(disturbances.deterministic[channel], held);
-            points[1][channel] = simd.add_f64s(composed(simd, parts, middle), held);
-            points[2][channel] = simd.add_f64s(at_end, held);
+            let held = held[channel];
+            let at_end = composed(parts, end);
+            points[0][channel] = disturbances.deterministic[channel] + held;
+            points[1][channel] = composed(parts, middle) + held;
+            points[2][channel] = at_end + held;
             disturbances.deterministic[channel] = at_end;
         }
         points
@@ -76,7 +64,7 @@ impl Group {
 
 /// The deterministic parts of δ at `t`, in each lane.
 #[inline(always)]
-fn composed<S: Simd>(simd: S, parts: &DisturbanceParts<S::f64s>, t: S::f64s) -> S::f64s {
-    let (sine, _) = sin_cos(simd, parts.lane_argument(simd, t));
-    parts.lane_compose(simd, t, sine)
+fn composed<S: Simd>(parts: &DisturbanceParts<Lanes<S>>, t: Lanes<S>) -> Lanes<S> {
+    let (sine, _) = sin_cos(parts.lane_argument(t));
+    parts.lane_compose(t, sine)
 }

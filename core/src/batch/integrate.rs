@@ -7,8 +7,9 @@ use pulp::Simd;
 use super::disturbances::Disturbances;
 use super::group::Group;
 use super::rotors::ExactRotors;
-use super::vectors::{MAX, StateLanes, Step, gather, mask};
+use super::vectors::{StateLanes, States, Step};
 use crate::integrate::rk4_step_of;
+use crate::lanes::{Gather, Lanes, MAX, Real};
 use crate::motors::MotorNoise;
 use crate::plant::{Attitude, Coefficients, Inputs};
 
@@ -18,11 +19,11 @@ impl Group {
     pub fn integrate<S: Simd>(
         &mut self,
         simd: S,
-        plant: &Coefficients<S::f64s>,
+        plant: &Coefficients<Lanes<S>>,
         disturbances: &mut Disturbances<S>,
-        rotors: &[Option<ExactRotors<S::f64s>>],
-        states: &mut [[S::f64s; 12]],
-        attitudes: &[Attitude<S::f64s>],
+        rotors: &[Option<ExactRotors<S>>],
+        states: &mut [States<S>],
+        attitudes: &[Attitude<Lanes<S>>],
     ) {
         let points = self.disturb(simd, disturbances);
         let mut noise = [[0.0; 4]; MAX];
@@ -36,19 +37,17 @@ impl Group {
                 None => self.held(simd, c, &noise),
             };
             let step = Step {
-                simd,
                 coefficients: plant,
                 sensed: *sensed,
                 inputs,
                 omega_r,
                 disturbance: &points,
             };
-            let next = rk4_step_of(0.0, &StateLanes(simd, *x), dt, step);
-            let flying: [bool; MAX] =
-                std::array::from_fn(|lane| self.runs.get(lane).is_some_and(|run| !run.done && run.flies(c)));
-            let flying = mask::<S>(simd, &flying);
-            for (v, next) in x.iter_mut().zip(next.1) {
-                *v = simd.select_f64s(flying, next, *v);
+            let next = rk4_step_of(0.0, &StateLanes(*x), dt, step);
+            let runs = &self.runs;
+            let flying = bool::gather(simd, |lane| runs.get(lane).is_some_and(|run| !run.done && run.flies(c)));
+            for (v, next) in x.iter_mut().zip(next.0) {
+                *v = Lanes::select(flying, next, *v);
             }
         }
         for run in self.runs.iter_mut().filter(|run| !run.done) {
@@ -60,7 +59,7 @@ impl Group {
     /// What each running run's rotors of controller `c` give its plant at the step's start,
     /// middle and end (`noise`: each run's rotor noise), in lanes.
     #[inline(always)]
-    fn held<S: Simd>(&mut self, simd: S, c: usize, noise: &[[f64; 4]; MAX]) -> ([[S::f64s; 4]; 3], [S::f64s; 3]) {
+    fn held<S: Simd>(&mut self, simd: S, c: usize, noise: &[[f64; 4]; MAX]) -> ([[Lanes<S>; 4]; 3], [Lanes<S>; 3]) {
         let mut held = [[(Inputs::zeros(), 0.0); 3]; MAX];
         for ((held, run), noise) in held.iter_mut().zip(&mut self.runs).zip(noise) {
             if !run.done && run.flies(c) {
@@ -68,14 +67,8 @@ impl Group {
                 *held = vehicle.rotors.held(vehicle.exact, &run.vehicle, run.dt, noise);
             }
         }
-        let mut inputs = [[simd.splat_f64s(0.0); 4]; 3];
-        let mut omega_r = [simd.splat_f64s(0.0); 3];
-        for point in 0..3 {
-            for (k, input) in inputs[point].iter_mut().enumerate() {
-                *input = gather::<S>(|lane| held[lane][point].0.as_array()[k]);
-            }
-            omega_r[point] = gather::<S>(|lane| held[lane][point].1);
-        }
+        let inputs = <[[f64; 4]; 3]>::gather(simd, |lane| held[lane].map(|(u, _)| u.as_array()));
+        let omega_r = <[f64; 3]>::gather(simd, |lane| held[lane].map(|(_, omega_r)| omega_r));
         (inputs, omega_r)
     }
 }

@@ -8,35 +8,36 @@
 use pulp::Simd;
 
 use super::group::Group;
-use super::vectors::gather;
+use crate::lanes::{Gather, Lanes, Mask, Real};
 use crate::plant::{lane_inputs_from_rotor_speeds, lane_residual, lane_rotor_speeds_squared};
 
 /// One controller's exact rotors in lanes.
-pub(super) struct ExactRotors<V> {
+pub(super) struct ExactRotors<S: Simd> {
     /// The plant's (and model's) thrust and drag coefficients.
-    coefficients: [V; 2],
+    coefficients: [Lanes<S>; 2],
     /// U1..U4 held over the current step, and its Ωr (rad/s).
-    pub applied: [V; 4],
-    pub omega_r: V,
+    pub applied: [Lanes<S>; 4],
+    pub omega_r: Lanes<S>,
     /// The Ωr of the speeds last commanded, for the controller's next sample, rad/s.
-    pub controller_omega_r: V,
+    pub controller_omega_r: Lanes<S>,
     /// The last command U1..U4, and how many rotors it clamped at Ω = 0.
-    pub command: [V; 4],
-    pub clamped: V,
+    pub command: [Lanes<S>; 4],
+    pub clamped: Lanes<S>,
 }
 
 impl Group {
     /// Controller `c`'s rotors in lanes, if every lane's vehicle is exact.
     #[inline(always)]
-    pub fn exact_rotors<S: Simd>(&self, simd: S, c: usize) -> Option<ExactRotors<S::f64s>> {
+    pub fn exact_rotors<S: Simd>(&self, simd: S, c: usize) -> Option<ExactRotors<S>> {
         if !self.runs.iter().all(|run| run.vehicles[c].exact) {
             return None;
         }
-        let zero = simd.splat_f64s(0.0);
+        let zero = Lanes::splat_in(simd, 0.0);
+        let vehicle = |lane: usize| &self.runs[lane].vehicle;
         Some(ExactRotors {
             coefficients: [
-                gather::<S>(|lane| self.runs[lane].vehicle.thrust_coefficient),
-                gather::<S>(|lane| self.runs[lane].vehicle.drag_coefficient),
+                f64::gather(simd, |lane| vehicle(lane).thrust_coefficient),
+                f64::gather(simd, |lane| vehicle(lane).drag_coefficient),
             ],
             applied: [zero; 4],
             omega_r: zero,
@@ -47,32 +48,31 @@ impl Group {
     }
 }
 
-impl<V: Copy> ExactRotors<V> {
+impl<S: Simd> ExactRotors<S> {
     /// Realise U1..U4 `inputs` in the lanes of `flown`.
     #[inline(always)]
-    pub fn apply<S: Simd<f64s = V>>(&mut self, simd: S, flown: S::m64s, inputs: [V; 4]) {
-        let (zero, one) = (simd.splat_f64s(0.0), simd.splat_f64s(1.0));
-        let squared = lane_rotor_speeds_squared(simd, self.coefficients, inputs);
+    pub fn apply(&mut self, flown: Mask<S>, inputs: [Lanes<S>; 4]) {
+        let zero = inputs[0].splat(0.0);
+        let squared = lane_rotor_speeds_squared(self.coefficients, inputs);
         let mut speeds = squared;
         let mut limited = squared;
         let mut clamped = zero;
         for k in 0..4 {
-            let negative = simd.less_than_f64s(squared[k], zero);
-            clamped = simd.add_f64s(clamped, simd.select_f64s(negative, one, zero));
-            speeds[k] = simd.select_f64s(negative, zero, simd.sqrt_f64s(squared[k]));
-            let unknown = simd.not_m64s(simd.equal_f64s(speeds[k], speeds[k]));
-            limited[k] = simd.select_f64s(unknown, zero, speeds[k]);
+            let negative = squared[k].less_than(zero);
+            clamped = clamped + Lanes::select(negative, zero.splat(1.0), zero);
+            speeds[k] = Lanes::select(negative, zero, squared[k].sqrt());
+            limited[k] = Lanes::select(speeds[k].is_nan(), zero, speeds[k]);
         }
-        let none = simd.equal_f64s(clamped, zero);
-        let mixed = lane_inputs_from_rotor_speeds(simd, self.coefficients, speeds);
+        let none = clamped.equals(zero);
+        let mixed = lane_inputs_from_rotor_speeds(self.coefficients, speeds);
         for k in 0..4 {
-            let applied = simd.select_f64s(none, inputs[k], mixed[k]);
-            self.applied[k] = simd.select_f64s(flown, applied, self.applied[k]);
-            self.command[k] = simd.select_f64s(flown, inputs[k], self.command[k]);
+            let applied = Lanes::select(none, inputs[k], mixed[k]);
+            self.applied[k] = Lanes::select(flown, applied, self.applied[k]);
+            self.command[k] = Lanes::select(flown, inputs[k], self.command[k]);
         }
-        self.clamped = simd.select_f64s(flown, clamped, self.clamped);
-        self.omega_r = simd.select_f64s(flown, lane_residual(simd, speeds), self.omega_r);
-        let commanded = lane_residual(simd, limited);
-        self.controller_omega_r = simd.select_f64s(flown, commanded, self.controller_omega_r);
+        self.clamped = Lanes::select(flown, clamped, self.clamped);
+        self.omega_r = Lanes::select(flown, lane_residual(speeds), self.omega_r);
+        let commanded = lane_residual(limited);
+        self.controller_omega_r = Lanes::select(flown, commanded, self.controller_omega_r);
     }
 }

@@ -5,7 +5,8 @@ use pulp::Simd;
 
 use super::channels::Channels;
 use super::group::Group;
-use super::vectors::{MAX, gather, lanes_set, scatter, states_of};
+use super::vectors::{States, lanes_of, states_of};
+use crate::lanes::{Gather, Lanes, MAX, Real};
 use crate::plant::{Attitude, State, lanes};
 use crate::sensors::Sensors;
 use crate::sim::{DIVERGENCE_LIMIT, FLIP_TILT_COS, check, see};
@@ -19,8 +20,8 @@ impl Group {
         &mut self,
         simd: S,
         channels: &mut Channels<S>,
-        states: &[[S::f64s; 12]],
-        attitudes: &mut [Attitude<S::f64s>],
+        states: &[States<S>],
+        attitudes: &mut [Attitude<Lanes<S>>],
     ) {
         self.sample_channels(simd, channels);
         for run in self.runs.iter_mut().filter(|run| !run.done) {
@@ -28,24 +29,27 @@ impl Group {
             let sample = run.is_control_sample();
             run.offsets = run.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
         }
-        let (limit, flip) = (simd.splat_f64s(DIVERGENCE_LIMIT), simd.splat_f64s(FLIP_TILT_COS));
+        let (limit, flip) = (
+            Lanes::splat_in(simd, DIVERGENCE_LIMIT),
+            Lanes::splat_in(simd, FLIP_TILT_COS),
+        );
         for (c, (x, attitude)) in states.iter().zip(attitudes.iter_mut()).enumerate() {
-            *attitude = Attitude::from_angles(simd, lanes::angles(x));
-            let tilt_cos = simd.mul_f64s(attitude.cos_phi, attitude.cos_theta);
+            *attitude = Attitude::from_angles(lanes::angles(x));
+            let tilt_cos = attitude.cos_phi * attitude.cos_theta;
             // `check`'s happy path in each lane: every component within the limit (NaN is
             // not), and not flipped; a lane that fails it is checked alone for its cause.
-            let mut sound = simd.not_m64s(simd.less_than_f64s(tilt_cos, flip));
+            let mut sound = !tilt_cos.less_than(flip);
             for v in x {
-                sound = simd.and_m64s(sound, simd.less_than_or_equal_f64s(simd.abs_f64s(*v), limit));
+                sound = sound & v.abs().less_or_equal(limit);
             }
-            let sound = lanes_set(simd, sound);
+            let sound = bool::scatter::<S>(&sound);
             let sensing = self
                 .runs
                 .iter()
                 .any(|run| run.sensors.is_some() && run.vehicles[c].sensed);
             let unsound = self.runs.iter().zip(sound).any(|(run, sound)| !sound && !run.done);
             let each = (sensing || unsound).then(|| states_of::<S>(x));
-            let tilt_cos = scatter::<S>(tilt_cos);
+            let tilt_cos = f64::scatter::<S>(&tilt_cos);
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
                 if !run.flies(c) {
                     continue;
@@ -75,46 +79,21 @@ impl Group {
     #[inline(always)]
     pub fn seen<S: Simd>(
         &self,
+        simd: S,
         c: usize,
-        x: &[S::f64s; 12],
-        attitude: &Attitude<S::f64s>,
-    ) -> ([S::f64s; 12], Attitude<S::f64s>) {
+        x: &States<S>,
+        attitude: &Attitude<Lanes<S>>,
+    ) -> (States<S>, Attitude<Lanes<S>>) {
         if self.runs.iter().all(|run| run.vehicles[c].seen.is_none()) {
             return (*x, *attitude);
         }
-        let part = |v: S::f64s| scatter::<S>(v);
-        let (sp, cp, st, ct, ss, cs) = (
-            part(attitude.sin_phi),
-            part(attitude.cos_phi),
-            part(attitude.sin_theta),
-            part(attitude.cos_theta),
-            part(attitude.sin_psi),
-            part(attitude.cos_psi),
-        );
         let truths = states_of::<S>(x);
+        let true_attitudes = Attitude::scatter::<S>(attitude);
         let mut states = [State::zeros(); MAX];
-        let mut attitudes = [(0.0, 0.0, 0.0, 0.0, 0.0, 0.0); MAX];
+        let mut attitudes = true_attitudes;
         for (lane, run) in self.runs.iter().enumerate() {
-            let truth = Attitude {
-                sin_phi: sp[lane],
-                cos_phi: cp[lane],
-                sin_theta: st[lane],
-                cos_theta: ct[lane],
-                sin_psi: ss[lane],
-                cos_psi: cs[lane],
-            };
-            let (x, a) = run.vehicles[c].seen.unwrap_or((truths[lane], truth));
-            states[lane] = x;
-            attitudes[lane] = (a.sin_phi, a.cos_phi, a.sin_theta, a.cos_theta, a.sin_psi, a.cos_psi);
+            (states[lane], attitudes[lane]) = run.vehicles[c].seen.unwrap_or((truths[lane], true_attitudes[lane]));
         }
-        let seen = Attitude {
-            sin_phi: gather::<S>(|l| attitudes[l].0),
-            cos_phi: gather::<S>(|l| attitudes[l].1),
-            sin_theta: gather::<S>(|l| attitudes[l].2),
-            cos_theta: gather::<S>(|l| attitudes[l].3),
-            sin_psi: gather::<S>(|l| attitudes[l].4),
-            cos_psi: gather::<S>(|l| attitudes[l].5),
-        };
-        (Self::lanes_of::<S>(&states), seen)
+        (lanes_of(simd, &states), Attitude::gather(simd, |lane| attitudes[lane]))
     }
 }

@@ -1,9 +1,9 @@
 //! The second-order sliding law, written once (eqs. 23, 24, 31) and applied to every channel.
 
-use pulp::Scalar;
 use serde::Deserialize;
 
-use super::{Corridor, lanes};
+use super::Corridor;
+use crate::lanes::Real;
 use crate::reference::ReferenceSample;
 
 /// Which sliding law a controller uses.
@@ -138,7 +138,7 @@ pub struct Errors<V = f64> {
 impl Errors {
     /// The errors on the surface of slope `slope` (1/s): [`Slope::value`].
     pub fn new(y: f64, y_rate: f64, reference: &ReferenceSample, slope: f64) -> Self {
-        Self::lanes(Scalar::new(), [y, y_rate], [reference.value, reference.rate], slope)
+        Self::lanes([y, y_rate], [reference.value, reference.rate], slope)
     }
 }
 
@@ -167,7 +167,7 @@ pub struct Slope<V = f64> {
 impl Slope {
     /// c1 + k̄, 1/s (exactly c1 for a constant surface).
     pub fn value(&self) -> f64 {
-        self.lane_value(Scalar::new())
+        self.lane_value()
     }
 }
 
@@ -213,7 +213,7 @@ impl Barrier {
 
     /// k for an error η1: k_b when η1 > 0, k_a otherwise.
     pub fn for_error(&self, eta1: f64) -> f64 {
-        self.lane_for_error(Scalar::new(), eta1)
+        self.lane_for_error(eta1)
     }
 }
 
@@ -245,19 +245,19 @@ fn inside(value: f64, outside: bool, e: &Errors, barrier: &Barrier) -> Result<f6
 
 /// sgn with sgn(0) = 0 (docs/model.md), unlike `f64::signum`.
 pub fn sgn(v: f64) -> f64 {
-    lanes::sgn(Scalar::new(), v)
+    Real::sgn(v)
 }
 
 /// sat(x): x clamped to [−1, 1].
 pub fn sat(x: f64) -> f64 {
-    lanes::sat(Scalar::new(), x)
+    Real::sat(x)
 }
 
 /// One channel's sliding law: u = (−λ η2 − λ̇ η1 − f + ÿ_d − v) / g with the surface's slope
 /// λ = c1 + k̄ (λ̇ = k̄̇; both c1 and 0 but for smc-blf-rate), which makes σ̇ = −v + δ. The barrier
 /// (the barrier laws only) is given with each sample, as it may move; so is super-twisting's
 /// integral term w, which the controller keeps as state.
-/// `V`: one run's `f64`, or W runs' lanes ([`lanes`]).
+/// `V`: one run's `f64`, or W runs' lanes ([`super::lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlidingLaw<V = f64> {
     pub law: Law,
@@ -288,7 +288,7 @@ impl SlidingLaw {
     /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ. `pid` has
     /// none (it is not a sliding law): 0.
     pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
-        let (v, outside) = self.lane_robust_term(Scalar::new(), e, barrier);
+        let (v, outside) = self.lane_robust_term(e, barrier);
         inside(v, outside, e, barrier)
     }
 
@@ -311,7 +311,7 @@ impl SlidingLaw {
         ddy_d: f64,
         barrier: &Barrier,
     ) -> Result<f64, OutsideBarrier> {
-        let (u, outside) = self.lane_input(Scalar::new(), e, slope, [f, g, ddy_d], barrier);
+        let (u, outside) = self.lane_input(e, slope, [f, g, ddy_d], barrier);
         inside(u, outside, e, barrier)
     }
 

@@ -16,8 +16,6 @@ pub use preset::Preset;
 pub(crate) use state::input_index;
 pub use state::{Inputs, State};
 
-use pulp::Scalar;
-
 use crate::channel::{Channel, PerChannel};
 
 /// Physical parameters of the vehicle. Defaults: the OS4 quadrotor of Bouabdallah & Siegwart
@@ -110,7 +108,7 @@ impl Vehicle {
 }
 
 /// The lumped coefficients of eq. 12, derived once from a [`Vehicle`]: one vehicle's (`f64`), or
-/// W vehicles' in SIMD lanes (`pulp::Simd::f64s`, see [`lanes`]).
+/// W vehicles' in SIMD lanes ([`crate::lanes::Lanes`], see [`lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coefficients<V = f64> {
     pub a1: V,
@@ -131,12 +129,12 @@ pub struct Coefficients<V = f64> {
 impl Coefficients {
     /// f(ξ) of docs/model.md's table: the channel's input-free acceleration. `omega_r` is Ωr, rad/s.
     pub fn drift(&self, channel: Channel, x: &State, omega_r: f64) -> f64 {
-        self.lane_drift(Scalar::new(), channel, angular_rates(x), omega_r)
+        self.lane_drift(channel, angular_rates(x), omega_r)
     }
 
     /// g(ξ) of docs/model.md's table: how the channel's input enters its acceleration.
     pub fn input_gain(&self, channel: Channel, attitude: &Attitude) -> f64 {
-        self.lane_input_gain(Scalar::new(), channel, attitude)
+        self.lane_input_gain(channel, attitude)
     }
 
     /// ẋ of eq. 12 with the corrections of docs/model.md: each controlled channel is ξ̈ = f + g u + δ
@@ -155,14 +153,7 @@ impl Coefficients {
         omega_r: f64,
         disturbance: &PerChannel<f64>,
     ) -> State {
-        State::from_array(self.lane_derivative(
-            Scalar::new(),
-            &x.to_array(),
-            attitude,
-            &u.as_array(),
-            omega_r,
-            disturbance,
-        ))
+        State::from_array(self.lane_derivative(&x.to_array(), attitude, &u.as_array(), omega_r, disturbance))
     }
 }
 

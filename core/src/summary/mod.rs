@@ -13,7 +13,6 @@ pub use filter::FilterSummary;
 pub use position::PositionSummary;
 pub use tally::{Moment, Tally};
 
-use pulp::Scalar;
 use serde::Serialize;
 
 use crate::channel::PerChannel;
@@ -198,9 +197,9 @@ impl SummaryBuilder {
                 controllers,
                 steady_from: scenario.metrics.steady_from.unwrap_or(scenario.duration / 2.0),
             },
-            tallies: vec![Tally::new(Scalar::new()); scenario.controllers.len()],
+            tallies: vec![Tally::new(0.0); scenario.controllers.len()],
             bands,
-            figures: vec![PerChannel::from_fn(|_| ChannelFigures::new(Scalar::new())); scenario.controllers.len()],
+            figures: vec![PerChannel::from_fn(|_| ChannelFigures::new(0.0)); scenario.controllers.len()],
             positions: vec![PositionAccumulator::default(); scenario.controllers.len()],
             position_box: scenario.position.as_ref().and_then(|p| p.bounds),
             filters: vec![None; scenario.controllers.len()],
@@ -238,7 +237,7 @@ impl SummaryBuilder {
                 clamped: vehicle.clamped > 0,
                 saturated: vehicle.saturated,
             };
-            self.tallies[i].observe(Scalar::new(), &moment, dt);
+            self.tallies[i].observe(&moment, dt);
             if let Some(filtering) = vehicle.filter.as_ref().filter(|_| vehicle.active) {
                 self.filters[i] = Some(filtering.totals);
             }
@@ -255,7 +254,7 @@ impl SummaryBuilder {
             if vehicle.active {
                 for (channel, figures) in self.figures[i].iter_mut() {
                     let input = vehicle.command.channel(channel);
-                    figures.observe_input(Scalar::new(), true, input, t, steady_from);
+                    figures.observe_input(true, input, t, steady_from);
                 }
             }
         }

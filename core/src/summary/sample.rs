@@ -1,8 +1,6 @@
 //! One sample of a controller's state: its true errors, the reaching bounds asked at its first
 //! sample, and its channels' figures.
 
-use pulp::Scalar;
-
 use super::{ChannelFigures, ControllerSummary, Declared, StateSample};
 use crate::channel::{Channel, PerChannel};
 use crate::control::Errors;
@@ -55,7 +53,7 @@ impl Sample<'_> {
                 band: bands[channel],
             };
             let surface = self.declared.surface.is_some();
-            figures.observe_state(Scalar::new(), true, &sample, dt, surface);
+            figures.observe_state(true, &sample, dt, surface);
         }
     }
 }

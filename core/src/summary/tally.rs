@@ -1,10 +1,10 @@
 //! A controller's samples and times over the run, over lanes: how many samples of its state
 //! counted, when the first and last were, when it last flew an input, the time it ran to, and
-//! its rotors' clamped steps and saturated time. `V` is one run's `f64` (through `pulp::Scalar`,
-//! as [`super::SummaryBuilder`] keeps them) or W runs' `pulp::Simd::f64s` (as runs stepped in
-//! lanes keep them), so that a lane's tally is its run's alone.
+//! its rotors' clamped steps and saturated time. `V` is one run's `f64` (as
+//! [`super::SummaryBuilder`] keeps them) or W runs' [`Lanes`](crate::lanes::Lanes) (as runs
+//! stepped in lanes keep them), so that a lane's tally is its run's alone.
 
-use pulp::Simd;
+use crate::lanes::Real;
 
 /// One controller's tally so far, in each lane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,11 +40,10 @@ pub struct Moment<M, V> {
     pub saturated: [M; 4],
 }
 
-impl<V: Copy> Tally<V> {
-    /// Nothing observed yet.
+impl<V: Real> Tally<V> {
+    /// Nothing observed yet, in the lanes of `zero`.
     #[inline(always)]
-    pub fn new<S: Simd<f64s = V>>(simd: S) -> Self {
-        let zero = simd.splat_f64s(0.0);
+    pub fn new(zero: V) -> Self {
         Self {
             samples: zero,
             first_time: zero,
@@ -58,7 +57,7 @@ impl<V: Copy> Tally<V> {
 
     /// Take `moment` into account; `dt` is the step, s.
     #[inline(always)]
-    pub fn observe<S: Simd<f64s = V>>(&mut self, simd: S, moment: &Moment<S::m64s, V>, dt: V) {
+    pub fn observe(&mut self, moment: &Moment<V::Mask, V>, dt: V) {
         let Moment {
             time,
             counted,
@@ -67,18 +66,25 @@ impl<V: Copy> Tally<V> {
             clamped,
             saturated,
         } = *moment;
-        let one = simd.splat_f64s(1.0);
-        self.end_time = simd.select_f64s(simd.or_m64s(flown, stopped), time, self.end_time);
-        let clamped_steps = simd.add_f64s(self.clamped_steps, one);
-        self.clamped_steps = simd.select_f64s(simd.and_m64s(flown, clamped), clamped_steps, self.clamped_steps);
+        self.end_time = V::select(flown | stopped, time, self.end_time);
+        self.clamped_steps = V::select(flown & clamped, self.clamped_steps + 1.0, self.clamped_steps);
         for (time_saturated, saturated) in self.saturation.iter_mut().zip(saturated) {
-            let longer = simd.add_f64s(*time_saturated, dt);
-            *time_saturated = simd.select_f64s(simd.and_m64s(flown, saturated), longer, *time_saturated);
+            *time_saturated = V::select(flown & saturated, *time_saturated + dt, *time_saturated);
         }
-        let first = simd.and_m64s(counted, simd.equal_f64s(self.samples, simd.splat_f64s(0.0)));
-        self.first_time = simd.select_f64s(first, time, self.first_time);
-        self.samples = simd.select_f64s(counted, simd.add_f64s(self.samples, one), self.samples);
-        self.last_time = simd.select_f64s(counted, time, self.last_time);
-        self.last_input_time = simd.select_f64s(flown, time, self.last_input_time);
+        let first = counted & self.samples.equals(time.splat(0.0));
+        self.first_time = V::select(first, time, self.first_time);
+        self.samples = V::select(counted, self.samples + 1.0, self.samples);
+        self.last_time = V::select(counted, time, self.last_time);
+        self.last_input_time = V::select(flown, time, self.last_input_time);
     }
 }
+
+crate::lanewise!(Tally {
+    samples,
+    first_time,
+    last_time,
+    last_input_time,
+    end_time,
+    clamped_steps,
+    saturation
+});

@@ -1,13 +1,8 @@
-//! Arithmetic over lanes: one implementation for one run (`f64`, through `pulp::Scalar`) and for
-//! W runs at once (pulp's SIMD types, W = 4 with AVX2 or 8 with AVX-512, chosen at run time).
-//!
-//! A run's numbers must not depend on its lane or on W. The basic IEEE operations (+, −, ×, ÷,
-//! √) are correctly rounded at every width, but libm's sin and cos exist only for one value at a
-//! time. So this module computes them from operations that round the same at every width: no
-//! fused multiply-add, no table, and no branch (a lane's quadrant is chosen by a select). The
-//! scalar path uses the same functions, so it is the one-lane case of the batched arithmetic.
+//! sin and cos over lanes. libm's exist only for one value at a time, so these are computed from
+//! operations that round the same at every width: no fused multiply-add, no table, and no branch
+//! (a lane's quadrant is chosen by a select). One run uses the same function at `V = f64`.
 
-use pulp::Simd;
+use super::Real;
 
 /// 1.5 · 2⁵²: adding and subtracting it rounds any |v| < 2⁵¹ to the nearest integer (ties to
 /// even), exactly, at every width.
@@ -49,17 +44,16 @@ const COS: [f64; 6] = [
 
 /// The nearest integer to each lane of `v` (|v| < 2⁵¹).
 #[inline(always)]
-fn round<S: Simd>(simd: S, v: S::f64s) -> S::f64s {
-    let rounder = simd.splat_f64s(ROUNDER);
-    simd.sub_f64s(simd.add_f64s(v, rounder), rounder)
+fn round<V: Real>(v: V) -> V {
+    v + ROUNDER - ROUNDER
 }
 
 /// A polynomial by Horner's rule, highest power first.
 #[inline(always)]
-fn horner<S: Simd>(simd: S, coefficients: &[f64; 6], v: S::f64s) -> S::f64s {
-    let mut sum = simd.splat_f64s(coefficients[0]);
+fn horner<V: Real>(coefficients: &[f64; 6], v: V) -> V {
+    let mut sum = v.splat(coefficients[0]);
     for c in &coefficients[1..] {
-        sum = simd.add_f64s(simd.mul_f64s(sum, v), simd.splat_f64s(*c));
+        sum = sum * v + *c;
     }
     sum
 }
@@ -67,39 +61,30 @@ fn horner<S: Simd>(simd: S, coefficients: &[f64; 6], v: S::f64s) -> S::f64s {
 /// (sin x, cos x) of each lane, within about 1 ulp for |x| up to 8 · 10⁸ (tested against
 /// libm); NaN for an infinite or NaN x.
 #[inline(always)]
-pub fn sin_cos<S: Simd>(simd: S, x: S::f64s) -> (S::f64s, S::f64s) {
+pub fn sin_cos<V: Real>(x: V) -> (V, V) {
     // x = j·π/2 + z with j the nearest integer to 2x/π, so |z| ≤ π/4.
-    let j = round(simd, simd.mul_f64s(x, simd.splat_f64s(TWO_OVER_PI)));
-    let mut z = simd.sub_f64s(x, simd.mul_f64s(j, simd.splat_f64s(PIO2_1)));
-    z = simd.sub_f64s(z, simd.mul_f64s(j, simd.splat_f64s(PIO2_2)));
-    z = simd.sub_f64s(z, simd.mul_f64s(j, simd.splat_f64s(PIO2_3)));
-    let zz = simd.mul_f64s(z, z);
-    let s = simd.add_f64s(z, simd.mul_f64s(simd.mul_f64s(z, zz), horner(simd, &SIN, zz)));
-    let c = simd.add_f64s(
-        simd.sub_f64s(simd.splat_f64s(1.0), simd.mul_f64s(simd.splat_f64s(0.5), zz)),
-        simd.mul_f64s(simd.mul_f64s(zz, zz), horner(simd, &COS, zz)),
-    );
+    let j = round(x * TWO_OVER_PI);
+    let z = x - j * PIO2_1 - j * PIO2_2 - j * PIO2_3;
+    let zz = z * z;
+    let s = z + z * zz * horner(&SIN, zz);
+    let c = x.splat(1.0) - zz * 0.5 + zz * zz * horner(&COS, zz);
     // The quadrant q = j mod 4, exactly: floor(j/4) is the integer nearest to (j − 1.5)/4.
-    let four = simd.splat_f64s(4.0);
-    let k = round(simd, simd.div_f64s(simd.sub_f64s(j, simd.splat_f64s(1.5)), four));
-    let q = simd.sub_f64s(j, simd.mul_f64s(k, four));
-    let is = |value: f64| simd.equal_f64s(q, simd.splat_f64s(value));
+    let k = round((j - 1.5) / 4.0);
+    let q = j - k * 4.0;
+    let is = |value: f64| q.equals(q.splat(value));
     // sin x = (s, c, −s, −c) and cos x = (c, −s, −c, s) in quadrants 0, 1, 2, 3.
-    let swap = simd.or_m64s(is(1.0), is(3.0));
-    let sin_negative = simd.or_m64s(is(2.0), is(3.0));
-    let cos_negative = simd.or_m64s(is(1.0), is(2.0));
-    let sin = simd.select_f64s(swap, c, s);
-    let cos = simd.select_f64s(swap, s, c);
-    (
-        simd.select_f64s(sin_negative, simd.neg_f64s(sin), sin),
-        simd.select_f64s(cos_negative, simd.neg_f64s(cos), cos),
-    )
+    let swap = is(1.0) | is(3.0);
+    let sin_negative = is(2.0) | is(3.0);
+    let cos_negative = is(1.0) | is(2.0);
+    let sin = V::select(swap, c, s);
+    let cos = V::select(swap, s, c);
+    (V::select(sin_negative, -sin, sin), V::select(cos_negative, -cos, cos))
 }
 
-/// (sin x, cos x) for one value: [`sin_cos`] on one lane.
+/// (sin x, cos x) for one value: [`sin_cos`] at `V = f64`.
 #[inline]
 pub fn sin_cos1(x: f64) -> (f64, f64) {
-    sin_cos(pulp::Scalar::new(), x)
+    sin_cos(x)
 }
 
 /// sin x for one value (its cosine comes free, and is dropped).
