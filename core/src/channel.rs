@@ -162,6 +162,11 @@ impl<T: Gather> Gather for PerChannel<T> {
     fn scatter<S: Simd>(lanes: &Self::Lanes<S>) -> [Self; MAX] {
         <[T; 4]>::scatter::<S>(&lanes.0).map(PerChannel)
     }
+
+    #[inline(always)]
+    fn lane<S: Simd>(lanes: &Self::Lanes<S>, lane: usize) -> Self {
+        PerChannel(<[T; 4]>::lane::<S>(&lanes.0, lane))
+    }
 }
 
 #[cfg(test)]

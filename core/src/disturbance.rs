@@ -183,6 +183,11 @@ impl DisturbanceSource {
         step
     }
 
+    /// The noise held over the current step, per channel.
+    pub fn held_noise(&self) -> PerChannel<f64> {
+        self.held_noise
+    }
+
     /// Each channel's disturbance.
     pub fn channels(&self) -> &PerChannel<Disturbance> {
         &self.channels

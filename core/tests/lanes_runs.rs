@@ -1,12 +1,12 @@
 //! Runs stepped in SIMD lanes: each run's summary is the one it has alone, bit for bit, at every
 //! lane width the CPU has, whatever its neighbours do (vehicles, gains, initial states and
 //! disturbances of their own, every realism option, barrier faults, flips and divergence in
-//! other lanes, a group short of its lanes, whole groups of exact vehicles), and runs the lanes do not cover are simulated alone
-//! in their place.
+//! other lanes, a group short of its lanes, whole groups of exact vehicles), and so for every
+//! law, the safety filter and the position loop: every shipped scenario, among the others.
 
 use std::path::Path;
 
-use quadviz_core::batch::{covers, simulate_all_at, width};
+use quadviz_core::batch::{simulate_all_at, width};
 use quadviz_core::channel::Channel;
 use quadviz_core::scenario::Scenario;
 use quadviz_core::simulate;
@@ -107,6 +107,20 @@ fn run(k: u64) -> Scenario {
     Scenario::parse(&text, Path::new("lanes.toml")).unwrap_or_else(|e| panic!("run {k}: {e}"))
 }
 
+/// `text` with its duration cut to 1.5 s.
+fn shortened(text: &str) -> String {
+    (text.lines())
+        .map(|line| {
+            if line.starts_with("duration = ") {
+                "duration = 1.5".to_owned()
+            } else {
+                line.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn json(summary: &quadviz_core::summary::Summary) -> String {
     serde_json::to_string(summary).expect("a summary serialises")
 }
@@ -117,12 +131,26 @@ fn every_run_in_lanes_has_its_summary_alone_bit_for_bit_at_every_width() {
     // Then runs without [motors], so that whole groups fly exact vehicles (the model the plant,
     // ideal rotors: their rotors go over the lanes), some of them clamping rotors or faulting.
     scenarios.extend((40..72).step_by(2).map(run));
-    // One the lanes do not cover, between covered ones, and one of other steps.
+    // A law the lanes fly per lane between ones they fly in lanes, and one of other steps.
     let pid = paper().replace("law = \"smc\"", "law = \"pid\"");
     scenarios.insert(5, Scenario::parse(&pid, Path::new("pid.toml")).expect("valid"));
     let fine = paper().replace("dt = 0.001", "dt = 0.0005");
     scenarios.insert(9, Scenario::parse(&fine, Path::new("fine.toml")).expect("valid"));
-    assert!(!covers(&scenarios[5]) && covers(&scenarios[9]) && covers(&scenarios[0]));
+    // Every shipped scenario, shortened: every law, the safety filter, the position loop.
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&shipped)
+        .expect("scenarios/")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    files.sort();
+    for path in files.iter().filter(|p| p.extension().is_some_and(|e| e == "toml")) {
+        let text = std::fs::read_to_string(path).expect("readable");
+        let short = shortened(&text);
+        let scenario = Scenario::parse(&short, path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        // Twice, so that a group has two of it.
+        scenarios.push(scenario.clone());
+        scenarios.push(scenario);
+    }
     let alone: Vec<String> = scenarios.iter().map(|s| json(&simulate(s))).collect();
     let faults = alone.iter().filter(|s| s.contains("\"fault\":{")).count();
     assert!(

@@ -3,7 +3,7 @@
 //! in vehicle, gains, disturbance, rotor lag and SMC-BLF's model of the vehicle, and some fault
 //! (a disturbance beyond κ).
 
-use quadviz::batch::covers;
+use quadviz::batch::laws_in_lanes;
 use quadviz::campaign::{Campaign, CampaignOptions, Shard, execute};
 
 use crate::common::{scenario, write_campaign};
@@ -27,7 +27,7 @@ fn campaign(dir: &std::path::Path) -> Campaign {
 fn a_campaign_in_lanes_gives_each_run_its_result_alone_at_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     let campaign = campaign(dir.path());
-    assert!(covers(&campaign.base), "the lanes step these runs");
+    assert!(laws_in_lanes(&campaign.base), "the lanes fly these runs' laws");
     let alone: Vec<_> = (0..RUNS).map(|index| campaign.simulate(index)).collect();
     let faulted = alone
         .iter()

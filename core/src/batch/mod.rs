@@ -1,31 +1,19 @@
-//! Runs stepped side by side in SIMD lanes, one run per lane (W = 1, 4 or 8 lanes, chosen at run
-//! time by the CPU: [`width`]). In each instruction, W runs' states and checks, attitude, sliding
-//! laws, plant and RK4 steps, references and fixed corridors, disturbances, exact rotors and
-//! summary figures. What stays per run (rotors that lag or are noisy, sensors, the noise drawn
-//! from each run's streams, other references, moving corridors, a fault's record) is the scalar
-//! path's own code. A run's summary is the one [`crate::simulate`] gives it alone, bit for bit,
-//! whatever its lane, its neighbours and the width (tested).
-//!
-//! The lanes cover SMC and SMC-BLF with every realism option ([`covers`]); any other run is
-//! simulated alone.
+//! A campaign's runs stepped side by side in SIMD lanes, one run per lane (W = 1, 4 or 8 lanes,
+//! chosen at run time by the CPU: [`width`]), by the one stepper every run goes through
+//! (`sim::step`), and summarised in lanes where their figures are (`observe.rs`). A run's summary
+//! is the one [`crate::simulate`] gives it alone, bit for bit, whatever its lane, its neighbours
+//! and the width (tested).
 
-mod channels;
-mod decide;
-mod disturbances;
-mod group;
-mod integrate;
 mod observe;
-mod rotors;
-mod run;
-mod sense;
-mod vectors;
 
-use pulp::Simd;
+use pulp::{Simd, WithSimd};
 
-use crate::control::{Equations, Law};
+use crate::control::{DisturbanceTerm, Law};
+use crate::lanes::MAX;
 use crate::scenario::Scenario;
-use crate::summary::Summary;
-use group::Group;
+use crate::sim::step::{Run, Stepper, lane_law};
+use crate::summary::{Summary, SummaryBuilder};
+use observe::Kept;
 
 /// The widest lanes this CPU has, found at run time, which [`simulate_all`] steps at: 8 with
 /// AVX-512, 4 with AVX2, else 1. The widest are the fastest here (docs/performance.md, bench 8),
@@ -40,32 +28,24 @@ pub fn width() -> usize {
     }
 }
 
-/// Whether the lanes step `scenario`: every controller SMC or SMC-BLF with the corrected
-/// equations and no safety filter, and no `[position]`. Rotors, sensors, model mismatch, the
-/// control rate, moving constraints, every reference and disturbance are covered.
-pub fn covers(scenario: &Scenario) -> bool {
-    scenario.position.is_none()
-        && scenario.controllers.iter().all(|spec| {
-            spec.safety_filter.is_none()
-                && spec
-                    .design
-                    .sliding()
-                    .is_some_and(|s| matches!(s.law, Law::Smc | Law::SmcBlf) && s.equations == Equations::Corrected)
-        })
+/// Whether every controller of `scenario` flies a built-in law in lanes (SMC or SMC-BLF with the
+/// corrected equations and no safety filter); any other is called per lane, inside the same
+/// stepper.
+pub fn laws_in_lanes(scenario: &Scenario) -> bool {
+    scenario.controllers.iter().all(|spec| lane_law(spec).is_some())
 }
 
-/// What runs can share lanes: the same steps, and the same laws in the same order.
-fn key(scenario: &Scenario) -> (u64, u64, Vec<(Law, crate::control::DisturbanceTerm)>) {
-    let laws = scenario
-        .controllers
-        .iter()
-        .filter_map(|spec| spec.design.sliding().map(|s| (s.law, s.disturbance_term)))
+/// What runs can share lanes: the same steps and number of controllers, and controller by
+/// controller the same built-in law in lanes (or none).
+fn key(scenario: &Scenario) -> (u64, u64, Vec<Option<(Law, DisturbanceTerm)>>) {
+    let laws = (scenario.controllers.iter())
+        .map(|spec| lane_law(spec).map(|s| (s.law, s.disturbance_term)))
         .collect();
     (scenario.dt.to_bits(), scenario.steps, laws)
 }
 
-/// Every scenario's summary, in order: those the lanes cover stepped side by side at [`width`]
-/// (consecutive runs that can share lanes), the others alone.
+/// Every scenario's summary, in order, stepped side by side at [`width`] (consecutive runs that
+/// can share lanes, [`key`]).
 pub fn simulate_all(scenarios: &[&Scenario]) -> Vec<Summary> {
     // The lanes are there: `width` found them.
     simulate_all_at(scenarios, width()).unwrap_or_else(|| scenarios.iter().map(|s| crate::simulate(s)).collect())
@@ -74,49 +54,73 @@ pub fn simulate_all(scenarios: &[&Scenario]) -> Vec<Summary> {
 /// [`simulate_all`] at `lanes` lanes (1, 4 with AVX2, 8 with AVX-512); none if this CPU lacks
 /// them.
 pub fn simulate_all_at(scenarios: &[&Scenario], lanes: usize) -> Option<Vec<Summary>> {
-    let mut summaries: Vec<Option<Summary>> = vec![None; scenarios.len()];
-    let mut pending: Vec<usize> = Vec::new();
-    let flush = |pending: &mut Vec<usize>, summaries: &mut Vec<Option<Summary>>| -> Option<()> {
-        if pending.is_empty() {
-            return Some(());
+    if lanes > MAX {
+        return None;
+    }
+    let mut summaries = Vec::with_capacity(scenarios.len());
+    let mut pending: Vec<&Scenario> = Vec::new();
+    for scenario in scenarios {
+        if pending.first().is_some_and(|first| key(first) != key(scenario)) {
+            summaries.extend(step(&pending, lanes)?);
+            pending.clear();
         }
-        let group: Vec<&Scenario> = pending.iter().map(|&i| scenarios[i]).collect();
-        for (i, summary) in pending.drain(..).zip(step(&group, lanes)?) {
-            summaries[i] = Some(summary);
-        }
-        Some(())
-    };
-    for (i, scenario) in scenarios.iter().enumerate() {
-        if !covers(scenario) {
-            summaries[i] = Some(crate::simulate(scenario));
-            continue;
-        }
-        if pending
-            .first()
-            .is_some_and(|&first| key(scenarios[first]) != key(scenario))
-        {
-            flush(&mut pending, &mut summaries)?;
-        }
-        pending.push(i);
+        pending.push(scenario);
         if pending.len() == lanes {
-            flush(&mut pending, &mut summaries)?;
+            summaries.extend(step(&pending, lanes)?);
+            pending.clear();
         }
     }
-    flush(&mut pending, &mut summaries)?;
-    summaries.into_iter().collect()
+    if !pending.is_empty() {
+        summaries.extend(step(&pending, lanes)?);
+    }
+    Some(summaries)
 }
 
 /// Step up to `lanes` runs that can share lanes; a group short of `lanes` fills the rest with
 /// copies of its last run, stepped and dropped.
 fn step(group: &[&Scenario], lanes: usize) -> Option<Vec<Summary>> {
-    let run = Group::new(group, lanes);
+    let runs = Group {
+        scenarios: (0..lanes).map(|lane| group[lane.min(group.len() - 1)]).collect(),
+    };
     let summaries = match lanes {
-        1 => Some(Simd::vectorize(pulp::Scalar::new(), run)),
+        1 => Some(Simd::vectorize(pulp::Scalar::new(), runs)),
         #[cfg(target_arch = "x86_64")]
-        4 => pulp::x86::V3::try_new().map(|simd| Simd::vectorize(simd, run)),
+        4 => pulp::x86::V3::try_new().map(|simd| Simd::vectorize(simd, runs)),
         #[cfg(target_arch = "x86_64")]
-        8 => pulp::x86::V4::try_new().map(|simd| Simd::vectorize(simd, run)),
+        8 => pulp::x86::V4::try_new().map(|simd| Simd::vectorize(simd, runs)),
         _ => None,
     }?;
     Some(summaries.into_iter().take(group.len()).collect())
+}
+
+/// Runs that share lanes ([`key`]), one per lane.
+struct Group<'a> {
+    scenarios: Vec<&'a Scenario>,
+}
+
+impl WithSimd for Group<'_> {
+    type Output = Vec<Summary>;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Vec<Summary> {
+        let runs = self.scenarios.iter().map(|s| Run::new(s)).collect();
+        let mut summaries: Vec<SummaryBuilder> = self.scenarios.iter().map(|s| SummaryBuilder::new(s)).collect();
+        let mut stepper = Stepper::new(simd, runs, false);
+        let mut kept = Kept::new(&stepper, &summaries);
+        stepper.sense();
+        stepper.decide();
+        loop {
+            kept.observe(&mut stepper, &mut summaries);
+            for run in stepper.runs.iter_mut().filter(|run| !run.done) {
+                run.done = run.is_done();
+            }
+            if stepper.runs.iter().all(|run| run.done) {
+                break;
+            }
+            stepper.integrate();
+            stepper.sense();
+            stepper.decide();
+        }
+        kept.into_summaries(&stepper, summaries)
+    }
 }

@@ -1,110 +1,105 @@
-//! What the summaries of a group's runs take of each frame, over the lanes: each controller's
-//! tally and its channels' figures. Only a fault (its record) and the first sample (the reaching
-//! bounds the controller declares) go to a run's own summary as they happen.
+//! What the summaries of a group's runs take of each frame. A controller flying a built-in law in
+//! lanes (and no position loop) is summarised over the lanes: its tally and its channels'
+//! figures, as `SummaryBuilder::observe_controller` takes them for a run alone; only a fault
+//! (its record) and the first sample (the reaching bounds the controller declares) go to a
+//! run's own summary as they happen. Any other controller is summarised per lane, from its
+//! frame, by the summary's own code.
 
 use pulp::Simd;
 
-use super::channels::Channels;
-use super::group::{Controller, Group, Windows};
-use super::rotors::ExactRotors;
-use super::vectors::States;
 use crate::channel::PerChannel;
 use crate::control::Errors;
 use crate::lanes::{Gather, Lanes, MAX, Mask, Real};
 use crate::plant::{input_index, lanes};
-use crate::summary::{ChannelFigures, Moment, StateSample, Tally};
+use crate::sim::step::Stepper;
+use crate::summary::{ChannelFigures, Moment, StateSample, Summary, SummaryBuilder, Tally};
 
 /// One controller's summary figures over the lanes.
+struct Figures<S: Simd> {
+    tally: Tally<Lanes<S>>,
+    channels: PerChannel<ChannelFigures<Lanes<S>>>,
+}
+
+/// What a group's summaries keep in lanes, and what they are observed with: the settling bands,
+/// the start of the steady-state window (s) and the step (s).
 pub(super) struct Kept<S: Simd> {
-    pub tally: Tally<Lanes<S>>,
-    pub figures: PerChannel<ChannelFigures<Lanes<S>>>,
+    /// Per controller, its figures if they are kept in lanes.
+    figures: Vec<Option<Figures<S>>>,
+    bands: PerChannel<Lanes<S>>,
+    steady_from: Lanes<S>,
+    dt: Lanes<S>,
 }
 
 impl<S: Simd> Kept<S> {
-    /// Lane `lane`'s, as its run's alone.
-    pub fn lane(&self, lane: usize) -> (Tally<f64>, PerChannel<ChannelFigures<f64>>) {
-        (
-            Tally::lane::<S>(&self.tally, lane),
-            PerChannel::lane::<S>(&self.figures, lane),
-        )
-    }
-}
-
-impl Group {
-    /// Each lane's settling bands and steady-state window start, as its summary has them.
+    /// Nothing kept yet, for each controller of `stepper`'s runs, whose summaries are
+    /// `summaries` (one per lane).
     #[inline(always)]
-    pub fn windows<S: Simd>(&self, simd: S) -> Windows<S> {
-        let each: Vec<_> = self.runs.iter().map(|run| run.summary.windows()).collect();
-        Windows {
-            bands: PerChannel::<f64>::gather(simd, |lane| each[lane].0),
-            steady_from: f64::gather(simd, |lane| each[lane].1),
-            dt: Lanes::splat_in(simd, self.runs[0].dt),
+    pub fn new(stepper: &Stepper<S>, summaries: &[SummaryBuilder]) -> Self {
+        let simd = stepper.simd;
+        let zero = Lanes::splat_in(simd, 0.0);
+        let guided = stepper.runs.iter().any(|run| run.trajectory.is_some());
+        let figures = (stepper.slots.iter())
+            .map(|slot| {
+                (slot.law.is_some() && !guided).then(|| Figures {
+                    tally: Tally::new(zero),
+                    channels: PerChannel::from_fn(|_| ChannelFigures::new(zero)),
+                })
+            })
+            .collect();
+        let windows: Vec<_> = summaries.iter().map(SummaryBuilder::windows).collect();
+        Kept {
+            figures,
+            bands: PerChannel::<f64>::gather(simd, |lane| windows[lane].0),
+            steady_from: f64::gather(simd, |lane| windows[lane].1),
+            dt: Lanes::splat_in(simd, stepper.runs[0].dt),
         }
     }
 
-    /// Nothing kept yet, for each controller.
+    /// Each running run's frame into its summary, per controller: in lanes where its figures
+    /// are kept there, else per lane. A vehicle's state counts while it flies and at the frame
+    /// it stopped in (if finite), its input while it flies.
     #[inline(always)]
-    pub fn kept<S: Simd>(&self, simd: S) -> Vec<Kept<S>> {
-        let zero = Lanes::splat_in(simd, 0.0);
-        (0..self.controllers)
-            .map(|_| Kept {
-                tally: Tally::new(zero),
-                figures: PerChannel::from_fn(|_| ChannelFigures::new(zero)),
-            })
-            .collect()
-    }
-
-    /// Each running run's frame into what its summary keeps, per controller in lanes, as
-    /// `SummaryBuilder::observe` takes it: a vehicle's state counts while it flies and at the
-    /// frame it stopped in (if finite), its input while it flies.
-    #[inline(always)]
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the lanes' state, passed apart so that each borrow is its own"
-    )]
-    pub fn observe<S: Simd>(
-        &mut self,
-        simd: S,
-        channels: &Channels<S>,
-        kept: &mut [Kept<S>],
-        controllers: &[Controller<S>],
-        rotors: &[Option<ExactRotors<S>>],
-        states: &[States<S>],
-        windows: &Windows<S>,
-    ) {
-        let time = f64::gather(simd, |lane| self.runs[lane].frame.time);
+    pub fn observe(&mut self, stepper: &mut Stepper<S>, summaries: &mut [SummaryBuilder]) {
+        let simd = stepper.simd;
+        let runs = &stepper.runs;
+        let time = f64::gather(simd, |lane| runs[lane].frame.time);
         let zero = time.splat(0.0);
-        for (c, (((kept, controller), exact), x)) in
-            kept.iter_mut().zip(controllers).zip(rotors).zip(states).enumerate()
-        {
+        for (c, kept) in self.figures.iter_mut().enumerate() {
+            let Some(kept) = kept else {
+                for (run, summary) in runs.iter().zip(summaries.iter_mut()).filter(|(run, _)| !run.done) {
+                    summary.observe_controller(&run.frame, c);
+                }
+                continue;
+            };
             let (mut counted, mut flown, mut stopped) = ([false; MAX], [false; MAX], [false; MAX]);
-            for (lane, run) in self.runs.iter().enumerate().filter(|(_, run)| !run.done) {
+            for (lane, run) in runs.iter().enumerate().filter(|(_, run)| !run.done) {
                 stopped[lane] = run.frame.faults.iter().any(|(i, _)| *i == c);
                 flown[lane] = run.frame.controllers[c].active;
                 counted[lane] = run.frame.shows_state(c);
             }
             if stopped.iter().any(|s| *s) {
                 let end_times = f64::scatter::<S>(&kept.tally.end_time);
-                for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| stopped[*lane]) {
+                for (lane, (run, summary)) in runs.iter().zip(summaries.iter_mut()).enumerate() {
+                    let Some((_, fault)) = run.frame.faults.iter().find(|(i, _)| *i == c && stopped[lane]) else {
+                        continue;
+                    };
                     let t = run.frame.time;
                     let figures_to = if counted[lane] { t } else { end_times[lane] };
-                    if let Some((_, fault)) = run.frame.faults.iter().find(|(i, _)| *i == c) {
-                        run.summary.record_fault(c, t, fault, figures_to);
-                    }
+                    summary.record_fault(c, t, fault, figures_to);
                 }
             }
-            for (lane, run) in self.runs.iter_mut().enumerate() {
+            for (lane, (run, summary)) in runs.iter().zip(summaries.iter_mut()).enumerate() {
                 if counted[lane] && run.frame.step == 0 {
-                    run.summary.first_sample(c, &run.frame);
+                    summary.first_sample(c, &run.frame);
                 }
             }
-            let runs = &self.runs;
-            let clamped = match exact {
+            let slot = &stepper.slots[c];
+            let clamped = match &slot.exact {
                 Some(exact) => exact.clamped,
                 None => f64::gather(simd, |l| f64::from(runs[l].frame.controllers[c].clamped)),
             }
             .greater_than(zero);
-            let saturated = match exact {
+            let saturated = match &slot.exact {
                 Some(_) => [Mask::splat_in(simd, false); 4],
                 None => <[bool; 4]>::gather(simd, |l| runs[l].frame.controllers[c].saturated),
             };
@@ -117,13 +112,13 @@ impl Group {
                 clamped,
                 saturated,
             };
-            kept.tally.observe(&moment, windows.dt);
-            for (channel, figures) in kept.figures.iter_mut() {
-                let [y, rate] = lanes::output(x, channel);
-                let now = &channels.now[channel];
+            kept.tally.observe(&moment, self.dt);
+            let Some(law) = &slot.law else { continue };
+            for (channel, figures) in kept.channels.iter_mut() {
+                let [y, rate] = lanes::output(&slot.states, channel);
+                let now = &stepper.channels.now[channel];
                 let references = [now.reference[0], now.reference[1]];
-                let slope = controller.slope(channel).lane_value();
-                let e = Errors::lanes([y, rate], references, slope);
+                let e = Errors::lanes([y, rate], references, law.slope(channel).lane_value());
                 let sample = StateSample {
                     time,
                     output: y,
@@ -131,15 +126,32 @@ impl Group {
                     sigma: e.sigma,
                     lower: now.lower,
                     upper: now.upper,
-                    band: windows.bands[channel],
+                    band: self.bands[channel],
                 };
-                figures.observe_state(counted, &sample, windows.dt, true);
-                let input = match exact {
+                figures.observe_state(counted, &sample, self.dt, true);
+                let input = match &slot.exact {
                     Some(exact) => exact.command[input_index(channel)],
                     None => f64::gather(simd, |l| runs[l].frame.controllers[c].command.channel(channel)),
                 };
-                figures.observe_input(flown, input, time, windows.steady_from);
+                figures.observe_input(flown, input, time, self.steady_from);
             }
         }
+    }
+
+    /// Each run's summary, with what was kept in lanes.
+    pub fn into_summaries(self, stepper: &Stepper<S>, summaries: Vec<SummaryBuilder>) -> Vec<Summary> {
+        let lanes = stepper.runs.iter().zip(summaries).enumerate();
+        lanes
+            .map(|(lane, (run, mut summary))| {
+                summary.reach(run.frame.time);
+                for (c, kept) in self.figures.iter().enumerate() {
+                    if let Some(kept) = kept {
+                        let tally = Tally::lane::<S>(&kept.tally, lane);
+                        summary.keep(c, tally, PerChannel::lane::<S>(&kept.channels, lane));
+                    }
+                }
+                summary.finish(false)
+            })
+            .collect()
     }
 }

@@ -31,6 +31,9 @@ impl Gather for f64 {
 
     #[inline(always)]
     fn gather<S: Simd>(simd: S, each: impl Fn(usize) -> Self) -> Lanes<S> {
+        if S::F64_LANES == 1 {
+            return Lanes::new(simd, S::as_simd_f64s(&[each(0)]).0[0]);
+        }
         let values: [f64; MAX] = std::array::from_fn(|lane| if lane < S::F64_LANES { each(lane) } else { 0.0 });
         Lanes::new(simd, S::as_simd_f64s(&values).0[0])
     }
@@ -42,6 +45,13 @@ impl Gather for f64 {
         let last = values[S::F64_LANES - 1];
         values[S::F64_LANES..].fill(last);
         values
+    }
+
+    #[inline(always)]
+    fn lane<S: Simd>(lanes: &Lanes<S>, lane: usize) -> f64 {
+        let mut values = [0.0; MAX];
+        S::as_mut_simd_f64s(&mut values).0[0] = lanes.value();
+        values[lane.min(S::F64_LANES - 1)]
     }
 }
 
@@ -67,13 +77,54 @@ impl<T: Gather, const N: usize> Gather for [T; N] {
 
     #[inline(always)]
     fn gather<S: Simd>(simd: S, each: impl Fn(usize) -> Self) -> Self::Lanes<S> {
-        std::array::from_fn(|i| T::gather(simd, |lane| each(lane)[i]))
+        if S::F64_LANES == 1 {
+            let one = each(0);
+            return std::array::from_fn(|i| T::gather(simd, |_| one[i]));
+        }
+        let all = each_lane::<Self, S>(each);
+        std::array::from_fn(|i| T::gather(simd, |lane| all[lane][i]))
     }
 
     #[inline(always)]
     fn scatter<S: Simd>(lanes: &Self::Lanes<S>) -> [Self; MAX] {
         let parts: [[T; MAX]; N] = std::array::from_fn(|i| T::scatter::<S>(&lanes[i]));
         std::array::from_fn(|lane| std::array::from_fn(|i| parts[i][lane]))
+    }
+
+    #[inline(always)]
+    fn lane<S: Simd>(lanes: &Self::Lanes<S>, lane: usize) -> Self {
+        std::array::from_fn(|i| T::lane::<S>(&lanes[i], lane))
+    }
+}
+
+/// `each(lane)` for every lane of `S`, each asked for once (the lanes past `S`'s repeat the
+/// last).
+#[inline(always)]
+pub fn each_lane<T: Copy, S: Simd>(each: impl Fn(usize) -> T) -> [T; MAX] {
+    std::array::from_fn(|lane| each(lane.min(S::F64_LANES - 1)))
+}
+
+/// Every lane's value of lanes of `T`, to read lane by lane: scattered at once for wide lanes,
+/// and read in place for one (where a scatter would fill every lane there could be).
+pub struct Each<'a, T: Gather, S: Simd> {
+    lanes: &'a T::Lanes<S>,
+    all: Option<[T; MAX]>,
+}
+
+impl<'a, T: Gather, S: Simd> Each<'a, T, S> {
+    #[inline(always)]
+    pub fn new(lanes: &'a T::Lanes<S>) -> Self {
+        let all = (S::F64_LANES > 1).then(|| T::scatter::<S>(lanes));
+        Self { lanes, all }
+    }
+
+    /// Lane `lane`'s value.
+    #[inline(always)]
+    pub fn get(&self, lane: usize) -> T {
+        match &self.all {
+            Some(all) => all[lane],
+            None => T::lane::<S>(self.lanes, lane),
+        }
     }
 }
 
@@ -88,9 +139,17 @@ macro_rules! lanewise {
 
             #[inline(always)]
             fn gather<S: ::pulp::Simd>(simd: S, each: impl Fn(usize) -> Self) -> Self::Lanes<S> {
+                if S::F64_LANES == 1 {
+                    let one = each(0);
+                    return $name {
+                        $($field: $crate::lanes::Gather::gather(simd, |_| one.$field),)*
+                        $($($same: one.$same,)*)?
+                    };
+                }
+                let all = $crate::lanes::each_lane::<Self, S>(each);
                 $name {
-                    $($field: $crate::lanes::Gather::gather(simd, |lane| each(lane).$field),)*
-                    $($($same: each(0).$same,)*)?
+                    $($field: $crate::lanes::Gather::gather(simd, |lane| all[lane].$field),)*
+                    $($($same: all[0].$same,)*)?
                 }
             }
 
@@ -101,6 +160,14 @@ macro_rules! lanewise {
                     $($field: $field[lane],)*
                     $($($same: lanes.$same,)*)?
                 })
+            }
+
+            #[inline(always)]
+            fn lane<S: ::pulp::Simd>(lanes: &Self::Lanes<S>, lane: usize) -> Self {
+                $name {
+                    $($field: $crate::lanes::Gather::lane::<S>(&lanes.$field, lane),)*
+                    $($($same: lanes.$same,)*)?
+                }
             }
         }
     };

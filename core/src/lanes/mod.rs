@@ -17,6 +17,6 @@ mod gather;
 mod real;
 mod trig;
 
-pub use gather::{Gather, MAX};
+pub use gather::{Each, Gather, MAX, each_lane};
 pub use real::{Lanes, Mask, Real};
 pub use trig::{sin_cos, sin_cos1, sin1};

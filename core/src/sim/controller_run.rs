@@ -1,16 +1,16 @@
-//! One controller's vehicle over a run: its plant, its rotors, what its controller sees and
-//! commands. The paper's case (ideal rotors, perfect sensors, the controller's model the plant's)
-//! takes exactly the path it always took, so that its numbers stay bit-identical.
+//! One controller's vehicle over a run: its rotors, its position loop, what its controller sees
+//! and commands. The stepper (`step/`) holds the vehicle's state and integrates it in lanes; what
+//! is here is per lane: the controllers that are not built-in laws in lanes (a user's, Python's),
+//! the safety filter, the inner loops of the command levels, the rotors that lag, the sensors.
 
 use super::guidance::Guidance;
 use super::rotors::Rotors;
 use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
-    Command, ControlFault, Controller, Corridor, Decision, InnerLoops, LoopState, Observation, SafetyFilter,
+    BarrierFault, Command, ControlFault, Controller, Corridor, Decision, InnerLoops, LoopState, Observation,
+    OutsideBarrier, SafetyFilter, SlidingController,
 };
-use crate::disturbance::StepDisturbance;
-use crate::integrate::{Stage, StagePoint, rk4_step};
 use crate::motors::Motors;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
 use crate::reference::ReferenceSample;
@@ -18,52 +18,49 @@ use crate::scenario::{ControllerSpec, PositionSpec};
 use crate::sensors::{DelayLine, Reading, Sensors};
 
 /// What every vehicle of a run shares.
-pub(super) struct Plant {
+pub(crate) struct Plant {
     pub vehicle: Vehicle,
     pub coefficients: Coefficients,
     /// The scenario's rotors (a controller may fly ideal ones instead).
     pub motors: Motors,
 }
 
-/// What a control sample gives every controller: the time, the references and corridors now and,
-/// with imperfect sensors, the sensors and this sample's noise and bias.
-pub(super) struct ControlSample<'a> {
+/// What a control sample gives every controller: the time, the references and corridors now.
+pub(crate) struct ControlSample<'a> {
     /// s.
     pub time: f64,
     pub references: &'a PerChannel<ReferenceSample>,
     pub corridors: &'a PerChannel<Corridor>,
-    pub sensors: Option<(&'a Sensors, &'a PerChannel<Reading>)>,
-    /// The trajectory's (x, y, z) references now, under `[position]`.
-    pub trajectory: Option<&'a [ReferenceSample; 3]>,
 }
 
-pub(super) struct ControllerRun {
+pub(crate) struct ControllerRun {
     controller: Box<dyn Controller>,
     /// The CBF filter between the controller and its rotors, if it has one.
     filter: Option<SafetyFilter>,
-    rotors: Rotors,
+    pub rotors: Rotors,
     /// Whether this controller sees through the scenario's sensors (else the true state).
-    sensed: bool,
+    pub sensed: bool,
     /// The vehicle the controller believes in, and its coefficients.
-    model: Vehicle,
+    pub model: Vehicle,
     model_coefficients: Coefficients,
     /// Whether the plant's input is exactly the command whenever no rotor saturates: the
     /// controller's model is the plant and the rotors are ideal.
-    exact: bool,
+    pub exact: bool,
     /// The command held since the last sample, at the controller's level (after its filter).
     held: Command,
     /// What flies a rates or attitude command at every step.
     loops: InnerLoops,
     /// The position loop that sets this vehicle's roll and pitch references, under `[position]`.
     guidance: Option<Guidance>,
-    /// Trigonometry of the true attitude at the current state, shared by the fault checks and
-    /// the plant's first RK4 stage.
+    /// Trigonometry of the true attitude at the current state, for the controller and the inner
+    /// loops (the stepper computes it in lanes).
     attitude: Attitude,
     history: DelayLine,
     /// The state and attitude the controller saw at its last sample, if not the true ones (its
     /// sensors are not perfect).
-    seen: Option<(State, Attitude)>,
-    pub stopped: bool,
+    pub seen: Option<(State, Attitude)>,
+    /// The built-in law the stepper flies in lanes for this vehicle, if it is one.
+    pub lane_law: Option<SlidingController>,
 }
 
 impl ControllerRun {
@@ -95,50 +92,34 @@ impl ControllerRun {
             attitude: Attitude::of(x0),
             history: DelayLine::new(longest_delay),
             seen: None,
-            stopped: false,
+            lane_law: super::step::lane_law(spec).cloned(),
         }
     }
 
-    /// Integrate the plant over the step from `t` by `dt`; `noise` is the rotor-speed noise held
-    /// over it (felt only by a vehicle whose rotors are noisy).
-    pub fn integrate(&mut self, x: &mut State, plant: &Plant, t: f64, dt: f64, d: &StepDisturbance, noise: &[f64; 4]) {
+    /// What the vehicle does at true state `x` with its `attitude` now: under `[position]`, its
+    /// position loop steers at a control sample towards the `trajectory` (read on the true state,
+    /// as from motion capture), and sets its roll and pitch references; at a control sample
+    /// (`sensors` the scenario's and this sample's offsets), what the controller sees, into
+    /// `frame.measured`.
+    pub fn sense(
+        &mut self,
+        x: &State,
+        attitude: Attitude,
+        frame: &mut ControllerFrame,
+        sample: bool,
+        trajectory: Option<&[ReferenceSample; 3]>,
+        sensors: Option<(&Sensors, &PerChannel<Reading>)>,
+    ) {
+        self.attitude = attitude;
         if let Some(guidance) = &mut self.guidance {
-            guidance.advance(dt);
-        }
-        // The input and its Ωr at the step's start, middle and end.
-        let held = self.rotors.held(self.exact, &plant.vehicle, dt, noise);
-        let (attitude, c) = (self.attitude, &plant.coefficients);
-        *x = rk4_step(t, x, dt, |stage, _, x| {
-            let attitude = if stage == Stage::First {
-                attitude
-            } else {
-                Attitude::of(x)
-            };
-            let (u, omega_r) = &held[match stage.point() {
-                StagePoint::Start => 0,
-                StagePoint::Middle => 1,
-                StagePoint::End => 2,
-            }];
-            c.derivative_with(x, &attitude, u, *omega_r, d.at(stage.point()))
-        });
-    }
-
-    /// Check the state at the frame's time; at a control sample, take what the controller sees
-    /// (the vehicle's readings in `frame.measured`) for [`Self::decide`].
-    pub fn sense(&mut self, frame: &mut ControllerFrame, control: Option<&ControlSample>) -> Result<(), Fault> {
-        let x = frame.state;
-        self.attitude = Attitude::of(&x);
-        check(&x, self.attitude.tilt_cos())?;
-        if let Some(guidance) = &mut self.guidance {
-            if let Some(trajectory) = control.and_then(|sample| sample.trajectory) {
-                guidance.steer(&x, trajectory, self.model.gravity);
+            if let Some(trajectory) = trajectory.filter(|_| sample) {
+                guidance.steer(x, trajectory, self.model.gravity);
             }
             frame.tilt = Some(guidance.references());
         }
-        if let Some(sample) = control {
-            self.seen = see(&x, sample.sensors.filter(|_| self.sensed), &mut self.history, frame);
+        if sample {
+            self.seen = see(x, sensors.filter(|_| self.sensed), &mut self.history, frame);
         }
-        Ok(())
     }
 
     /// At a control sample, compute the command from what [`Self::sense`] took; then fly the
@@ -171,6 +152,48 @@ impl ControllerRun {
         }
         self.rotors.report(&plant.vehicle, self.exact, frame);
         Ok(())
+    }
+
+    /// Fly `command`, computed in lanes at a sample from a built-in law with errors `eta1` (η1
+    /// per channel; the channels `outside` their barrier), as [`Self::decide`] flies a
+    /// controller's: the first channel outside stops it, then a command not finite.
+    pub fn fly_inputs(
+        &mut self,
+        plant: &Plant,
+        frame: &mut ControllerFrame,
+        corridors: &PerChannel<Corridor>,
+        eta1: PerChannel<f64>,
+        outside: PerChannel<bool>,
+        command: &Inputs,
+    ) -> Result<(), Fault> {
+        if let Some(channel) = Channel::ALL.into_iter().find(|ch| outside[*ch]) {
+            let outside = OutsideBarrier::at(eta1[channel], &corridors[channel].barrier);
+            return Err(Fault::Barrier(BarrierFault { channel, outside }));
+        }
+        if !command.is_finite() {
+            return Err(Fault::NonFinite);
+        }
+        self.held = Command::Inputs(*command);
+        self.apply(plant, command, frame);
+        frame.command = *command;
+        Ok(())
+    }
+
+    /// Over a step of `dt` (s): the position loop's references move on under its held command.
+    pub fn advance(&mut self, dt: f64) {
+        if let Some(guidance) = &mut self.guidance {
+            guidance.advance(dt);
+        }
+    }
+
+    /// Whether a position loop sets this vehicle's roll and pitch references.
+    pub fn is_guided(&self) -> bool {
+        self.guidance.is_some()
+    }
+
+    /// The rotors' speeds and the input they realise now, into the frame (a recording's).
+    pub fn report(&self, plant: &Plant, frame: &mut ControllerFrame) {
+        self.rotors.report(&plant.vehicle, self.exact, frame);
     }
 
     /// The wrench that flies a held command above the wrench now, with its rotor speeds set, if
@@ -280,7 +303,7 @@ pub(crate) fn check(x: &State, tilt_cos: f64) -> Result<(), Fault> {
 /// What a controller sees of `x` at a control sample, into `frame.measured`: the true state
 /// (none returned) without `sensors`; through them (with this sample's offsets, `history` its
 /// delay line), what they read and its attitude.
-pub(crate) fn see(
+fn see(
     x: &State,
     sensors: Option<(&Sensors, &PerChannel<Reading>)>,
     history: &mut DelayLine,

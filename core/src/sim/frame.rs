@@ -2,7 +2,7 @@
 //! vehicle, and how frame 0 and each frame's channels are made.
 
 use crate::channel::{Channel, PerChannel};
-use crate::constraint::{Constraint, Corridor};
+use crate::constraint::Corridor;
 use crate::control::{Command, Filtering, SignalValues};
 use crate::plant::{Inputs, State};
 use crate::reference::ReferenceSample;
@@ -137,34 +137,18 @@ impl Frame {
         }
     }
 
-    /// The references and corridors at the frame's time (its trajectory's, under `[position]`,
-    /// already sampled).
-    pub(super) fn sample_channels(
-        &mut self,
-        references: &PerChannel<ChannelReference>,
-        constraints: &PerChannel<Constraint>,
-    ) {
-        let t = self.time;
-        let altitude = self.trajectory.map_or_else(ReferenceSample::default, |p| p[2]);
-        // Under `[position]`, roll's and pitch's are each vehicle's (`Frame::reference`): the
-        // frame's are zero, and their corridors do not depend on them (a fixed barrier).
-        let sampled = PerChannel::from_fn(|c| match &references[c] {
-            ChannelReference::Signal(reference) => reference.sample(t),
-            ChannelReference::Position if c == Channel::Altitude => altitude,
+    /// `channel`'s reference at the frame's time: its signal's, or under `[position]` its
+    /// trajectory's (already sampled) altitude. Roll's and pitch's are then each vehicle's
+    /// (`Frame::reference`): the frame's are zero, and their corridors do not depend on them (a
+    /// fixed barrier).
+    pub(crate) fn sample_reference(&self, reference: &ChannelReference, channel: Channel) -> ReferenceSample {
+        match reference {
+            ChannelReference::Signal(reference) => reference.sample(self.time),
+            ChannelReference::Position if channel == Channel::Altitude => {
+                self.trajectory.map_or_else(ReferenceSample::default, |p| p[2])
+            }
             ChannelReference::Position => ReferenceSample::default(),
-        });
-        self.set_channels(sampled, constraints);
-    }
-
-    /// The frame's references, and the corridors they give at its time.
-    pub(crate) fn set_channels(
-        &mut self,
-        references: PerChannel<ReferenceSample>,
-        constraints: &PerChannel<Constraint>,
-    ) {
-        let t = self.time;
-        self.references = references;
-        self.corridors = PerChannel::from_fn(|c| constraints[c].at(t, &references[c]));
+        }
     }
 
     /// Whether vehicle `i`'s state belongs in this frame's figures, plots and series: while its

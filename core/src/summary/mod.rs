@@ -216,46 +216,52 @@ impl SummaryBuilder {
 
     /// Take one frame into account.
     pub fn observe(&mut self, frame: &Frame) {
+        self.summary.simulated_time = frame.time;
+        for i in 0..frame.controllers.len() {
+            self.observe_controller(frame, i);
+        }
+    }
+
+    /// Take controller `i`'s vehicle in `frame` into account.
+    pub fn observe_controller(&mut self, frame: &Frame, i: usize) {
         let (t, dt) = (frame.time, self.dt);
         let steady_from = self.summary.steady_from;
-        self.summary.simulated_time = t;
-        for (i, vehicle) in frame.controllers.iter().enumerate() {
-            let fault = frame.faults.iter().find(|(j, _)| *j == i).map(|(_, fault)| fault);
-            let counted = frame.shows_state(i);
-            if let Some(fault) = fault {
-                let figures_to = if counted { t } else { self.tallies[i].end_time };
-                self.record_fault(i, t, fault, figures_to);
-            }
-            if counted && self.tallies[i].samples == 0.0 {
-                self.first_sample(i, frame);
-            }
-            let moment = Moment {
-                time: t,
-                counted,
-                flown: vehicle.active,
-                stopped: fault.is_some(),
-                clamped: vehicle.clamped > 0,
-                saturated: vehicle.saturated,
+        let vehicle = &frame.controllers[i];
+        let fault = frame.faults.iter().find(|(j, _)| *j == i).map(|(_, fault)| fault);
+        let counted = frame.shows_state(i);
+        if let Some(fault) = fault {
+            let figures_to = if counted { t } else { self.tallies[i].end_time };
+            self.record_fault(i, t, fault, figures_to);
+        }
+        if counted && self.tallies[i].samples == 0.0 {
+            self.first_sample(i, frame);
+        }
+        let moment = Moment {
+            time: t,
+            counted,
+            flown: vehicle.active,
+            stopped: fault.is_some(),
+            clamped: vehicle.clamped > 0,
+            saturated: vehicle.saturated,
+        };
+        self.tallies[i].observe(&moment, dt);
+        if let Some(filtering) = vehicle.filter.as_ref().filter(|_| vehicle.active) {
+            self.filters[i] = Some(filtering.totals);
+        }
+        if counted {
+            let sample = Sample {
+                index: i,
+                frame,
+                declared: &self.controllers[i],
             };
-            self.tallies[i].observe(&moment, dt);
-            if let Some(filtering) = vehicle.filter.as_ref().filter(|_| vehicle.active) {
-                self.filters[i] = Some(filtering.totals);
-            }
-            if counted {
-                let sample = Sample {
-                    index: i,
-                    frame,
-                    declared: &self.controllers[i],
-                };
-                sample.observe(&mut self.figures[i], &self.bands, dt);
-                let summary = &mut self.summary.controllers[i];
-                self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), dt);
-            }
-            if vehicle.active {
-                for (channel, figures) in self.figures[i].iter_mut() {
-                    let input = vehicle.command.channel(channel);
-                    figures.observe_input(true, input, t, steady_from);
-                }
+            sample.observe(&mut self.figures[i], &self.bands, dt);
+            let summary = &mut self.summary.controllers[i];
+            self.positions[i].observe(summary, frame, i, self.position_box.as_ref(), dt);
+        }
+        if vehicle.active {
+            for (channel, figures) in self.figures[i].iter_mut() {
+                let input = vehicle.command.channel(channel);
+                figures.observe_input(true, input, t, steady_from);
             }
         }
     }
@@ -286,21 +292,18 @@ impl SummaryBuilder {
         (self.bands, self.summary.steady_from)
     }
 
-    /// What runs in lanes kept of every frame in place of [`Self::observe`], but for faults
-    /// ([`Self::record_fault`]) and the first sample ([`Self::first_sample`]): the time the run
-    /// reached (s), and each controller's tally and channels' figures.
-    pub fn keep(
-        &mut self,
-        simulated_time: f64,
-        kept: impl IntoIterator<Item = (Tally<f64>, PerChannel<ChannelFigures<f64>>)>,
-    ) {
+    /// The time the run reached, s (what [`Self::observe`] takes of a frame's time, for runs
+    /// whose figures are kept in lanes).
+    pub fn reach(&mut self, simulated_time: f64) {
         self.summary.simulated_time = simulated_time;
-        for ((tally, figures), (into_tally, into_figures)) in
-            kept.into_iter().zip(self.tallies.iter_mut().zip(&mut self.figures))
-        {
-            *into_tally = tally;
-            *into_figures = figures;
-        }
+    }
+
+    /// Controller `i`'s tally and channels' figures as runs in lanes kept them of every frame,
+    /// in place of [`Self::observe_controller`] but for faults ([`Self::record_fault`]) and the
+    /// first sample ([`Self::first_sample`]).
+    pub fn keep(&mut self, i: usize, tally: Tally<f64>, figures: PerChannel<ChannelFigures<f64>>) {
+        self.tallies[i] = tally;
+        self.figures[i] = figures;
     }
 
     /// The summary of every frame observed; `interrupted` says the run was stopped before its

@@ -10,17 +10,11 @@ use crate::lanes::{Gather, Lanes, MAX};
 use crate::plant::{Attitude, Coefficients, State, lanes};
 
 /// W plants' states in lanes, x1..x12 in the plant's order.
-pub(super) type States<S> = [Lanes<S>; 12];
-
-/// Each lane's state of the states `x` in lanes.
-#[inline(always)]
-pub(super) fn states_of<S: Simd>(x: &States<S>) -> [State; MAX] {
-    <[f64; 12]>::scatter::<S>(x).map(State::from_array)
-}
+pub(crate) type States<S> = [Lanes<S>; 12];
 
 /// Each lane's `State` in lanes.
 #[inline(always)]
-pub(super) fn lanes_of<S: Simd>(simd: S, states: &[State; MAX]) -> States<S> {
+pub(crate) fn lanes_of<S: Simd>(simd: S, states: &[State; MAX]) -> States<S> {
     <[f64; 12]>::gather(simd, |lane| states[lane].to_array())
 }
 

@@ -1,16 +1,16 @@
-//! The disturbances of a group's runs over the lanes: δ's deterministic parts at each RK4 stage
+//! The disturbances of the stepper's runs over the lanes: δ's deterministic parts at each RK4 stage
 //! point in lanes, as `DisturbanceSource::step` composes them for a run alone, plus each run's
 //! own noise, drawn per run from its own streams.
 
 use pulp::Simd;
 
-use super::group::Group;
+use super::{Run, Stepper};
 use crate::channel::PerChannel;
 use crate::disturbance::DisturbanceParts;
 use crate::lanes::{Gather, Lanes, MAX, Real, sin_cos};
 
 /// A group's disturbances per channel, in lanes.
-pub(super) struct Disturbances<S: Simd> {
+pub(crate) struct Disturbances<S: Simd> {
     parts: PerChannel<DisturbanceParts<Lanes<S>>>,
     /// The deterministic parts at the runs' current time: the next step's start.
     deterministic: PerChannel<Lanes<S>>,
@@ -18,25 +18,36 @@ pub(super) struct Disturbances<S: Simd> {
     noisy: bool,
 }
 
-impl Group {
-    /// This group's disturbances, at t = 0.
+impl<S: Simd> Disturbances<S> {
+    /// The disturbances of `runs` (one per lane), at t = 0.
     #[inline(always)]
-    pub fn disturbances<S: Simd>(&self, simd: S) -> Disturbances<S> {
-        let parts = PerChannel::<DisturbanceParts>::gather(simd, |lane| {
-            self.runs[lane].disturbance.channels().map(|d| d.parts())
-        });
+    pub fn new(simd: S, runs: &[Run]) -> Self {
+        let parts =
+            PerChannel::<DisturbanceParts>::gather(simd, |lane| runs[lane].disturbance.channels().map(|d| d.parts()));
         let start = Lanes::splat_in(simd, 0.0);
         Disturbances {
             deterministic: PerChannel::from_fn(|channel| composed(&parts[channel], start)),
             parts,
-            noisy: (self.runs.iter()).any(|run| run.disturbance.channels().values().any(|d| d.noise != 0.0)),
+            noisy: (runs.iter()).any(|run| run.disturbance.channels().values().any(|d| d.noise != 0.0)),
+        }
+    }
+}
+
+impl<S: Simd> Stepper<S> {
+    /// δ per channel now into each running run's frame (a recording's).
+    pub fn report_disturbance(&mut self) {
+        let deterministic = PerChannel::<f64>::scatter::<S>(&self.disturbances.deterministic);
+        for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
+            let noise = run.disturbance.held_noise();
+            run.frame.disturbance = PerChannel::from_fn(|channel| deterministic[lane][channel] + noise[channel]);
         }
     }
 
     /// δ per channel at the start, middle and end of the step from the runs' current time, in
     /// lanes, each running run's noise held over it; then the next step's noise is drawn.
     #[inline(always)]
-    pub fn disturb<S: Simd>(&mut self, simd: S, disturbances: &mut Disturbances<S>) -> [PerChannel<Lanes<S>>; 3] {
+    pub fn disturb(&mut self) -> [PerChannel<Lanes<S>>; 3] {
+        let (simd, disturbances) = (self.simd, &mut self.disturbances);
         let mut noise = [PerChannel::<f64>::default(); MAX];
         if disturbances.noisy {
             for (noise, run) in noise.iter_mut().zip(&mut self.runs).filter(|(_, run)| !run.done) {

@@ -7,12 +7,12 @@
 
 use pulp::Simd;
 
-use super::group::Group;
+use super::Run;
 use crate::lanes::{Gather, Lanes, Mask, Real};
 use crate::plant::{lane_inputs_from_rotor_speeds, lane_residual, lane_rotor_speeds_squared};
 
 /// One controller's exact rotors in lanes.
-pub(super) struct ExactRotors<S: Simd> {
+pub(crate) struct ExactRotors<S: Simd> {
     /// The plant's (and model's) thrust and drag coefficients.
     coefficients: [Lanes<S>; 2],
     /// U1..U4 held over the current step, and its Ωr (rad/s).
@@ -25,16 +25,13 @@ pub(super) struct ExactRotors<S: Simd> {
     pub clamped: Lanes<S>,
 }
 
-impl Group {
-    /// Controller `c`'s rotors in lanes, if every lane's vehicle is exact.
+impl<S: Simd> ExactRotors<S> {
+    /// The rotors of one controller's vehicles in `runs`, one per lane, every one exact.
     #[inline(always)]
-    pub fn exact_rotors<S: Simd>(&self, simd: S, c: usize) -> Option<ExactRotors<S>> {
-        if !self.runs.iter().all(|run| run.vehicles[c].exact) {
-            return None;
-        }
+    pub fn new(simd: S, runs: &[Run]) -> Self {
         let zero = Lanes::splat_in(simd, 0.0);
-        let vehicle = |lane: usize| &self.runs[lane].vehicle;
-        Some(ExactRotors {
+        let vehicle = |lane: usize| &runs[lane].plant.vehicle;
+        ExactRotors {
             coefficients: [
                 f64::gather(simd, |lane| vehicle(lane).thrust_coefficient),
                 f64::gather(simd, |lane| vehicle(lane).drag_coefficient),
@@ -44,11 +41,9 @@ impl Group {
             controller_omega_r: zero,
             command: [zero; 4],
             clamped: zero,
-        })
+        }
     }
-}
 
-impl<S: Simd> ExactRotors<S> {
     /// Realise U1..U4 `inputs` in the lanes of `flown`.
     #[inline(always)]
     pub fn apply(&mut self, flown: Mask<S>, inputs: [Lanes<S>; 4]) {

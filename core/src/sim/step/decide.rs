@@ -1,0 +1,153 @@
+//! What the stepper's controllers decide at each step: a built-in law over the lanes, and at a
+//! control sample its command realised by each vehicle's rotors (over the lanes where they are
+//! exact, else per lane); any other controller per lane, by its own code. A lane whose command
+//! leaves its barrier or is not finite stops alone.
+
+use pulp::Simd;
+
+use super::Stepper;
+use crate::channel::{Channel, PerChannel};
+use crate::control::{Barrier, Command, Errors, SlidingLaw};
+use crate::lanes::{Each, Gather, Lanes, MAX, Real};
+use crate::plant::{Inputs, State, input_index, lanes};
+
+impl<S: Simd> Stepper<S> {
+    /// Every running vehicle's command at the current step; one whose command fails stops here.
+    #[inline(always)]
+    pub fn decide(&mut self) {
+        for c in 0..self.slots.len() {
+            if self.slots[c].law.is_some() {
+                self.decide_in_lanes(c);
+            } else {
+                for run in self.runs.iter_mut().filter(|run| !run.done && run.flies(c)) {
+                    run.decide_alone(c);
+                }
+            }
+        }
+    }
+
+    /// At a control sample, controller `c`'s command from its law in lanes, realised by its
+    /// rotors; in a recording, its signals, level command and rotors into the frames.
+    #[inline(always)]
+    fn decide_in_lanes(&mut self, c: usize) {
+        let simd = self.simd;
+        let runs = &self.runs;
+        let sampling: [bool; MAX] = std::array::from_fn(|lane| {
+            (runs.get(lane)).is_some_and(|run| !run.done && run.flies(c) && run.is_control_sample())
+        });
+        if !sampling.iter().any(|s| *s) {
+            self.report(c);
+            return;
+        }
+        let (x, attitude) = self.seen(c);
+        let slot = &self.slots[c];
+        let Some(law) = &slot.law else { return };
+        let runs = &self.runs;
+        let controller_omega_r = match &slot.exact {
+            Some(exact) => exact.controller_omega_r,
+            None => f64::gather(simd, |lane| runs[lane].vehicles[c].rotors.controller_omega_r),
+        };
+        let guided = runs.iter().any(|run| run.vehicles[c].is_guided());
+        let zero = Lanes::splat_in(simd, 0.0);
+        let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
+        let mut commands = [zero; 4];
+        let mut errors = PerChannel::from_fn(|_| Errors {
+            eta1: zero,
+            eta2: zero,
+            sigma: zero,
+        });
+        let mut outside = PerChannel::from_fn(|_| zero.less_than(zero));
+        // The lanes whose command is sound: inside every barrier, and finite.
+        let mut sound = bool::gather(simd, |lane| sampling[lane]);
+        let infinite = zero.splat(f64::INFINITY);
+        for channel in Channel::ALL {
+            let now = &self.channels.now[channel];
+            let [mut value, mut rate, mut acceleration] = now.reference;
+            if guided && matches!(channel, Channel::Roll | Channel::Pitch) {
+                // Under `[position]`, roll and pitch follow each vehicle's own tilt references.
+                [value, rate, acceleration] = <[f64; 3]>::gather(simd, |lane| {
+                    let r = runs[lane].frame.reference(c, channel);
+                    [r.value, r.rate, r.acceleration]
+                });
+            }
+            let barrier = Barrier {
+                below: now.below,
+                above: now.above,
+            };
+            let slope = law.slope(channel);
+            let e = Errors::lanes(lanes::output(&x, channel), [value, rate], slope.lane_value());
+            let f = law.model.lane_drift(channel, rates, controller_omega_r);
+            let g = law.model.lane_input_gain(channel, &attitude);
+            let (u, out) = law.laws[channel].lane_input(&e, &slope, [f, g, acceleration], &barrier);
+            commands[input_index(channel)] = u;
+            (errors[channel], outside[channel]) = (e, out);
+            sound = sound & u.abs().less_than(infinite) & !out;
+        }
+        let slot = &mut self.slots[c];
+        let exact = slot.exact.is_some();
+        if let Some(exact) = &mut slot.exact {
+            exact.apply(sound, commands);
+        }
+        let sound = bool::scatter::<S>(&sound);
+        // The lanes the exact rotors took need nothing per lane; the others' commands are
+        // realised (or found unsound) per lane.
+        let alone: [bool; MAX] = std::array::from_fn(|lane| sampling[lane] && !(exact && sound[lane]));
+        if alone.iter().any(|a| *a) {
+            let each = Each::<[f64; 4], S>::new(&commands);
+            let eta1 = errors.map(|e| e.eta1);
+            let eta1 = Each::<PerChannel<f64>, S>::new(&eta1);
+            let outside = Each::<PerChannel<bool>, S>::new(&outside);
+            for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
+                let [u1, u2, u3, u4] = each.get(lane);
+                let command = Inputs::new(u1, u2, u3, u4);
+                let frame = &mut run.frame.controllers[c];
+                let flown = run.vehicles[c].fly_inputs(
+                    &run.plant,
+                    frame,
+                    &run.frame.corridors,
+                    eta1.get(lane),
+                    outside.get(lane),
+                    &command,
+                );
+                if let Err(fault) = flown {
+                    run.frame.controllers[c].state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
+                    run.stop(c, fault);
+                } else if self.frames {
+                    frame.level_command = Command::Inputs(command);
+                }
+            }
+        }
+        if self.frames {
+            self.record_signals(c, &errors, &sampling);
+            self.report(c);
+        }
+    }
+
+    /// Controller `c`'s signals at this sample into the frames of the lanes `sampling`, from its
+    /// law's errors there (a recording's).
+    fn record_signals(&mut self, c: usize, errors: &PerChannel<Errors<Lanes<S>>>, sampling: &[bool; MAX]) {
+        let Some(law) = &self.slots[c].law else { return };
+        for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| sampling[*lane]) {
+            let frame = &mut run.frame;
+            if !frame.controllers[c].active {
+                continue;
+            }
+            for channel in Channel::ALL {
+                let e = Errors::lane::<S>(&errors[channel], lane);
+                let barrier = &frame.corridors[channel].barrier;
+                let v = SlidingLaw::lane::<S>(&law.laws[channel], lane).lyapunov(&e, barrier);
+                frame.controllers[c].signals[channel] = [e.sigma, v, 0.0, 0.0];
+            }
+        }
+    }
+
+    /// Controller `c`'s rotors now into the running vehicles' frames (a recording's).
+    fn report(&mut self, c: usize) {
+        if !self.frames {
+            return;
+        }
+        for run in self.runs.iter_mut().filter(|run| !run.done && run.flies(c)) {
+            run.vehicles[c].report(&run.plant, &mut run.frame.controllers[c]);
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! What the stepper's runs sense at each step: their trajectories and channels, their vehicles'
+//! checks and attitudes over the lanes, and, per lane, each position loop and what each
+//! controller sees.
+
+use pulp::Simd;
+
+use super::Stepper;
+use super::vectors::States;
+use crate::lanes::{Each, Gather, Lanes, Real};
+use crate::plant::{Attitude, State, lanes};
+use crate::sensors::Sensors;
+use crate::sim::{DIVERGENCE_LIMIT, FLIP_TILT_COS, check};
+
+impl<S: Simd> Stepper<S> {
+    /// The trajectories, channels and (in a recording) disturbances now, and at a control sample
+    /// the sensors' draw; each running vehicle's checks and attitude in lanes; per lane where a
+    /// controller, a position loop or a recording needs it, each vehicle's state, its position
+    /// loop, and at a sample what its controller sees. A vehicle whose state is out of bounds
+    /// stops here.
+    #[inline(always)]
+    pub fn sense(&mut self) {
+        for run in self.runs.iter_mut().filter(|run| !run.done) {
+            let t = run.frame.time;
+            run.frame.trajectory = run.trajectory.as_ref().map(|p| p.sample(t));
+            run.frame.faults.clear();
+            let sample = run.is_control_sample();
+            run.offsets = run.sensors.as_mut().filter(|_| sample).map(Sensors::draw);
+        }
+        self.sample_channels();
+        if self.frames {
+            self.report_disturbance();
+        }
+        let refresh = self.refresh;
+        let simd = self.simd;
+        let (limit, flip) = (
+            Lanes::splat_in(simd, DIVERGENCE_LIMIT),
+            Lanes::splat_in(simd, FLIP_TILT_COS),
+        );
+        for (c, slot) in self.slots.iter_mut().enumerate() {
+            let x = &slot.states;
+            slot.attitude = Attitude::from_angles(lanes::angles(x));
+            let tilt_cos = slot.attitude.cos_phi * slot.attitude.cos_theta;
+            // `check`'s happy path in each lane: every component within the limit (NaN is
+            // not), and not flipped; a lane that fails it is checked alone for its cause.
+            let mut sound = !tilt_cos.less_than(flip);
+            for v in x {
+                sound = sound & v.abs().less_or_equal(limit);
+            }
+            let sound = bool::scatter::<S>(&sound);
+            let sensing = (self.runs.iter()).any(|run| run.sensors.is_some() && run.vehicles[c].sensed);
+            let unsound = self.runs.iter().zip(sound).any(|(run, sound)| !sound && !run.done);
+            if !(refresh || sensing || unsound) {
+                continue;
+            }
+            let each = Each::<[f64; 12], S>::new(x);
+            let attitudes = Each::<Attitude, S>::new(&slot.attitude);
+            let tilt_cos = Each::<f64, S>::new(&tilt_cos);
+            for (lane, run) in self.runs.iter_mut().enumerate().filter(|(_, run)| !run.done) {
+                if !run.flies(c) {
+                    continue;
+                }
+                let x = State::from_array(each.get(lane));
+                run.frame.controllers[c].state = x;
+                if !sound[lane]
+                    && let Err(fault) = check(&x, tilt_cos.get(lane))
+                {
+                    run.stop(c, fault);
+                    continue;
+                }
+                let sample = run.is_control_sample();
+                let sensors = run.sensors.as_ref().zip(run.offsets.as_ref());
+                let trajectory = run.frame.trajectory.as_ref();
+                let frame = &mut run.frame.controllers[c];
+                run.vehicles[c].sense(&x, attitudes.get(lane), frame, sample, trajectory, sensors);
+            }
+        }
+    }
+
+    /// What controller `c` sees, in lanes: each lane's true state and attitude, or what its
+    /// sensors read at the last sample.
+    #[inline(always)]
+    pub fn seen(&self, c: usize) -> (States<S>, Attitude<Lanes<S>>) {
+        let slot = &self.slots[c];
+        if self.runs.iter().all(|run| run.vehicles[c].seen.is_none()) {
+            return (slot.states, slot.attitude);
+        }
+        let truths = Each::<[f64; 12], S>::new(&slot.states);
+        let true_attitudes = Each::<Attitude, S>::new(&slot.attitude);
+        let seen = |lane: usize| {
+            let vehicle = &self.runs[lane].vehicles[c];
+            vehicle
+                .seen
+                .unwrap_or_else(|| (State::from_array(truths.get(lane)), true_attitudes.get(lane)))
+        };
+        let states = <[f64; 12]>::gather(self.simd, |lane| seen(lane).0.to_array());
+        (states, Attitude::gather(self.simd, |lane| seen(lane).1))
+    }
+}
