@@ -8,7 +8,7 @@ mod observe;
 
 use pulp::{Simd, WithSimd};
 
-use crate::control::{DisturbanceTerm, Law};
+use crate::control::{DisturbanceTerm, Equations, Law};
 use crate::lanes::MAX;
 use crate::scenario::Scenario;
 use crate::sim::step::{Run, Stepper, lane_law};
@@ -28,18 +28,21 @@ pub fn width() -> usize {
     }
 }
 
-/// Whether every controller of `scenario` flies a built-in law in lanes (SMC or SMC-BLF with the
-/// corrected equations and no safety filter); any other is called per lane, inside the same
-/// stepper.
+/// Whether every controller of `scenario` flies a built-in law in lanes (a sliding law); any
+/// other is called per lane, inside the same stepper.
 pub fn laws_in_lanes(scenario: &Scenario) -> bool {
     scenario.controllers.iter().all(|spec| lane_law(spec).is_some())
 }
 
+/// A controller's law in lanes, as runs that share lanes must have it alike: the law, its
+/// disturbance term, its equations, and whether a safety filter filters it.
+type LaneLawKey = (Law, DisturbanceTerm, Equations, bool);
+
 /// What runs can share lanes: the same steps and number of controllers, and controller by
 /// controller the same built-in law in lanes (or none).
-fn key(scenario: &Scenario) -> (u64, u64, Vec<Option<(Law, DisturbanceTerm)>>) {
+fn key(scenario: &Scenario) -> (u64, u64, Vec<Option<LaneLawKey>>) {
     let laws = (scenario.controllers.iter())
-        .map(|spec| lane_law(spec).map(|s| (s.law, s.disturbance_term)))
+        .map(|spec| lane_law(spec).map(|s| (s.law, s.disturbance_term, s.equations, spec.safety_filter.is_some())))
         .collect();
     (scenario.dt.to_bits(), scenario.steps, laws)
 }

@@ -1,5 +1,5 @@
 //! What the summaries of a group's runs take of each frame. A controller flying a built-in law in
-//! lanes (and no position loop) is summarised over the lanes: its tally and its channels'
+//! lanes (and no safety filter or position loop) is summarised over the lanes: its tally and its channels'
 //! figures, as `SummaryBuilder::observe_controller` takes them for a run alone; only a fault
 //! (its record) and the first sample (the reaching bounds the controller declares) go to a
 //! run's own summary as they happen. Any other controller is summarised per lane, from its
@@ -40,7 +40,8 @@ impl<S: Simd> Kept<S> {
         let guided = stepper.runs.iter().any(|run| run.trajectory.is_some());
         let figures = (stepper.slots.iter())
             .map(|slot| {
-                (slot.law.is_some() && !guided).then(|| Figures {
+                let in_lanes = slot.law.as_ref().is_some_and(|law| !law.filtered);
+                (in_lanes && !guided).then(|| Figures {
                     tally: Tally::new(zero),
                     channels: PerChannel::from_fn(|_| ChannelFigures::new(zero)),
                 })
@@ -118,7 +119,7 @@ impl<S: Simd> Kept<S> {
                 let [y, rate] = lanes::output(&slot.states, channel);
                 let now = &stepper.channels.now[channel];
                 let references = [now.reference[0], now.reference[1]];
-                let e = Errors::lanes([y, rate], references, law.slope(channel).lane_value());
+                let e = Errors::lanes([y, rate], references, law.slope(channel, now).lane_value());
                 let sample = StateSample {
                     time,
                     output: y,

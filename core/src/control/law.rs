@@ -183,11 +183,19 @@ impl Surface {
             };
         };
         let (k, rate, acceleration) = (corridor.barrier, corridor.rate.barrier, corridor.acceleration.barrier);
+        Slope::following(self.c1, beta, &[k, rate, acceleration])
+    }
+}
+
+impl<V: Real> Slope<V> {
+    /// smc-blf-rate's slope in each lane, for c1 (1/s), β (1/s²) and the barrier `[k, k̇, k̈]`.
+    #[inline(always)]
+    pub fn following(c1: V, beta: V, [k, rate, acceleration]: &[Barrier<V>; 3]) -> Self {
         let (qa, qb) = (rate.below / k.below, rate.above / k.above);
         let compensation = (qa * qa + qb * qb + beta).sqrt();
         let change = qa * (acceleration.below / k.below - qa * qa) + qb * (acceleration.above / k.above - qb * qb);
         Slope {
-            c1: self.c1,
+            c1,
             compensation,
             rate: change / compensation,
         }

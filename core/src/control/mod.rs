@@ -20,7 +20,7 @@ pub use levels::{AttitudeLoop, InnerLoop, InnerLoops, LoopState, RateLoop};
 pub use pid::{PidController, PidGains};
 pub use position::{CommandFilter, PositionLoop};
 pub use safety::{Cbf, FilterTotals, Filtering, SafetyFilter, band};
-pub use sliding::{Equations, SlidingController};
+pub use sliding::{Equations, SlidingController, model_terms, signal_values};
 
 use std::fmt;
 use std::sync::Arc;

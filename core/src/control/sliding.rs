@@ -7,6 +7,7 @@ use serde::Deserialize;
 use super::law::{DisturbanceTerm, Errors, Gains, Law, SlidingLaw, Surface};
 use super::{Barrier, BarrierFault, Command, ControlFault, Controller, Decision, Observation, Signal};
 use crate::channel::{Channel, PerChannel};
+use crate::lanes::Real;
 use crate::plant::{Attitude, Coefficients, Inputs, State};
 
 /// Which equations a controller implements.
@@ -76,21 +77,56 @@ impl SlidingController {
         attitude: &Attitude,
         omega_r: f64,
     ) -> (f64, f64) {
-        let corrected = (c.drift(channel, x, omega_r), c.input_gain(channel, attitude));
-        if self.equations == Equations::Corrected {
-            return corrected;
-        }
-        let (theta_dot, psi_dot) = (x.rate(Channel::Pitch), x.rate(Channel::Yaw));
-        // Eqs. 47 and 52 print +a2 θ̇ Ωr; eq. 54 copies the roll terms into the pitch BLF law.
-        let printed_roll_drift = c.a1 * theta_dot * psi_dot - c.a2 * theta_dot * omega_r;
-        match channel {
-            Channel::Roll => (printed_roll_drift, corrected.1),
-            // smc-blf-rate extends the BLF law, and inherits its printed typos.
-            Channel::Pitch if self.law.has_barrier() => (printed_roll_drift, corrected.1),
-            // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
-            Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
-            _ => corrected,
-        }
+        let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|c| x.rate(c));
+        model_terms(self.law, self.equations, channel, c, rates, attitude, omega_r)
+    }
+}
+
+/// The f and g of `channel` that a controller of `law` with `equations` believes in, for its
+/// model's coefficients `c`, the angular rates `[φ̇, θ̇, ψ̇]` (rad/s), the attitude and Ωr (rad/s):
+/// the plant's own, or the printed typos; in each lane.
+#[inline(always)]
+pub fn model_terms<V: Real>(
+    law: Law,
+    equations: Equations,
+    channel: Channel,
+    c: &Coefficients<V>,
+    rates: [V; 3],
+    attitude: &Attitude<V>,
+    omega_r: V,
+) -> (V, V) {
+    let corrected = (
+        c.lane_drift(channel, rates, omega_r),
+        c.lane_input_gain(channel, attitude),
+    );
+    if equations == Equations::Corrected {
+        return corrected;
+    }
+    let [_, theta_dot, psi_dot] = rates;
+    // Eqs. 47 and 52 print +a2 θ̇ Ωr; eq. 54 copies the roll terms into the pitch BLF law.
+    let printed_roll_drift = c.a1 * theta_dot * psi_dot - c.a2 * theta_dot * omega_r;
+    match channel {
+        Channel::Roll => (printed_roll_drift, corrected.1),
+        // smc-blf-rate extends the BLF law, and inherits its printed typos.
+        Channel::Pitch if law.has_barrier() => (printed_roll_drift, corrected.1),
+        // Eqs. 4, 50 and 58 print cos ψ cos φ for the thrust projection.
+        Channel::Altitude => (corrected.0, -attitude.cos_psi * attitude.cos_phi / c.mass),
+        _ => corrected,
+    }
+}
+
+/// The signal values a sliding law of `law` records on one channel: σ, then V (w for
+/// super-twisting), and smc-blf-rate's k̄.
+pub fn signal_values(
+    law: &SlidingLaw,
+    errors: &Errors,
+    slope: &super::Slope,
+    barrier: &Barrier,
+) -> super::SignalValues {
+    match law.law {
+        Law::SuperTwisting => [errors.sigma, law.twisting, 0.0, 0.0],
+        Law::SmcBlfRate => [errors.sigma, law.lyapunov(errors, barrier), slope.compensation, 0.0],
+        _ => [errors.sigma, law.lyapunov(errors, barrier), 0.0, 0.0],
     }
 }
 
@@ -194,11 +230,7 @@ impl Controller for SlidingController {
                 .input(&errors, &slope, f, g, reference.acceleration, barrier)
                 .map_err(|outside| ControlFault::Barrier(BarrierFault { channel, outside }))?;
             inputs.set_channel(channel, input);
-            signals[channel] = match self.law {
-                Law::SuperTwisting => [errors.sigma, law.twisting, 0.0, 0.0],
-                Law::SmcBlfRate => [errors.sigma, law.lyapunov(&errors, barrier), slope.compensation, 0.0],
-                _ => [errors.sigma, law.lyapunov(&errors, barrier), 0.0, 0.0],
-            };
+            signals[channel] = signal_values(&law, &errors, &slope, barrier);
             rates[channel] = law.twisting_rate(&errors);
         }
         if self.law == Law::SuperTwisting {

@@ -156,27 +156,53 @@ impl ControllerRun {
 
     /// Fly `command`, computed in lanes at a sample from a built-in law with errors `eta1` (η1
     /// per channel; the channels `outside` their barrier), as [`Self::decide`] flies a
-    /// controller's: the first channel outside stops it, then a command not finite.
+    /// controller's: the first channel outside stops it, then a command not finite; then its
+    /// safety filter, if it has one.
     pub fn fly_inputs(
         &mut self,
         plant: &Plant,
         frame: &mut ControllerFrame,
-        corridors: &PerChannel<Corridor>,
+        sample: &ControlSample,
         eta1: PerChannel<f64>,
         outside: PerChannel<bool>,
         command: &Inputs,
     ) -> Result<(), Fault> {
         if let Some(channel) = Channel::ALL.into_iter().find(|ch| outside[*ch]) {
-            let outside = OutsideBarrier::at(eta1[channel], &corridors[channel].barrier);
+            let outside = OutsideBarrier::at(eta1[channel], &sample.corridors[channel].barrier);
             return Err(Fault::Barrier(BarrierFault { channel, outside }));
         }
         if !command.is_finite() {
             return Err(Fault::NonFinite);
         }
-        self.held = Command::Inputs(*command);
-        self.apply(plant, command, frame);
-        frame.command = *command;
+        let flown = match &mut self.filter {
+            None => *command,
+            Some(filter) => {
+                let references = own_references(frame, sample);
+                let (state, attitude) = self.seen.unwrap_or((frame.state, self.attitude));
+                let observation = Observation {
+                    time: sample.time,
+                    state: &state,
+                    attitude: &attitude,
+                    references: &references,
+                    corridors: sample.corridors,
+                    model: &self.model,
+                    coefficients: &self.model_coefficients,
+                    omega_r: self.rotors.controller_omega_r,
+                };
+                let (filtered, filtering) = filter.filter(&observation, *command);
+                frame.filter = Some(filtering);
+                filtered
+            }
+        };
+        self.held = Command::Inputs(flown);
+        self.apply(plant, &flown, frame);
+        frame.command = flown;
         Ok(())
+    }
+
+    /// Whether a safety filter stands between the controller and its rotors.
+    pub fn is_filtered(&self) -> bool {
+        self.filter.is_some()
     }
 
     /// Over a step of `dt` (s): the position loop's references move on under its held command.
@@ -232,24 +258,12 @@ impl ControllerRun {
         sample: &ControlSample,
         frame: &mut ControllerFrame,
     ) -> Result<(Command, Decision), Fault> {
-        // Under `[position]`, roll and pitch follow this vehicle's own tilt references (a copy
-        // made only then).
-        let guided;
-        let references = match frame.tilt {
-            Some([roll, pitch]) => {
-                let mut own = *sample.references;
-                own[Channel::Roll] = roll;
-                own[Channel::Pitch] = pitch;
-                guided = own;
-                &guided
-            }
-            None => sample.references,
-        };
+        let references = own_references(frame, sample);
         let observation = Observation {
             time: sample.time,
             state: seen,
             attitude,
-            references,
+            references: &references,
             corridors: sample.corridors,
             model: &self.model,
             coefficients: &self.model_coefficients,
@@ -281,6 +295,17 @@ impl ControllerRun {
         self.rotors
             .apply(&self.model, &plant.vehicle, self.exact, inputs, frame);
     }
+}
+
+/// The references a vehicle's controller follows at `sample`: under `[position]`, roll and pitch
+/// follow its own tilt references.
+fn own_references(frame: &ControllerFrame, sample: &ControlSample) -> PerChannel<ReferenceSample> {
+    let mut own = *sample.references;
+    if let Some([roll, pitch]) = frame.tilt {
+        own[Channel::Roll] = roll;
+        own[Channel::Pitch] = pitch;
+    }
+    own
 }
 
 /// Why a vehicle at `x` must stop, if it must: its state diverged or is not a number, or it

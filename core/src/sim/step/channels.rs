@@ -9,6 +9,7 @@ use pulp::Simd;
 
 use super::{Run, Stepper};
 use crate::channel::{Channel, PerChannel};
+use crate::control::Barrier;
 use crate::lanes::{Gather, Lanes, sin_cos};
 use crate::reference::{ReferenceSample, Sinusoid};
 
@@ -20,9 +21,8 @@ pub(crate) struct ChannelLanes<S: Simd> {
     /// The bounds y_lo ≤ y ≤ y_hi.
     pub lower: Lanes<S>,
     pub upper: Lanes<S>,
-    /// The barrier: k_a below the reference, k_b above.
-    pub below: Lanes<S>,
-    pub above: Lanes<S>,
+    /// The barrier (k_a below the reference, k_b above), its rate and its acceleration.
+    pub barriers: [Barrier<Lanes<S>>; 3],
 }
 
 /// How each channel of the runs is sampled, and its lanes now.
@@ -46,12 +46,15 @@ impl<S: Simd> Channels<S> {
             let alike = each.len() == runs.len() && each.iter().all(|s| s.cosine == each[0].cosine);
             alike.then(|| Sinusoid::gather(simd, |lane| each[lane]))
         });
+        let barrier = Barrier {
+            below: zero,
+            above: zero,
+        };
         let now = ChannelLanes {
             reference: [zero; 3],
             lower: zero,
             upper: zero,
-            below: zero,
-            above: zero,
+            barriers: [barrier; 3],
         };
         Channels {
             sinusoids,
@@ -107,9 +110,13 @@ impl<S: Simd> Stepper<S> {
                     run.frame.corridors[channel] = run.constraints[channel].at(t, reference);
                 }
                 let runs = &self.runs;
-                [lanes.lower, lanes.upper, lanes.below, lanes.above] = <[f64; 4]>::gather(simd, |lane| {
+                [lanes.lower, lanes.upper] = <[f64; 2]>::gather(simd, |lane| {
                     let c = &runs[lane].frame.corridors[channel];
-                    [c.lower, c.upper, c.barrier.below, c.barrier.above]
+                    [c.lower, c.upper]
+                });
+                lanes.barriers = <[Barrier; 3]>::gather(simd, |lane| {
+                    let c = &runs[lane].frame.corridors[channel];
+                    [c.barrier, c.rate.barrier, c.acceleration.barrier]
                 });
             }
         }

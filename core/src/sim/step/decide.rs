@@ -5,11 +5,12 @@
 
 use pulp::Simd;
 
-use super::Stepper;
+use super::{Run, Stepper};
 use crate::channel::{Channel, PerChannel};
-use crate::control::{Barrier, Command, Errors, SlidingLaw};
+use crate::control::{Command, Errors, SlidingLaw, Slope, model_terms, signal_values};
 use crate::lanes::{Each, Gather, Lanes, MAX, Real};
 use crate::plant::{Inputs, State, input_index, lanes};
+use crate::sim::controller_run::ControlSample;
 
 impl<S: Simd> Stepper<S> {
     /// Every running vehicle's command at the current step; one whose command fails stops here.
@@ -27,7 +28,8 @@ impl<S: Simd> Stepper<S> {
     }
 
     /// At a control sample, controller `c`'s command from its law in lanes, realised by its
-    /// rotors; in a recording, its signals, level command and rotors into the frames.
+    /// rotors (after its safety filter, per lane); in a recording, its signals, level command and
+    /// rotors into the frames.
     #[inline(always)]
     fn decide_in_lanes(&mut self, c: usize) {
         let simd = self.simd;
@@ -40,25 +42,34 @@ impl<S: Simd> Stepper<S> {
             return;
         }
         let (x, attitude) = self.seen(c);
-        let slot = &self.slots[c];
-        let Some(law) = &slot.law else { return };
         let runs = &self.runs;
+        let time = f64::gather(simd, |lane| runs[lane].frame.time);
+        let sampled = bool::gather(simd, |lane| sampling[lane]);
+        let slot = &mut self.slots[c];
+        let Some(law) = &mut slot.law else { return };
+        law.integrate_twisting(time, sampled);
         let controller_omega_r = match &slot.exact {
             Some(exact) => exact.controller_omega_r,
             None => f64::gather(simd, |lane| runs[lane].vehicles[c].rotors.controller_omega_r),
         };
         let guided = runs.iter().any(|run| run.vehicles[c].is_guided());
-        let zero = Lanes::splat_in(simd, 0.0);
+        let zero = time.splat(0.0);
         let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
         let mut commands = [zero; 4];
-        let mut errors = PerChannel::from_fn(|_| Errors {
+        let none = Errors {
             eta1: zero,
             eta2: zero,
             sigma: zero,
+        };
+        let mut errors = PerChannel::from_fn(|_| none);
+        let mut slopes = PerChannel::from_fn(|_| Slope {
+            c1: zero,
+            compensation: zero,
+            rate: zero,
         });
         let mut outside = PerChannel::from_fn(|_| zero.less_than(zero));
         // The lanes whose command is sound: inside every barrier, and finite.
-        let mut sound = bool::gather(simd, |lane| sampling[lane]);
+        let mut sound = sampled;
         let infinite = zero.splat(f64::INFINITY);
         for channel in Channel::ALL {
             let now = &self.channels.now[channel];
@@ -70,20 +81,23 @@ impl<S: Simd> Stepper<S> {
                     [r.value, r.rate, r.acceleration]
                 });
             }
-            let barrier = Barrier {
-                below: now.below,
-                above: now.above,
-            };
-            let slope = law.slope(channel);
+            let slope = law.slope(channel, now);
             let e = Errors::lanes(lanes::output(&x, channel), [value, rate], slope.lane_value());
-            let f = law.model.lane_drift(channel, rates, controller_omega_r);
-            let g = law.model.lane_input_gain(channel, &attitude);
-            let (u, out) = law.laws[channel].lane_input(&e, &slope, [f, g, acceleration], &barrier);
+            let (f, g) = model_terms(
+                law.law(),
+                law.equations,
+                channel,
+                &law.model,
+                rates,
+                &attitude,
+                controller_omega_r,
+            );
+            let (u, out) = law.laws[channel].lane_input(&e, &slope, [f, g, acceleration], &now.barriers[0]);
             commands[input_index(channel)] = u;
-            (errors[channel], outside[channel]) = (e, out);
+            (errors[channel], slopes[channel], outside[channel]) = (e, slope, out);
             sound = sound & u.abs().less_than(infinite) & !out;
         }
-        let slot = &mut self.slots[c];
+        law.hold_twisting(time, sampled, &errors.map(|e| e.sigma));
         let exact = slot.exact.is_some();
         if let Some(exact) = &mut slot.exact {
             exact.apply(sound, commands);
@@ -100,32 +114,40 @@ impl<S: Simd> Stepper<S> {
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
                 let [u1, u2, u3, u4] = each.get(lane);
                 let command = Inputs::new(u1, u2, u3, u4);
-                let frame = &mut run.frame.controllers[c];
-                let flown = run.vehicles[c].fly_inputs(
-                    &run.plant,
-                    frame,
-                    &run.frame.corridors,
-                    eta1.get(lane),
-                    outside.get(lane),
-                    &command,
-                );
+                let Run {
+                    plant, vehicles, frame, ..
+                } = run;
+                let sample = ControlSample {
+                    time: frame.time,
+                    references: &frame.references,
+                    corridors: &frame.corridors,
+                };
+                let vehicle = &mut frame.controllers[c];
+                let flown =
+                    vehicles[c].fly_inputs(plant, vehicle, &sample, eta1.get(lane), outside.get(lane), &command);
                 if let Err(fault) = flown {
-                    run.frame.controllers[c].state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
+                    vehicle.state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
                     run.stop(c, fault);
                 } else if self.frames {
-                    frame.level_command = Command::Inputs(command);
+                    vehicle.level_command = Command::Inputs(command);
                 }
             }
         }
         if self.frames {
-            self.record_signals(c, &errors, &sampling);
+            self.record_signals(c, &errors, &slopes, &sampling);
             self.report(c);
         }
     }
 
     /// Controller `c`'s signals at this sample into the frames of the lanes `sampling`, from its
-    /// law's errors there (a recording's).
-    fn record_signals(&mut self, c: usize, errors: &PerChannel<Errors<Lanes<S>>>, sampling: &[bool; MAX]) {
+    /// law's errors and slopes there (a recording's).
+    fn record_signals(
+        &mut self,
+        c: usize,
+        errors: &PerChannel<Errors<Lanes<S>>>,
+        slopes: &PerChannel<Slope<Lanes<S>>>,
+        sampling: &[bool; MAX],
+    ) {
         let Some(law) = &self.slots[c].law else { return };
         for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| sampling[*lane]) {
             let frame = &mut run.frame;
@@ -134,9 +156,10 @@ impl<S: Simd> Stepper<S> {
             }
             for channel in Channel::ALL {
                 let e = Errors::lane::<S>(&errors[channel], lane);
+                let slope = Slope::lane::<S>(&slopes[channel], lane);
+                let law = SlidingLaw::lane::<S>(&law.laws[channel], lane);
                 let barrier = &frame.corridors[channel].barrier;
-                let v = SlidingLaw::lane::<S>(&law.laws[channel], lane).lyapunov(&e, barrier);
-                frame.controllers[c].signals[channel] = [e.sigma, v, 0.0, 0.0];
+                frame.controllers[c].signals[channel] = signal_values(&law, &e, &slope, barrier);
             }
         }
     }
