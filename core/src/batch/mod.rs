@@ -11,7 +11,7 @@ use pulp::{Simd, WithSimd};
 use crate::control::{DisturbanceTerm, Equations, Law};
 use crate::lanes::MAX;
 use crate::scenario::Scenario;
-use crate::sim::step::{Run, Stepper, lane_law};
+use crate::sim::step::{BuiltIn, Run, Stepper};
 use crate::summary::{Summary, SummaryBuilder};
 use observe::Kept;
 
@@ -28,10 +28,10 @@ pub fn width() -> usize {
     }
 }
 
-/// Whether every controller of `scenario` flies a built-in law in lanes (a sliding law); any
-/// other is called per lane, inside the same stepper.
+/// Whether every controller of `scenario` flies a built-in law, in lanes; any other (a user's,
+/// Python's) is called per lane, inside the same stepper.
 pub fn laws_in_lanes(scenario: &Scenario) -> bool {
-    scenario.controllers.iter().all(|spec| lane_law(spec).is_some())
+    scenario.controllers.iter().all(|spec| BuiltIn::of(spec).is_some())
 }
 
 /// A controller's law in lanes, as runs that share lanes must have it alike: the law, its
@@ -42,7 +42,13 @@ type LaneLawKey = (Law, DisturbanceTerm, Equations, bool);
 /// controller the same built-in law in lanes (or none).
 fn key(scenario: &Scenario) -> (u64, u64, Vec<Option<LaneLawKey>>) {
     let laws = (scenario.controllers.iter())
-        .map(|spec| lane_law(spec).map(|s| (s.law, s.disturbance_term, s.equations, spec.safety_filter.is_some())))
+        .map(|spec| {
+            let filtered = spec.safety_filter.is_some();
+            BuiltIn::of(spec).map(|law| {
+                let (law, term, equations) = law.kind();
+                (law, term, equations, filtered)
+            })
+        })
         .collect();
     (scenario.dt.to_bits(), scenario.steps, laws)
 }

@@ -40,7 +40,7 @@ impl<S: Simd> Kept<S> {
         let guided = stepper.runs.iter().any(|run| run.trajectory.is_some());
         let figures = (stepper.slots.iter())
             .map(|slot| {
-                let in_lanes = slot.law.as_ref().is_some_and(|law| !law.filtered);
+                let in_lanes = slot.law.as_ref().is_some_and(|law| !law.law.filtered);
                 (in_lanes && !guided).then(|| Figures {
                     tally: Tally::new(zero),
                     channels: PerChannel::from_fn(|_| ChannelFigures::new(zero)),
@@ -114,7 +114,9 @@ impl<S: Simd> Kept<S> {
                 saturated,
             };
             kept.tally.observe(&moment, self.dt);
-            let Some(law) = &slot.law else { continue };
+            let Some(law) = slot.law.as_ref().map(|l| &l.law) else {
+                continue;
+            };
             for (channel, figures) in kept.channels.iter_mut() {
                 let [y, rate] = lanes::output(&slot.states, channel);
                 let now = &stepper.channels.now[channel];
@@ -129,7 +131,7 @@ impl<S: Simd> Kept<S> {
                     upper: now.upper,
                     band: self.bands[channel],
                 };
-                figures.observe_state(counted, &sample, self.dt, true);
+                figures.observe_state(counted, &sample, self.dt, law.slides());
                 let input = match &slot.exact {
                     Some(exact) => exact.command[input_index(channel)],
                     None => f64::gather(simd, |l| runs[l].frame.controllers[c].command.channel(channel)),

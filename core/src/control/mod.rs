@@ -217,6 +217,14 @@ impl Design {
         }
     }
 
+    /// The PID controller, if this is one.
+    pub fn pid(&self) -> Option<&PidController> {
+        match self {
+            Design::Pid(pid) => Some(pid),
+            Design::Sliding(_) | Design::Custom(_) => None,
+        }
+    }
+
     /// The sliding controller, if this is one.
     pub fn sliding(&self) -> Option<&SlidingController> {
         match self {

@@ -3,19 +3,34 @@
 
 use super::{Command, ControlFault, Controller, Decision, Observation, Signal};
 use crate::channel::{Channel, PerChannel};
+use crate::lanes::Real;
 use crate::plant::Inputs;
 
-/// One channel's PID gains.
+/// One channel's PID gains. `V`: one run's `f64`, or W runs' lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PidGains {
+pub struct PidGains<V = f64> {
     /// On η1, 1/s².
-    pub kp: f64,
+    pub kp: V,
     /// On ∫η1 dt, 1/s³.
-    pub ki: f64,
+    pub ki: V,
     /// On η2 = ẏ − ẏ_d, 1/s.
-    pub kd: f64,
+    pub kd: V,
     /// The anti-windup clamp: ∫η1 dt stays within ±i_limit, channel units·s (rad·s or m·s).
-    pub i_limit: f64,
+    pub i_limit: V,
+}
+
+crate::lanewise!(PidGains { kp, ki, kd, i_limit });
+
+impl<V: Real> PidGains<V> {
+    /// One channel's wanted acceleration ÿ (feed-forward ÿ_d minus the PID terms) and its
+    /// integrator's next value, from the integrator `integral`, the error η1, the measured rate
+    /// ẏ, the reference's `[ẏ_d, ÿ_d]` and the time since the last sample `dt` (s), in each lane.
+    #[inline(always)]
+    pub fn wanted(&self, integral: V, eta1: V, rate: V, [rate_d, acceleration_d]: [V; 2], dt: V) -> (V, V) {
+        let PidGains { kp, ki, kd, i_limit } = *self;
+        let i = (integral + eta1 * dt).clamp_to(-i_limit, i_limit);
+        (acceleration_d - kp * eta1 - ki * i - kd * rate + kd * rate_d, i)
+    }
 }
 
 impl PidGains {
@@ -76,12 +91,12 @@ impl PidController {
     /// The wanted acceleration ÿ of one channel, updating its integrator: feed-forward ÿ_d minus
     /// the PID terms.
     fn wanted(&mut self, channel: Channel, o: &Observation, dt: f64) -> f64 {
-        let PidGains { kp, ki, kd, i_limit } = self.gains[channel];
         let reference = &o.references[channel];
         let eta1 = o.state.output(channel) - reference.value;
-        let i = &mut self.integral[channel];
-        *i = (*i + eta1 * dt).clamp(-i_limit, i_limit);
-        reference.acceleration - kp * eta1 - ki * *i - kd * o.state.rate(channel) + kd * reference.rate
+        let rates = [reference.rate, reference.acceleration];
+        let (wanted, i) = self.gains[channel].wanted(self.integral[channel], eta1, o.state.rate(channel), rates, dt);
+        self.integral[channel] = i;
+        wanted
     }
 }
 

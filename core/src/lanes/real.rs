@@ -61,6 +61,13 @@ pub trait Real:
         Self::select(self.greater_than(zero), self.splat(1.0), negative)
     }
 
+    /// `self` clamped to [`low`, `high`] (NaN stays NaN), as `f64::clamp` does it.
+    #[inline(always)]
+    fn clamp_to(self, low: Self, high: Self) -> Self {
+        let above = Self::select(self.less_than(low), low, self);
+        Self::select(above.greater_than(high), high, above)
+    }
+
     /// `self` clamped to [−1, 1] (NaN stays NaN, as with `f64::clamp`).
     #[inline(always)]
     fn sat(self) -> Self {

@@ -5,11 +5,12 @@
 
 use super::guidance::Guidance;
 use super::rotors::Rotors;
+use super::step::BuiltIn;
 use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
     BarrierFault, Command, ControlFault, Controller, Corridor, Decision, InnerLoops, LoopState, Observation,
-    OutsideBarrier, SafetyFilter, SlidingController,
+    OutsideBarrier, SafetyFilter,
 };
 use crate::motors::Motors;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
@@ -60,7 +61,7 @@ pub(crate) struct ControllerRun {
     /// sensors are not perfect).
     pub seen: Option<(State, Attitude)>,
     /// The built-in law the stepper flies in lanes for this vehicle, if it is one.
-    pub lane_law: Option<SlidingController>,
+    pub lane_law: Option<BuiltIn>,
 }
 
 impl ControllerRun {
@@ -92,7 +93,7 @@ impl ControllerRun {
             attitude: Attitude::of(x0),
             history: DelayLine::new(longest_delay),
             seen: None,
-            lane_law: super::step::lane_law(spec).cloned(),
+            lane_law: BuiltIn::of(spec),
         }
     }
 

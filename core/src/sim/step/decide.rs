@@ -7,7 +7,7 @@ use pulp::Simd;
 
 use super::{Run, Stepper};
 use crate::channel::{Channel, PerChannel};
-use crate::control::{Command, Errors, SlidingLaw, Slope, model_terms, signal_values};
+use crate::control::{Command, Errors, Slope};
 use crate::lanes::{Each, Gather, Lanes, MAX, Real};
 use crate::plant::{Inputs, State, input_index, lanes};
 use crate::sim::controller_run::ControlSample;
@@ -47,7 +47,7 @@ impl<S: Simd> Stepper<S> {
         let sampled = bool::gather(simd, |lane| sampling[lane]);
         let slot = &mut self.slots[c];
         let Some(law) = &mut slot.law else { return };
-        law.integrate_twisting(time, sampled);
+        law.begin(time, sampled);
         let controller_omega_r = match &slot.exact {
             Some(exact) => exact.controller_omega_r,
             None => f64::gather(simd, |lane| runs[lane].vehicles[c].rotors.controller_omega_r),
@@ -73,31 +73,29 @@ impl<S: Simd> Stepper<S> {
         let infinite = zero.splat(f64::INFINITY);
         for channel in Channel::ALL {
             let now = &self.channels.now[channel];
-            let [mut value, mut rate, mut acceleration] = now.reference;
+            let mut reference = now.reference;
             if guided && matches!(channel, Channel::Roll | Channel::Pitch) {
                 // Under `[position]`, roll and pitch follow each vehicle's own tilt references.
-                [value, rate, acceleration] = <[f64; 3]>::gather(simd, |lane| {
+                reference = <[f64; 3]>::gather(simd, |lane| {
                     let r = runs[lane].frame.reference(c, channel);
                     [r.value, r.rate, r.acceleration]
                 });
             }
-            let slope = law.slope(channel, now);
-            let e = Errors::lanes(lanes::output(&x, channel), [value, rate], slope.lane_value());
-            let (f, g) = model_terms(
-                law.law(),
-                law.equations,
+            let output = lanes::output(&x, channel);
+            let input = law.input(
                 channel,
-                &law.model,
-                rates,
+                output,
+                [rates, reference],
                 &attitude,
                 controller_omega_r,
+                now,
+                sampled,
             );
-            let (u, out) = law.laws[channel].lane_input(&e, &slope, [f, g, acceleration], &now.barriers[0]);
-            commands[input_index(channel)] = u;
-            (errors[channel], slopes[channel], outside[channel]) = (e, slope, out);
-            sound = sound & u.abs().less_than(infinite) & !out;
+            commands[input_index(channel)] = input.u;
+            (errors[channel], slopes[channel], outside[channel]) = (input.errors, input.slope, input.outside);
+            sound = sound & input.u.abs().less_than(infinite) & !input.outside;
         }
-        law.hold_twisting(time, sampled, &errors.map(|e| e.sigma));
+        law.end(time, sampled, &errors);
         let exact = slot.exact.is_some();
         if let Some(exact) = &mut slot.exact {
             exact.apply(sound, commands);
@@ -157,9 +155,8 @@ impl<S: Simd> Stepper<S> {
             for channel in Channel::ALL {
                 let e = Errors::lane::<S>(&errors[channel], lane);
                 let slope = Slope::lane::<S>(&slopes[channel], lane);
-                let law = SlidingLaw::lane::<S>(&law.laws[channel], lane);
                 let barrier = &frame.corridors[channel].barrier;
-                frame.controllers[c].signals[channel] = signal_values(&law, &e, &slope, barrier);
+                frame.controllers[c].signals[channel] = law.law.signals(lane, channel, &e, &slope, barrier);
             }
         }
     }

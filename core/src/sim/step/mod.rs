@@ -12,6 +12,7 @@ mod decide;
 mod disturbances;
 mod exact;
 mod integrate;
+mod law;
 mod run;
 mod sense;
 mod vectors;
@@ -20,14 +21,12 @@ use pulp::Simd;
 
 pub(crate) use channels::{ChannelLanes, Channels};
 pub(crate) use exact::ExactRotors;
+pub(crate) use law::{BuiltIn, LaneController};
 pub(crate) use run::Run;
 pub(crate) use vectors::States;
 
-use crate::channel::{Channel, PerChannel};
-use crate::control::{Equations, Law, SlidingController, SlidingLaw, Slope};
-use crate::lanes::{Gather, Lanes, MAX, Mask, Real};
+use crate::lanes::{Gather, Lanes, MAX};
 use crate::plant::{Attitude, Coefficients, Inputs, State};
-use crate::scenario::ControllerSpec;
 use disturbances::Disturbances;
 use vectors::lanes_of;
 
@@ -62,84 +61,7 @@ pub(crate) struct Slot<S: Simd> {
     /// Its rotors in lanes, where every lane's vehicle is exact and its law in lanes.
     pub exact: Option<ExactRotors<S>>,
     /// Its built-in law in lanes, if every lane's controller is one.
-    pub law: Option<LaneLaw<S>>,
-}
-
-/// A built-in sliding law over the lanes: the coefficients of the vehicle it believes in, its
-/// law on each channel, and super-twisting's integral term.
-pub(crate) struct LaneLaw<S: Simd> {
-    pub model: Coefficients<Lanes<S>>,
-    /// Each channel's law, with super-twisting's w at the last sample.
-    pub laws: PerChannel<SlidingLaw<Lanes<S>>>,
-    pub equations: Equations,
-    /// Every lane's controller has a safety filter (which filters its command per lane).
-    pub filtered: bool,
-    /// Super-twisting's integral term's rate at each lane's last sample.
-    twisting: Option<Twisting<S>>,
-}
-
-/// Super-twisting's ẇ = −k2 sgn σ per channel at each lane's last sample, that sample's time
-/// (s), and the lanes that have had one.
-struct Twisting<S: Simd> {
-    rates: PerChannel<Lanes<S>>,
-    last: Lanes<S>,
-    started: Mask<S>,
-}
-
-impl<S: Simd> LaneLaw<S> {
-    /// The law on every channel.
-    pub fn law(&self) -> Law {
-        self.laws[Channel::Roll].law
-    }
-
-    /// The slope of `channel`'s surface where its barrier is `now`'s: c1, or smc-blf-rate's
-    /// c1 + k̄.
-    #[inline(always)]
-    pub fn slope(&self, channel: Channel, now: &ChannelLanes<S>) -> Slope<Lanes<S>> {
-        let gains = &self.laws[channel].gains;
-        if self.law() == Law::SmcBlfRate {
-            return Slope::following(gains.c1, gains.beta, &now.barriers);
-        }
-        let zero = gains.c1.splat(0.0);
-        Slope {
-            c1: gains.c1,
-            compensation: zero,
-            rate: zero,
-        }
-    }
-
-    /// Super-twisting's w at the sample `time` in the lanes `sampling`, from its ẇ at the last.
-    #[inline(always)]
-    pub fn integrate_twisting(&mut self, time: Lanes<S>, sampling: Mask<S>) {
-        let Some(twisting) = &self.twisting else {
-            return;
-        };
-        let moved = sampling & twisting.started;
-        for (channel, law) in self.laws.iter_mut() {
-            let w = law.twisting + twisting.rates[channel] * (time - twisting.last);
-            law.twisting = Lanes::select(moved, w, law.twisting);
-        }
-    }
-
-    /// Super-twisting's ẇ = −k2 sgn σ at the sample `time` in the lanes `sampling`, from each
-    /// channel's σ there.
-    #[inline(always)]
-    pub fn hold_twisting(&mut self, time: Lanes<S>, sampling: Mask<S>, sigma: &PerChannel<Lanes<S>>) {
-        let Some(twisting) = &mut self.twisting else {
-            return;
-        };
-        for (channel, rate) in twisting.rates.iter_mut() {
-            let now = -self.laws[channel].gains.k2 * sigma[channel].sgn();
-            *rate = Lanes::select(sampling, now, *rate);
-        }
-        twisting.last = Lanes::select(sampling, time, twisting.last);
-        twisting.started = twisting.started | sampling;
-    }
-}
-
-/// The built-in law a controller flies in lanes, if it is one the lanes have: a sliding law.
-pub(crate) fn lane_law(spec: &ControllerSpec) -> Option<&SlidingController> {
-    spec.design.sliding()
+    pub law: Option<LaneController<S>>,
 }
 
 impl<S: Simd> Stepper<S> {
@@ -152,31 +74,8 @@ impl<S: Simd> Stepper<S> {
         let plant = Coefficients::gather(simd, |lane| runs[lane].plant.coefficients);
         let slots: Vec<Slot<S>> = (0..controllers)
             .map(|c| {
-                let in_lanes = runs.iter().all(|run| run.vehicles[c].lane_law.is_some());
-                let law = in_lanes.then(|| {
-                    let first = runs[0].vehicles[c].lane_law.as_ref().expect("in lanes");
-                    let zero = Lanes::splat_in(simd, 0.0);
-                    LaneLaw {
-                        model: Coefficients::gather(simd, |lane| runs[lane].vehicles[c].model.coefficients()),
-                        laws: PerChannel::from_fn(|channel| {
-                            SlidingLaw::gather(simd, |lane| {
-                                let law = runs[lane].vehicles[c].lane_law.as_ref();
-                                law.map_or_else(
-                                    || unreachable!("every lane's law is in lanes"),
-                                    |l| l.sliding_law(channel),
-                                )
-                            })
-                        }),
-                        equations: first.equations,
-                        filtered: runs[0].vehicles[c].is_filtered(),
-                        twisting: (first.law == Law::SuperTwisting).then(|| Twisting {
-                            rates: PerChannel::from_fn(|_| zero),
-                            last: zero,
-                            started: Mask::splat_in(simd, false),
-                        }),
-                    }
-                });
-                let exact = law.as_ref().is_some_and(|law| !law.filtered) && !frames;
+                let law = LaneController::new(simd, &runs, c);
+                let exact = law.as_ref().is_some_and(|law| !law.law.filtered) && !frames;
                 let exact =
                     (exact && runs.iter().all(|run| run.vehicles[c].exact)).then(|| ExactRotors::new(simd, &runs));
                 let each: [State; MAX] =
@@ -195,7 +94,7 @@ impl<S: Simd> Stepper<S> {
         let refresh = frames
             || slots
                 .iter()
-                .any(|slot| slot.law.as_ref().is_none_or(|law| law.filtered))
+                .any(|slot| slot.law.as_ref().is_none_or(|law| law.law.filtered))
             || runs.iter().any(|run| run.trajectory.is_some());
         Self {
             simd,
