@@ -1,8 +1,8 @@
 //! What the summaries of a group's runs take of each frame. A controller flying a built-in law in
-//! lanes (and no safety filter or position loop) is summarised over the lanes: its tally and its channels'
+//! lanes (and no position loop) is summarised over the lanes: its tally and its channels'
 //! figures, as `SummaryBuilder::observe_controller` takes them for a run alone; only a fault
 //! (its record) and the first sample (the reaching bounds the controller declares) go to a
-//! run's own summary as they happen. Any other controller is summarised per lane, from its
+//! run's own summary as they happen, and its safety filter's counts at the end. Any other controller is summarised per lane, from its
 //! frame, by the summary's own code.
 
 use pulp::Simd;
@@ -40,8 +40,7 @@ impl<S: Simd> Kept<S> {
         let guided = stepper.runs.iter().any(|run| run.trajectory.is_some());
         let figures = (stepper.slots.iter())
             .map(|slot| {
-                let in_lanes = slot.law.as_ref().is_some_and(|law| !law.law.filtered);
-                (in_lanes && !guided).then(|| Figures {
+                (slot.law.is_some() && !guided).then(|| Figures {
                     tally: Tally::new(zero),
                     channels: PerChannel::from_fn(|_| ChannelFigures::new(zero)),
                 })
@@ -151,6 +150,7 @@ impl<S: Simd> Kept<S> {
                     if let Some(kept) = kept {
                         let tally = Tally::lane::<S>(&kept.tally, lane);
                         summary.keep(c, tally, PerChannel::lane::<S>(&kept.channels, lane));
+                        summary.keep_filter(c, run.vehicles[c].filter_totals());
                     }
                 }
                 summary.finish(false)

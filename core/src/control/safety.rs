@@ -135,6 +135,11 @@ impl SafetyFilter {
         }
     }
 
+    /// The filter's counts over the run so far.
+    pub fn totals(&self) -> FilterTotals {
+        self.totals
+    }
+
     /// The command to fly instead of `nominal`, and what the filter did.
     pub fn filter(&mut self, o: &Observation, nominal: Inputs) -> (Inputs, Filtering) {
         let bands = PerChannel::from_fn(|c| band(&o.references[c], &o.corridors[c], self.barrier));

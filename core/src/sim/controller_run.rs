@@ -57,9 +57,9 @@ pub(crate) struct ControllerRun {
     /// loops (the stepper computes it in lanes).
     attitude: Attitude,
     history: DelayLine,
-    /// The state and attitude the controller saw at its last sample, if not the true ones (its
-    /// sensors are not perfect).
-    pub seen: Option<(State, Attitude)>,
+    /// The state the controller saw at its last sample, if not the true one (its sensors are
+    /// not perfect).
+    pub seen: Option<State>,
     /// The built-in law the stepper flies in lanes for this vehicle, if it is one.
     pub lane_law: Option<BuiltIn>,
 }
@@ -132,7 +132,10 @@ impl ControllerRun {
         control: Option<&ControlSample>,
     ) -> Result<(), Fault> {
         if let Some(sample) = control {
-            let (state, attitude) = self.seen.unwrap_or((frame.state, self.attitude));
+            let (state, attitude) = match self.seen {
+                Some(seen) => (seen, Attitude::of(&seen)),
+                None => (frame.state, self.attitude),
+            };
             let (command, decision) = self.command(&state, &attitude, sample, frame)?;
             self.held = command;
             frame.level_command = decision.command;
@@ -158,12 +161,14 @@ impl ControllerRun {
     /// Fly `command`, computed in lanes at a sample from a built-in law with errors `eta1` (η1
     /// per channel; the channels `outside` their barrier), as [`Self::decide`] flies a
     /// controller's: the first channel outside stops it, then a command not finite; then its
-    /// safety filter, if it has one.
+    /// safety filter, if it has one, on what the controller saw (`seen`: its state's attitude).
+    #[expect(clippy::too_many_arguments, reason = "what a law computed in lanes gives a lane")]
     pub fn fly_inputs(
         &mut self,
         plant: &Plant,
         frame: &mut ControllerFrame,
         sample: &ControlSample,
+        seen: &Attitude,
         eta1: PerChannel<f64>,
         outside: PerChannel<bool>,
         command: &Inputs,
@@ -179,11 +184,11 @@ impl ControllerRun {
             None => *command,
             Some(filter) => {
                 let references = own_references(frame, sample);
-                let (state, attitude) = self.seen.unwrap_or((frame.state, self.attitude));
+                let state = self.seen.unwrap_or(frame.state);
                 let observation = Observation {
                     time: sample.time,
                     state: &state,
-                    attitude: &attitude,
+                    attitude: seen,
                     references: &references,
                     corridors: sample.corridors,
                     model: &self.model,
@@ -204,6 +209,14 @@ impl ControllerRun {
     /// Whether a safety filter stands between the controller and its rotors.
     pub fn is_filtered(&self) -> bool {
         self.filter.is_some()
+    }
+
+    /// What the safety filter did over the run, if it has filtered a command.
+    pub fn filter_totals(&self) -> Option<crate::control::FilterTotals> {
+        self.filter
+            .as_ref()
+            .map(SafetyFilter::totals)
+            .filter(|totals| totals.samples > 0)
     }
 
     /// Over a step of `dt` (s): the position loop's references move on under its held command.
@@ -334,7 +347,7 @@ fn see(
     sensors: Option<(&Sensors, &PerChannel<Reading>)>,
     history: &mut DelayLine,
     frame: &mut ControllerFrame,
-) -> Option<(State, Attitude)> {
+) -> Option<State> {
     let Some((model, offsets)) = sensors else {
         frame.measured = PerChannel::from_fn(|c| [x.output(c), x.rate(c)]);
         return None;
@@ -344,5 +357,5 @@ fn see(
     for (channel, [value, rate]) in frame.measured.iter() {
         seen.set_output(channel, *value, *rate);
     }
-    Some((seen, Attitude::of(&seen)))
+    Some(seen)
 }

@@ -21,6 +21,9 @@ pub(crate) struct Rotors {
     pub controller_omega_r: f64,
     /// The rotor speeds now, rad/s.
     pub actual: [f64; 4],
+    /// The lag's decay e^(−t/τ_m) over a step's start, middle and end, and the step (s) it is
+    /// for: the same every step, and an exponential costs more than the rest of the rotors.
+    decay: ([f64; 3], f64),
 }
 
 impl Rotors {
@@ -32,6 +35,7 @@ impl Rotors {
             commanded: [0.0; 4],
             controller_omega_r: 0.0,
             actual: [f64::NAN; 4],
+            decay: ([1.0; 3], f64::NAN),
         }
     }
 
@@ -128,11 +132,12 @@ impl Rotors {
     /// step limit).
     fn felt(&mut self, plant: &Vehicle, dt: f64, noise: &[f64; 4]) -> [(Inputs, f64); 3] {
         let (commanded, start, tau) = (self.commanded, self.actual, self.motors.time_constant);
-        let at = |elapsed: f64| -> [f64; 4] {
-            let decay = if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
-            std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay)
-        };
-        let speeds = [at(0.0), at(0.5 * dt), at(dt)];
+        if self.decay.1.to_bits() != dt.to_bits() {
+            let decay = |elapsed: f64| if tau > 0.0 { (-elapsed / tau).exp() } else { 0.0 };
+            self.decay = ([decay(0.0), decay(0.5 * dt), decay(dt)], dt);
+        }
+        let at = |decay: f64| -> [f64; 4] { std::array::from_fn(|k| commanded[k] + (start[k] - commanded[k]) * decay) };
+        let speeds = self.decay.0.map(at);
         self.actual = speeds[2];
         let noisy = self.motors.noise > 0.0;
         // The speed, with its noise, within the rotors' limits.

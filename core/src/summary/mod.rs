@@ -306,6 +306,11 @@ impl SummaryBuilder {
         self.figures[i] = figures;
     }
 
+    /// Controller `i`'s safety filter's counts over the run (kept with its figures in lanes).
+    pub fn keep_filter(&mut self, i: usize, totals: Option<FilterTotals>) {
+        self.filters[i] = totals;
+    }
+
     /// The summary of every frame observed; `interrupted` says the run was stopped before its
     /// end.
     pub fn finish(self, interrupted: bool) -> Summary {

@@ -9,7 +9,7 @@ use super::{Run, Stepper};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Command, Errors, Slope};
 use crate::lanes::{Each, Gather, Lanes, MAX, Real};
-use crate::plant::{Inputs, State, input_index, lanes};
+use crate::plant::{Attitude, Inputs, State, input_index, lanes};
 use crate::sim::controller_run::ControlSample;
 
 impl<S: Simd> Stepper<S> {
@@ -109,6 +109,7 @@ impl<S: Simd> Stepper<S> {
             let eta1 = errors.map(|e| e.eta1);
             let eta1 = Each::<PerChannel<f64>, S>::new(&eta1);
             let outside = Each::<PerChannel<bool>, S>::new(&outside);
+            let seen = Each::<Attitude, S>::new(&attitude);
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
                 let [u1, u2, u3, u4] = each.get(lane);
                 let command = Inputs::new(u1, u2, u3, u4);
@@ -121,8 +122,16 @@ impl<S: Simd> Stepper<S> {
                     corridors: &frame.corridors,
                 };
                 let vehicle = &mut frame.controllers[c];
-                let flown =
-                    vehicles[c].fly_inputs(plant, vehicle, &sample, eta1.get(lane), outside.get(lane), &command);
+                let seen = seen.get(lane);
+                let flown = vehicles[c].fly_inputs(
+                    plant,
+                    vehicle,
+                    &sample,
+                    &seen,
+                    eta1.get(lane),
+                    outside.get(lane),
+                    &command,
+                );
                 if let Err(fault) = flown {
                     vehicle.state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
                     run.stop(c, fault);

@@ -77,7 +77,7 @@ impl<S: Simd> Stepper<S> {
     }
 
     /// What controller `c` sees, in lanes: each lane's true state and attitude, or what its
-    /// sensors read at the last sample.
+    /// sensors read at the last sample and its attitude.
     #[inline(always)]
     pub fn seen(&self, c: usize) -> (States<S>, Attitude<Lanes<S>>) {
         let slot = &self.slots[c];
@@ -85,14 +85,21 @@ impl<S: Simd> Stepper<S> {
             return (slot.states, slot.attitude);
         }
         let truths = Each::<[f64; 12], S>::new(&slot.states);
-        let true_attitudes = Each::<Attitude, S>::new(&slot.attitude);
-        let seen = |lane: usize| {
-            let vehicle = &self.runs[lane].vehicles[c];
-            vehicle
-                .seen
-                .unwrap_or_else(|| (State::from_array(truths.get(lane)), true_attitudes.get(lane)))
+        let runs = &self.runs;
+        let states = <[f64; 12]>::gather(self.simd, |lane| {
+            (runs[lane].vehicles[c].seen).map_or_else(|| truths.get(lane), |seen| seen.to_array())
+        });
+        let sensed = bool::gather(self.simd, |lane| runs[lane].vehicles[c].seen.is_some());
+        let seen = Attitude::from_angles(lanes::angles(&states));
+        let truth = &slot.attitude;
+        let attitude = Attitude {
+            sin_phi: Lanes::select(sensed, seen.sin_phi, truth.sin_phi),
+            cos_phi: Lanes::select(sensed, seen.cos_phi, truth.cos_phi),
+            sin_theta: Lanes::select(sensed, seen.sin_theta, truth.sin_theta),
+            cos_theta: Lanes::select(sensed, seen.cos_theta, truth.cos_theta),
+            sin_psi: Lanes::select(sensed, seen.sin_psi, truth.sin_psi),
+            cos_psi: Lanes::select(sensed, seen.cos_psi, truth.cos_psi),
         };
-        let states = <[f64; 12]>::gather(self.simd, |lane| seen(lane).0.to_array());
-        (states, Attitude::gather(self.simd, |lane| seen(lane).1))
+        (states, attitude)
     }
 }
