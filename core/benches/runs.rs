@@ -1,5 +1,5 @@
-//! `cargo bench -p quadviz-core --bench runs`: 1000 paper runs stepped alone (as campaigns
-//! stepped them before lanes) and in SIMD lanes at each width this CPU has, on one thread and on
+//! `cargo bench -p quadviz-core --bench runs`: 1000 paper runs stepped alone (each a recording's
+//! run, every frame filled in) and in SIMD lanes at each width this CPU has, on one thread and on
 //! two, against the plain loop of the same math (benches/support/plain.rs: no framework, no
 //! frames, no summary), all measured in this run, interleaved: medians of 3 timings of 1000 runs
 //! of scenarios/paper.toml (2 controllers × 10 s at 1 kHz: 2 × 10⁷ controller-steps a timing).

@@ -4,12 +4,14 @@
 //!
 //! Data flows one way: a [`scenario::Scenario`] (validated TOML) sets up a
 //! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them; a
-//! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table.
+//! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table. A
+//! simulation is the one-lane case of the stepper (`sim::step`) that steps a campaign's runs W at a
+//! time ([`batch::simulate_all`]).
 //!
 //! The layers, each importing only those before it (a test holds the code to this line):
 //! `lanes` (arithmetic over SIMD lanes) → `channel` → `integrate`, `reference`, `motors` →
 //! `plant`, `disturbance`, `trajectory` → `sensors` → `control` → `constraint` → `scenario` →
-//! `sim` → `summary` → `batch` (runs stepped in lanes).
+//! `sim` → `summary` → `batch` (a campaign's runs, summarised in lanes).
 
 //! # Glossary
 //!
@@ -38,6 +40,13 @@
 //!   as they are, for the programs that read them.
 //! - **metrics**: the `--summary` JSON's name for the run's [`summary::Summary`] (a stable key).
 //! - **run**: one simulation of a scenario (every controller, lockstep); a campaign has many.
+//! - **lane**: one run's place in the stepper, which steps W runs at once in SIMD lanes (W = 1 for
+//!   a run alone; 4 or 8 for a campaign's) with the same numbers in every lane
+//!   ([`lanes::Lanes`]).
+//! - **sample**: a control sample, a step at which the controllers compute a command (every
+//!   `control_every` steps).
+//! - **frame**: everything that happened at one step of a run ([`sim::Frame`]); a **block** is
+//!   frames handed over together ([`sim::FrameStream`]).
 
 pub mod batch;
 pub mod channel;

@@ -28,7 +28,11 @@ fn root() -> PathBuf {
 /// comments are read, not its code's strings, which name files a test makes).
 fn readers() -> Vec<PathBuf> {
     let root = root();
-    let mut found = vec![root.join("README.md")];
+    let mut found = vec![
+        root.join("README.md"),
+        root.join("ARCHITECTURE.md"),
+        root.join("CHANGELOG.md"),
+    ];
     let mut dirs: Vec<PathBuf> = ["docs", "src", "core", "python", "tests", "benches", "examples"]
         .iter()
         .map(|d| root.join(d))
