@@ -27,6 +27,9 @@ pub struct RunOptions {
     /// Told at once of what the person running it should know during the run (a viewer falling
     /// behind); the report has the totals.
     pub notify: Arc<dyn Fn(&str) + Send + Sync>,
+    /// Whether the complete recording's reader has gone (the pipe it is written to was closed):
+    /// its last flush then fails at once, where Rerun's writer would wait for it forever.
+    pub reader_gone: Arc<dyn Fn() -> bool + Send + Sync>,
 }
 
 impl std::fmt::Debug for RunOptions {
@@ -47,6 +50,7 @@ impl RunOptions {
             flush_rows: crate::record::DEFAULT_FLUSH_ROWS,
             viewer_timeout: Duration::from_secs(5),
             notify: Arc::new(|_| {}),
+            reader_gone: Arc::new(|| false),
         }
     }
 }
@@ -195,8 +199,7 @@ pub fn run_observed(
     let values_logged = match complete {
         Some(recorder) => {
             let (rec, values) = recorder.finish()?;
-            rec.flush_blocking().map_err(|e| RunError::Write(e.to_string()))?;
-            drop(rec);
+            flush_whole(rec, &*options.reader_gone)?;
             values
         }
         None => 0,
@@ -217,4 +220,28 @@ pub fn run_observed(
         live: live_report,
     };
     Ok((report, live))
+}
+
+/// How often the last flush of a complete recording asks whether its reader has gone.
+const READER_CHECK_PERIOD: Duration = Duration::from_millis(100);
+
+/// Flush `rec` to its sink, then drop it (which writes the footer), failing as soon as
+/// `reader_gone` says the pipe it is written to was closed. Rerun's writer stops at a closed pipe,
+/// and a flush queued behind it, and the stream's drop, would wait for it forever: such a stream
+/// is left to the end of the process.
+fn flush_whole(rec: RecordingStream, reader_gone: &dyn Fn() -> bool) -> Result<(), RunError> {
+    loop {
+        match rec.flush_with_timeout(READER_CHECK_PERIOD) {
+            Ok(()) => {
+                drop(rec);
+                return Ok(());
+            }
+            Err(rerun::sink::SinkFlushError::Timeout) if !reader_gone() => {}
+            Err(rerun::sink::SinkFlushError::Timeout) => {
+                std::mem::forget(rec);
+                return Err(RunError::Write("the recording's reader closed its pipe".into()));
+            }
+            Err(e) => return Err(RunError::Write(e.to_string())),
+        }
+    }
 }

@@ -182,6 +182,9 @@ fn record(
     options.stop = stop;
     options.viewer_timeout = VIEWER_TIMEOUT;
     options.notify = Arc::new(|text| eprintln!("quadviz: {text}"));
+    if matches!(plan.sinks.complete, Some(Complete::Stdout)) {
+        options.reader_gone = Arc::new(stdout_reader_gone);
+    }
     let (report, live) =
         session::run_observed(scenario, Recordings { complete, live }, &options, observe).map_err(|e| {
             match (&e, &plan.sinks.complete) {
@@ -278,6 +281,18 @@ fn open_complete(
 }
 
 /// Whether standard output is a pipe (whose reader may go away).
+/// Whether standard output is a pipe whose reader closed it (poll says so, as an error on it).
+fn stdout_reader_gone() -> bool {
+    let mut fd = libc::pollfd {
+        fd: libc::STDOUT_FILENO,
+        events: libc::POLLOUT,
+        revents: 0,
+    };
+    // SAFETY: one valid pollfd, no wait.
+    let ready = unsafe { libc::poll(&raw mut fd, 1, 0) };
+    ready == 1 && fd.revents & libc::POLLERR != 0
+}
+
 fn stdout_is_pipe() -> bool {
     use std::os::unix::fs::FileTypeExt as _;
     std::fs::metadata("/dev/stdout").is_ok_and(|m| m.file_type().is_fifo())

@@ -5,12 +5,11 @@
 
 use super::guidance::Guidance;
 use super::rotors::Rotors;
-use super::step::BuiltIn;
 use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
-    BarrierFault, Command, ControlFault, Controller, Corridor, Decision, InnerLoops, LoopState, Observation,
-    OutsideBarrier, SafetyFilter,
+    BarrierFault, Command, ControlFault, Controller, Corridor, Decision, DisturbanceTerm, Equations, InnerLoops, Law,
+    LoopState, Observation, OutsideBarrier, PidController, SafetyFilter, SlidingController,
 };
 use crate::motors::Motors;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
@@ -308,6 +307,32 @@ impl ControllerRun {
     fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut ControllerFrame) {
         self.rotors
             .apply(&self.model, &plant.vehicle, self.exact, inputs, frame);
+    }
+}
+
+/// A controller the lanes fly: one of the built-in laws.
+#[derive(Debug, Clone)]
+pub(crate) enum BuiltIn {
+    Sliding(SlidingController),
+    Pid(PidController),
+}
+
+impl BuiltIn {
+    /// `spec`'s controller, if it is a built-in law.
+    pub fn of(spec: &ControllerSpec) -> Option<Self> {
+        match (spec.design.sliding(), spec.design.pid()) {
+            (Some(sliding), _) => Some(Self::Sliding(sliding.clone())),
+            (None, Some(pid)) => Some(Self::Pid(pid.clone())),
+            (None, None) => None,
+        }
+    }
+
+    /// What runs that share lanes must have alike: the law, its disturbance term and equations.
+    pub fn kind(&self) -> (Law, DisturbanceTerm, Equations) {
+        match self {
+            Self::Sliding(s) => (s.law, s.disturbance_term, s.equations),
+            Self::Pid(_) => (Law::Pid, DisturbanceTerm::default(), Equations::default()),
+        }
     }
 }
 

@@ -7,39 +7,10 @@ use pulp::Simd;
 
 use super::{ChannelLanes, Run};
 use crate::channel::{Channel, PerChannel};
-use crate::control::{
-    DisturbanceTerm, Equations, Errors, Law, PidController, PidGains, SignalValues, SlidingController, SlidingLaw,
-    Slope, model_terms, signal_values,
-};
+use crate::control::{Equations, Errors, Law, PidGains, SignalValues, SlidingLaw, Slope, model_terms, signal_values};
 use crate::lanes::{Gather, Lanes, Mask, Real};
 use crate::plant::{Attitude, Coefficients};
-use crate::scenario::ControllerSpec;
-
-/// A controller the lanes fly: one of the built-in laws.
-#[derive(Debug, Clone)]
-pub(crate) enum BuiltIn {
-    Sliding(SlidingController),
-    Pid(PidController),
-}
-
-impl BuiltIn {
-    /// `spec`'s controller, if it is a built-in law.
-    pub fn of(spec: &ControllerSpec) -> Option<Self> {
-        match (spec.design.sliding(), spec.design.pid()) {
-            (Some(sliding), _) => Some(Self::Sliding(sliding.clone())),
-            (None, Some(pid)) => Some(Self::Pid(pid.clone())),
-            (None, None) => None,
-        }
-    }
-
-    /// What runs that share lanes must have alike: the law, its disturbance term and equations.
-    pub fn kind(&self) -> (Law, DisturbanceTerm, Equations) {
-        match self {
-            Self::Sliding(s) => (s.law, s.disturbance_term, s.equations),
-            Self::Pid(_) => (Law::Pid, DisturbanceTerm::default(), Equations::default()),
-        }
-    }
-}
+use crate::sim::controller_run::BuiltIn;
 
 /// A built-in law over the lanes, with the coefficients of the vehicle it believes in.
 pub(crate) struct LaneLaw<S: Simd> {

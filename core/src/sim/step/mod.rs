@@ -19,9 +19,10 @@ mod vectors;
 
 use pulp::Simd;
 
+pub(crate) use crate::sim::controller_run::BuiltIn;
 pub(crate) use channels::{ChannelLanes, Channels};
 pub(crate) use exact::ExactRotors;
-pub(crate) use law::{BuiltIn, LaneController};
+pub(crate) use law::LaneController;
 pub(crate) use run::Run;
 pub(crate) use vectors::States;
 
