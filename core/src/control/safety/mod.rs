@@ -11,13 +11,12 @@
 //! The rotors couple the channels: Ω² = M⁻¹ u must stay within [Ω_min², Ω_max²], which is why
 //! the QP is over all four inputs at once.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+mod qp;
 
 use super::{Corridor, Observation};
 use crate::channel::{Channel, PerChannel};
 use crate::motors::Motors;
-use crate::plant::Inputs;
+use crate::plant::{Inputs, Vehicle};
 use crate::reference::ReferenceSample;
 
 /// A high-order CBF filter's parameters: `safety_filter = { kind = "cbf", … }` on a controller.
@@ -121,6 +120,7 @@ pub struct SafetyFilter {
     /// Ω_min² and Ω_max², rad²/s² (none: no upper limit).
     rotor_range: (f64, Option<f64>),
     totals: FilterTotals,
+    qp: qp::Qp,
 }
 
 impl SafetyFilter {
@@ -132,6 +132,7 @@ impl SafetyFilter {
             barrier,
             rotor_range: (motors.min_speed.powi(2), motors.max_speed.map(|w| w * w)),
             totals: FilterTotals::default(),
+            qp: qp::Qp::default(),
         }
     }
 
@@ -141,7 +142,7 @@ impl SafetyFilter {
         let problem = Problem::new(&self.cbf, self.rotor_range, o, &bands, &nominal);
         let (command, infeasible) = match &problem {
             Some(p) if p.admits(&p.nominal) => (nominal, false),
-            Some(p) => match p.solve() {
+            Some(p) => match self.qp.solve(p) {
                 Some((accelerations, violation)) => (p.inputs(&accelerations), violation > INFEASIBLE_SLACK),
                 None => (nominal, true),
             },
@@ -185,6 +186,21 @@ struct Problem {
     rotor_range: (f64, Option<f64>),
 }
 
+/// Column c of M⁻¹ of `model`, scaled by 1/g_c (`input_gains`): the rotors' Ω² per unit of
+/// channel acceleration, as rows Ω_k² = Σ_c rotors[k][c] a_c.
+fn rotor_rows(model: &Vehicle, input_gains: &[f64; 4]) -> [[f64; 4]; 4] {
+    let mut rotors = [[0.0; 4]; 4];
+    for (j, c) in Channel::ALL.into_iter().enumerate() {
+        let mut unit = Inputs::zeros();
+        unit.set_channel(c, 1.0 / input_gains[j]);
+        let column = model.rotor_speeds_squared(&unit);
+        for (row, value) in rotors.iter_mut().zip(column) {
+            row[j] = value;
+        }
+    }
+    rotors
+}
+
 impl Problem {
     /// None if a channel's input gain vanishes (or is not finite).
     fn new(
@@ -210,22 +226,12 @@ impl Problem {
             upper[k] = hi.acceleration - f - l + (a1 + a2) * h_hi_rate + a1 * a2 * h_hi;
             lower[k] = lo.acceleration - f + l - (a1 + a2) * h_lo_rate - a1 * a2 * h_lo;
         }
-        // Column c of M⁻¹, scaled by 1/g_c: the rotors' Ω² per unit of channel acceleration.
-        let mut rotors = [[0.0; 4]; 4];
-        for (j, c) in Channel::ALL.into_iter().enumerate() {
-            let mut unit = Inputs::zeros();
-            unit.set_channel(c, 1.0 / input_gains[j]);
-            let column = o.model.rotor_speeds_squared(&unit);
-            for (row, value) in rotors.iter_mut().zip(column) {
-                row[j] = value;
-            }
-        }
         Some(Self {
             input_gains,
             nominal: std::array::from_fn(|j| input_gains[j] * nominal.channel(Channel::ALL[j])),
             upper,
             lower,
-            rotors,
+            rotors: rotor_rows(o.model, &input_gains),
             rotor_range,
         })
     }
@@ -243,76 +249,6 @@ impl Problem {
                 .squared(a)
                 .iter()
                 .all(|&s| s >= min && max.is_none_or(|max| s <= max))
-    }
-
-    /// Solve min ½‖a − a_nom‖² + SLACK_COST Σ s subject to a − s_hi ≤ upper, −a − s_lo ≤ −lower,
-    /// s ≥ 0, and the rotors' limits (hard: they are physics). Returns a and the largest slack,
-    /// or None if the solver fails.
-    fn solve(&self) -> Option<([f64; 4], f64)> {
-        const N: usize = 12; // a (4), then s_hi (4), s_lo (4)
-        let mut p = vec![vec![0.0; N]; N];
-        for (j, row) in p.iter_mut().enumerate() {
-            // A small quadratic cost on the slacks keeps the problem strictly convex.
-            row[j] = if j < 4 { 1.0 } else { 1e-6 };
-        }
-        let mut q = vec![SLACK_COST; N];
-        q[..4].copy_from_slice(&self.nominal.map(|v| -v));
-        let mut a = Vec::new();
-        let mut b = Vec::new();
-        for j in 0..4 {
-            let mut row = [0.0; N];
-            (row[j], row[4 + j]) = (1.0, -1.0);
-            a.push(row);
-            b.push(self.upper[j]);
-            let mut row = [0.0; N];
-            (row[j], row[8 + j]) = (-1.0, -1.0);
-            a.push(row);
-            b.push(-self.lower[j]);
-        }
-        for s in 4..N {
-            let mut row = [0.0; N];
-            row[s] = -1.0;
-            a.push(row);
-            b.push(0.0);
-        }
-        let (min, max) = self.rotor_range;
-        for coefficients in self.rotors {
-            // Ω² is thousands of rad²/s² per unit of acceleration: each row is scaled to unit
-            // norm, so that the solver sees every condition alike.
-            let scale = coefficients.iter().map(|v| v * v).sum::<f64>().sqrt();
-            let mut row = [0.0; N];
-            row[..4].copy_from_slice(&coefficients.map(|v| -v / scale));
-            a.push(row);
-            b.push(-min / scale);
-            if let Some(max) = max {
-                row[..4].copy_from_slice(&coefficients.map(|v| v / scale));
-                a.push(row);
-                b.push(max / scale);
-            }
-        }
-        let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
-        let rows = a.len();
-        let mut solver = DefaultSolver::new(
-            &CscMatrix::from(&p).to_triu(),
-            &q,
-            &CscMatrix::from(&a),
-            &b,
-            &[NonnegativeConeT(rows)],
-            settings,
-        )
-        .ok()?;
-        solver.solve();
-        let x = &solver.solution.x;
-        let solved = matches!(
-            solver.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        );
-        if !solved || !x.iter().all(|v| v.is_finite()) {
-            return None;
-        }
-        let accelerations = std::array::from_fn(|j| x[j]);
-        let violation = x[4..].iter().fold(0.0_f64, |worst, s| worst.max(*s));
-        Some((accelerations, violation))
     }
 
     /// The inputs that give accelerations `a`.
