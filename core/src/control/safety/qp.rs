@@ -1,10 +1,20 @@
-//! The filter's QP in Clarabel's form, built straight into compressed columns: its sparsity is
-//! the same at every sample, only the numbers change.
+//! The filter's QP, solved by one Clarabel solver kept for the filter's life: the QP has the same
+//! shape at every sample, so the solver's set-up (the KKT matrix, its ordering and symbolic
+//! factorisation, every buffer) is made once and only the numbers change.
+//!
+//! Clarabel's own data updates keep the equilibration (Ruiz scaling) computed for the first
+//! problem, so an updated solver would answer each sample differently from a fresh one, and
+//! depending on the samples before. Each sample's data is instead scaled afresh, as a new solver
+//! scales it, and swapped in: every answer is bit for bit a fresh solver's.
 
 use std::fmt;
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use clarabel::solver::traits::ProblemData;
+use clarabel::solver::{
+    DefaultEquilibrationData, DefaultProblemData, DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver,
+    NonnegativeConeT, SolverStatus,
+};
 
 use super::{Problem, SLACK_COST};
 
@@ -13,12 +23,28 @@ const N: usize = 12;
 /// The barrier conditions (2 a channel) and the slacks' s ≥ 0; the rotors' rows follow.
 const ROTOR_ROWS_START: usize = 16;
 
-/// The QP's data, built in place each sample.
-#[derive(Clone)]
+/// The QP's data, built in place each sample, and the solver kept for it.
 pub(super) struct Qp {
     q: Vec<f64>,
     a: CscMatrix<f64>,
     b: Vec<f64>,
+    kept: Option<Kept>,
+}
+
+/// A solver made for one sparsity pattern of A (the rotors' structural zeros and whether Ω has a
+/// maximum fix it, so in practice one per filter).
+struct Kept {
+    solver: DefaultSolver,
+    settings: DefaultSettings<f64>,
+    /// P, the same for every problem.
+    p: CscMatrix<f64>,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+    /// Clarabel kept the problem's shape (presolve dropped no row with an infinite bound), so
+    /// that another problem of that shape can be swapped in.
+    reusable: bool,
+    /// Scaled values of P or A on their way into the solver.
+    values: Vec<f64>,
 }
 
 impl Default for Qp {
@@ -27,13 +53,22 @@ impl Default for Qp {
             q: Vec::new(),
             a: CscMatrix::zeros((0, N)),
             b: Vec::new(),
+            kept: None,
         }
+    }
+}
+
+/// A clone makes its own solver when it first needs one (Clarabel's is not `Clone`); the answers
+/// do not depend on it.
+impl Clone for Qp {
+    fn clone(&self) -> Self {
+        Self::default()
     }
 }
 
 impl fmt::Debug for Qp {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("Qp").field("rows", &self.b.len()).finish()
+        f.debug_struct("Qp").field("solver", &self.kept.is_some()).finish()
     }
 }
 
@@ -50,9 +85,10 @@ impl Qp {
     /// or None if the solver fails.
     pub(super) fn solve(&mut self, problem: &Problem) -> Option<([f64; 4], f64)> {
         self.assemble(problem);
-        let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
-        let cones = [NonnegativeConeT(self.b.len())];
-        let mut solver = DefaultSolver::new(&objective_matrix(), &self.q, &self.a, &self.b, &cones, settings).ok()?;
+        if !self.reload() {
+            self.kept = Some(Kept::new(&self.q, &self.a, &self.b)?);
+        }
+        let solver = &mut self.kept.as_mut()?.solver;
         solver.solve();
         let x = &solver.solution.x;
         let solved = matches!(
@@ -65,6 +101,16 @@ impl Qp {
         let accelerations = std::array::from_fn(|j| x[j]);
         let violation = x[4..].iter().fold(0.0_f64, |worst, s| worst.max(*s));
         Some((accelerations, violation))
+    }
+
+    /// Load the assembled problem into the kept solver; false if there is none for its shape.
+    fn reload(&mut self) -> bool {
+        match &mut self.kept {
+            Some(kept) if kept.reusable && kept.colptr == self.a.colptr && kept.rowval == self.a.rowval => {
+                kept.load(&self.q, &self.a, &self.b)
+            }
+            _ => false,
+        }
     }
 
     /// q, A and b of `problem`, in Clarabel's form: A in compressed columns without its zeros,
@@ -122,5 +168,157 @@ fn entry(a: &mut CscMatrix<f64>, row: usize, value: f64) {
     if value != 0.0 {
         a.rowval.push(row);
         a.nzval.push(value);
+    }
+}
+
+impl Kept {
+    /// A new solver for (q, A, b), set up by Clarabel from scratch.
+    fn new(q: &[f64], a: &CscMatrix<f64>, b: &[f64]) -> Option<Self> {
+        let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
+        let cones = [NonnegativeConeT(b.len())];
+        let p = objective_matrix();
+        let solver = DefaultSolver::new(&p, q, a, b, &cones, settings.clone()).ok()?;
+        Some(Self {
+            p,
+            reusable: solver.is_data_update_allowed() && solver.data.m == b.len(),
+            solver,
+            settings,
+            colptr: a.colptr.clone(),
+            rowval: a.rowval.clone(),
+            values: Vec::new(),
+        })
+    }
+
+    /// Swap in the problem (q, A, b), of the solver's shape, scaled as a fresh solver would scale
+    /// it. False if Clarabel would change its shape (presolve drops rows with infinite bounds):
+    /// a new solver is then needed.
+    fn load(&mut self, q: &[f64], a: &CscMatrix<f64>, b: &[f64]) -> bool {
+        let cones = [NonnegativeConeT(b.len())];
+        let mut data = DefaultProblemData::new(&self.p, q, a, b, &cones, &self.settings);
+        if data.m != b.len() {
+            return false;
+        }
+        data.equilibrate(&self.solver.cones, &self.settings);
+        let solver = &mut self.solver;
+        solver.data = data;
+        // update_P and update_A copy values into the KKT system scaled by the solver's
+        // equilibration: with the identity there for the moment they go in as they are.
+        let scaling = std::mem::replace(
+            &mut solver.data.equilibration,
+            DefaultEquilibrationData::new(N, b.len()),
+        );
+        self.values.clone_from(&solver.data.P.nzval);
+        let loaded = solver.update_P(&self.values).is_ok() && {
+            self.values.clone_from(&solver.data.A.nzval);
+            solver.update_A(&self.values).is_ok()
+        };
+        solver.data.equilibration = scaling;
+        loaded
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::channel::Channel;
+    use crate::plant::{Attitude, State, Vehicle};
+
+    /// A problem for the default vehicle in level flight, Ω ≤ `max_speed` (rad/s).
+    fn problem(nominal: [f64; 4], upper: [f64; 4], lower: [f64; 4], max_speed: Option<f64>) -> Problem {
+        let model = Vehicle::default();
+        let attitude = Attitude::of(&State::zeros());
+        let input_gains = Channel::ALL.map(|c| model.coefficients().input_gain(c, &attitude));
+        Problem {
+            input_gains,
+            nominal,
+            upper,
+            lower,
+            rotors: super::super::rotor_rows(&model, &input_gains),
+            rotor_range: (0.0, max_speed.map(|w| w * w)),
+        }
+    }
+
+    fn bits(answer: Option<([f64; 4], f64)>) -> ([u64; 4], u64) {
+        let (a, violation) = answer.expect("solved");
+        (a.map(f64::to_bits), violation.to_bits())
+    }
+
+    #[test]
+    fn a_kept_solver_answers_every_problem_of_a_sequence_as_a_fresh_one_bit_for_bit() {
+        // Accelerations: roll, pitch, yaw, altitude (z down: hover is about −9.8).
+        let pushing = problem(
+            [3.0, -2.0, 0.5, -9.0],
+            [1.0, 10.0, 10.0, 0.0],
+            [-10.0, -1.0, -10.0, -20.0],
+            Some(400.0),
+        );
+        // Other magnitudes (so another equilibration), and no roll acceleration meets both of its
+        // conditions: the slacks are used.
+        let conflicting = problem(
+            [40.0, -35.0, 1.5, -25.0],
+            [-5.0, 50.0, 2.0, -1.0],
+            [5.0, -50.0, -2.0, -30.0],
+            Some(400.0),
+        );
+        let unlimited = problem(
+            [3.0, -2.0, 0.5, -9.0],
+            [1.0, 10.0, 10.0, 0.0],
+            [-10.0, -1.0, -10.0, -20.0],
+            None,
+        );
+        // Clarabel's presolve drops the row of an infinite bound: another shape.
+        let open = problem(
+            [3.0, -2.0, 0.5, -9.0],
+            [1.0, 10.0, f64::INFINITY, 0.0],
+            [-10.0, -1.0, -10.0, -20.0],
+            Some(400.0),
+        );
+        let sequence = [
+            &pushing,
+            &conflicting,
+            &pushing,
+            &open,
+            &pushing,
+            &unlimited,
+            &conflicting,
+            &conflicting,
+        ];
+        let is_open = |p: &Problem| p.upper.iter().any(|v| v.is_infinite());
+        let mut kept = Qp::default();
+        for (k, p) in sequence.into_iter().enumerate() {
+            let fresh = bits(Qp::default().solve(p));
+            let same_shape =
+                k > 0 && p.rotor_range == sequence[k - 1].rotor_range && !is_open(p) && !is_open(sequence[k - 1]);
+            kept.assemble(p);
+            assert_eq!(
+                kept.reload(),
+                same_shape,
+                "problem {k} reuses the solver iff its shape is the last one's"
+            );
+            assert_eq!(bits(kept.solve(p)), fresh, "problem {k}");
+        }
+        let (_, violation) = kept.solve(&conflicting).unwrap();
+        assert!(violation > 1.0, "the conflicting problem uses its slacks: {violation}");
+    }
+
+    #[test]
+    fn a_filter_stays_send_clone_and_debug_with_its_solver() {
+        fn campaign_worker_ready<T: Send + Clone + fmt::Debug>() {}
+        campaign_worker_ready::<super::super::SafetyFilter>();
+    }
+
+    #[test]
+    fn a_clone_solves_as_the_original() {
+        let p = problem(
+            [3.0, -2.0, 0.5, -9.0],
+            [1.0, 10.0, 10.0, 0.0],
+            [-10.0, -1.0, -10.0, -20.0],
+            Some(400.0),
+        );
+        let mut original = Qp::default();
+        let first = bits(original.solve(&p));
+        let mut clone = original.clone();
+        assert!(clone.kept.is_none(), "a clone makes its own solver");
+        assert_eq!((bits(clone.solve(&p)), bits(original.solve(&p))), (first, first));
     }
 }
