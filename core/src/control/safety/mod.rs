@@ -120,6 +120,7 @@ pub struct SafetyFilter {
     /// Ω_min² and Ω_max², rad²/s² (none: no upper limit).
     rotor_range: (f64, Option<f64>),
     totals: FilterTotals,
+    /// The QP's buffers and the solver kept for them, made at the first sample that solves.
     qp: qp::Qp,
 }
 
