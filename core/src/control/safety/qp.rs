@@ -174,7 +174,13 @@ fn entry(a: &mut CscMatrix<f64>, row: usize, value: f64) {
 impl Kept {
     /// A new solver for (q, A, b), set up by Clarabel from scratch.
     fn new(q: &[f64], a: &CscMatrix<f64>, b: &[f64]) -> Option<Self> {
-        let settings = DefaultSettingsBuilder::default().verbose(false).iterative_refinement_enable(false).build().ok()?;
+        // Without iterative refinement: as accurate against a tightly solved reference, and a
+        // third of a solve's time saved (core/benches/filter.rs).
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .iterative_refinement_enable(false)
+            .build()
+            .ok()?;
         let cones = [NonnegativeConeT(b.len())];
         let p = objective_matrix();
         let solver = DefaultSolver::new(&p, q, a, b, &cones, settings.clone()).ok()?;
