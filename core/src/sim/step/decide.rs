@@ -5,12 +5,11 @@
 
 use pulp::Simd;
 
-use super::{Run, Stepper};
+use super::Stepper;
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Command, Errors, Slope};
 use crate::lanes::{Each, Gather, Lanes, MAX, Real};
 use crate::plant::{Attitude, Inputs, State, input_index, lanes};
-use crate::sim::controller_run::ControlSample;
 
 impl<S: Simd> Stepper<S> {
     /// Every running vehicle's command at the current step; one whose command fails stops here.
@@ -113,30 +112,17 @@ impl<S: Simd> Stepper<S> {
             for (lane, run) in self.runs.iter_mut().enumerate().filter(|(lane, _)| alone[*lane]) {
                 let [u1, u2, u3, u4] = each.get(lane);
                 let command = Inputs::new(u1, u2, u3, u4);
-                let Run {
-                    plant, vehicles, frame, ..
-                } = run;
-                let sample = ControlSample {
-                    time: frame.time,
-                    references: &frame.references,
-                    corridors: &frame.corridors,
-                };
-                let vehicle = &mut frame.controllers[c];
                 let seen = seen.get(lane);
-                let flown = vehicles[c].fly_inputs(
-                    plant,
-                    vehicle,
-                    &sample,
-                    &seen,
-                    eta1.get(lane),
-                    outside.get(lane),
-                    &command,
-                );
+                let (eta1, outside) = (eta1.get(lane), outside.get(lane));
+                let flown = run.fly(c, |vehicle, plant, frame, sample| {
+                    vehicle.fly_inputs(plant, frame, sample, &seen, eta1, outside, &command)
+                });
+                let frame = &mut run.frame.controllers[c];
                 if let Err(fault) = flown {
-                    vehicle.state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
+                    frame.state = State::from_array(<[f64; 12]>::lane::<S>(&slot.states, lane));
                     run.stop(c, fault);
                 } else if self.frames {
-                    vehicle.level_command = Command::Inputs(command);
+                    frame.level_command = Command::Inputs(command);
                 }
             }
         }

@@ -8,7 +8,7 @@ use crate::motors::MotorNoise;
 use crate::scenario::{ChannelReference, Scenario};
 use crate::sensors::{Reading, Sensors};
 use crate::sim::controller_run::{ControlSample, ControllerRun, Plant};
-use crate::sim::{Fault, Frame};
+use crate::sim::{ControllerFrame, Fault, Frame};
 use crate::trajectory::Trajectory;
 
 pub(crate) struct Run {
@@ -88,19 +88,30 @@ impl Run {
     /// Controller `c`'s command at the current step by its own code (a controller that is not a
     /// built-in law in lanes): it stops on a fault.
     pub fn decide_alone(&mut self, c: usize) {
-        let sample = self.is_control_sample();
+        let sampled = self.is_control_sample();
+        let flown = self.fly(c, |vehicle, plant, frame, sample| {
+            vehicle.decide(plant, frame, sampled.then_some(sample))
+        });
+        if let Err(fault) = flown {
+            self.stop(c, fault);
+        }
+    }
+
+    /// `f` of vehicle `c`, the plant, the vehicle's frame, and what a control sample gives it now.
+    pub fn fly<R>(
+        &mut self,
+        c: usize,
+        f: impl FnOnce(&mut ControllerRun, &Plant, &mut ControllerFrame, &ControlSample) -> R,
+    ) -> R {
         let Run {
             plant, vehicles, frame, ..
         } = self;
-        let control = ControlSample {
+        let sample = ControlSample {
             time: frame.time,
             references: &frame.references,
             corridors: &frame.corridors,
         };
-        let result = vehicles[c].decide(plant, &mut frame.controllers[c], sample.then_some(&control));
-        if let Err(fault) = result {
-            self.stop(c, fault);
-        }
+        f(&mut vehicles[c], plant, &mut frame.controllers[c], &sample)
     }
 }
 
