@@ -1,6 +1,6 @@
-//! The regression net: every shipped scenario's summary, compared exactly with the one committed
-//! under `tests/golden/`. The numbers are bit-identical run to run, so any change to the physics,
-//! the laws or the metrics shows here, however small.
+//! The regression net: every shipped scenario's summary, and a hash of every one of its frames,
+//! compared exactly with the ones committed under `tests/golden/`. The numbers are bit-identical
+//! run to run, so any change to the physics, the laws or the metrics shows here, however small.
 //!
 //! After an intended change, regenerate with `QUADVIZ_BLESS=1 cargo test --release golden` and
 //! review the diff of `tests/golden/` like code.
@@ -55,4 +55,36 @@ fn every_shipped_scenario_matches_its_golden_summary_exactly() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every frame's Debug text (each number to its last digit), folded into a 64-bit FNV-1a hash:
+/// what a recording and the Python series read, beyond the summary.
+struct FrameHash(u64);
+
+impl std::fmt::Write for FrameHash {
+    fn write_str(&mut self, text: &str) -> std::fmt::Result {
+        for byte in text.bytes() {
+            self.0 = (self.0 ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3);
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn every_shipped_scenarios_frames_match_their_golden_hash_exactly() {
+    use std::fmt::Write as _;
+    let mut lines = String::new();
+    for path in &shipped_scenarios() {
+        let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        let (mut hash, mut frames) = (FrameHash(0xcbf2_9ce4_8422_2325), 0);
+        quadviz_core::sim::Simulation::new(&scenario).run_to_end(|frame| {
+            write!(hash, "{frame:?}").unwrap();
+            frames += 1;
+        });
+        let stem = path.file_stem().unwrap().to_string_lossy();
+        writeln!(lines, "{stem} {frames} {:016x}", hash.0).unwrap();
+    }
+    if let Err(e) = compare("frames.txt", &lines) {
+        panic!("{e}");
+    }
 }
