@@ -5,8 +5,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use crate::channel::{Channel, PerChannel};
-use crate::integrate::StagePoint;
-use crate::lanes::{Real, sin1};
+use crate::lanes::Real;
 
 /// The disturbance on one channel, in the channel's acceleration units (rad/s² or m/s²):
 /// δ(t) = constant + amplitude · sin(omega t + phase) + gust(t) + noise_k, every part optional.
@@ -42,17 +41,6 @@ pub struct Gust {
 }
 
 impl Disturbance {
-    /// The deterministic part of δ at time `t` (s): everything but the noise.
-    pub fn deterministic(&self, t: f64) -> f64 {
-        let sine = self.argument(t).map_or(0.0, sin1);
-        self.parts().lane_compose(t, sine)
-    }
-
-    /// ω t + φ: the argument of the sinusoid at `t`, rad; none without a sinusoid (amplitude 0).
-    pub fn argument(&self, t: f64) -> Option<f64> {
-        (self.amplitude != 0.0).then(|| self.parts().lane_argument(t))
-    }
-
     /// Its deterministic parts as numbers ([`DisturbanceParts`]).
     pub fn parts(&self) -> DisturbanceParts {
         let (gust_start, gust_end, gust_magnitude) = self.gust.map_or((f64::INFINITY, f64::INFINITY, 0.0), |g| {
@@ -129,15 +117,14 @@ crate::lanewise!(DisturbanceParts {
     gust_magnitude
 });
 
-/// δ for all four channels: the deterministic parts are evaluated at the RK4 stage points, the
-/// noise is drawn once per step and held. Every controller in a run sees the same values.
+/// δ's noise for all four channels, drawn once per step and held over it, from each channel's own
+/// stream; the deterministic parts are the stepper's, in lanes (`sim/step/disturbances.rs`).
+/// Every controller in a run sees the same values.
 #[derive(Debug, Clone)]
 pub struct DisturbanceSource {
     channels: PerChannel<Disturbance>,
     generators: PerChannel<ChaCha8Rng>,
     held_noise: PerChannel<f64>,
-    /// The deterministic parts at the current time: the next step's start, already evaluated.
-    deterministic: PerChannel<f64>,
 }
 
 impl DisturbanceSource {
@@ -150,37 +137,13 @@ impl DisturbanceSource {
             stream += 1;
             rng
         });
-        let deterministic = channels.map(|c| c.deterministic(0.0));
         let mut source = Self {
             channels,
             generators,
             held_noise: PerChannel::default(),
-            deterministic,
         };
         source.draw_noise();
         source
-    }
-
-    /// δ per channel now.
-    pub fn now(&self) -> PerChannel<f64> {
-        PerChannel::from_fn(|c| self.deterministic[c] + self.held_noise[c])
-    }
-
-    /// δ at the three stage points of the RK4 step from `t` (the current time) over `dt`,
-    /// evaluated once and shared by every controller's plant. Then moves to `t + dt` and draws
-    /// the noise held over the next step.
-    pub fn step(&mut self, t: f64, dt: f64) -> StepDisturbance {
-        let at = |point: StagePoint| PerChannel::from_fn(|c| self.channels[c].deterministic(point.time(t, dt)));
-        let (middle, end) = (at(StagePoint::Middle), at(StagePoint::End));
-        let noise = self.take_noise();
-        let held = |values: PerChannel<f64>| PerChannel::from_fn(|c| values[c] + noise[c]);
-        let step = StepDisturbance {
-            start: held(self.deterministic),
-            middle: held(middle),
-            end: held(end),
-        };
-        self.deterministic = end;
-        step
     }
 
     /// The noise held over the current step, per channel.
@@ -193,8 +156,7 @@ impl DisturbanceSource {
         &self.channels
     }
 
-    /// The noise held over the current step, per channel; then the next step's is drawn (as
-    /// [`Self::step`] does; runs in lanes compose the rest over the lanes).
+    /// The noise held over the current step, per channel; then the next step's is drawn.
     pub fn take_noise(&mut self) -> PerChannel<f64> {
         let held = self.held_noise;
         self.draw_noise();
@@ -213,76 +175,24 @@ impl DisturbanceSource {
     }
 }
 
-/// δ at the stage points of one RK4 step (see [`DisturbanceSource::step`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepDisturbance {
-    start: PerChannel<f64>,
-    middle: PerChannel<f64>,
-    end: PerChannel<f64>,
-}
-
-impl StepDisturbance {
-    /// δ per channel at a stage point of the step.
-    pub fn at(&self, point: StagePoint) -> &PerChannel<f64> {
-        match point {
-            StagePoint::Start => &self.start,
-            StagePoint::Middle => &self.middle,
-            StagePoint::End => &self.end,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn sine() -> Disturbance {
-        Disturbance {
-            amplitude: 1.0,
-            omega: 3.0,
-            phase: 0.2,
-            ..Default::default()
-        }
-    }
-
     #[test]
-    fn each_stage_point_sees_the_signal_at_its_own_time() {
-        let mut source = DisturbanceSource::new(PerChannel::from_fn(|_| sine()), 7);
-        let (t, dt) = (0.0, 0.1);
-        let step = source.step(t, dt);
-        for (point, time) in [
-            (StagePoint::Start, 0.0),
-            (StagePoint::Middle, 0.05),
-            (StagePoint::End, 0.1),
-        ] {
-            for (_, value) in step.at(point).iter() {
-                assert_eq!(*value, sine().deterministic(time), "{point:?}");
-            }
-        }
-        // The next step starts where this one ended.
-        let next = source.step(t + dt, dt);
-        assert_eq!(next.at(StagePoint::Start), step.at(StagePoint::End));
-        assert_eq!(source.now(), *next.at(StagePoint::End));
-    }
-
-    #[test]
-    fn noise_is_held_over_a_step_and_drawn_anew_for_the_next() {
+    fn noise_is_drawn_anew_for_each_step_from_each_channels_stream() {
         let noisy = Disturbance {
             noise: 0.5,
             ..Default::default()
         };
         let mut source = DisturbanceSource::new(PerChannel::from_fn(|_| noisy), 3);
-        let first = source.step(0.0, 1e-3);
-        for point in [StagePoint::Middle, StagePoint::End] {
-            assert_eq!(first.at(point), first.at(StagePoint::Start), "held over the step");
-        }
-        let second = source.step(1e-3, 1e-3);
-        assert_ne!(second.at(StagePoint::Start), first.at(StagePoint::Start), "a new draw");
-        let roll = first.at(StagePoint::Start)[Channel::Roll];
+        let first = source.take_noise();
+        let second = source.take_noise();
+        assert_ne!(second, first, "a new draw");
+        let roll = first[Channel::Roll];
         assert!(roll.abs() <= 0.5 && roll != 0.0);
         // Each channel draws from its own stream.
-        let start = first.at(StagePoint::Start);
-        assert_ne!(start[Channel::Roll], start[Channel::Pitch]);
+        assert_ne!(first[Channel::Roll], first[Channel::Pitch]);
     }
 
     #[test]
@@ -293,9 +203,7 @@ mod tests {
         });
         let draws = |seed| {
             let mut source = DisturbanceSource::new(noisy, seed);
-            (0..100)
-                .map(|k| source.step(k as f64, 1.0).at(StagePoint::Start)[Channel::Yaw])
-                .collect::<Vec<_>>()
+            (0..100).map(|_| source.take_noise()[Channel::Yaw]).collect::<Vec<_>>()
         };
         assert_eq!(draws(11), draws(11));
         assert_ne!(draws(11), draws(12));

@@ -162,12 +162,6 @@ impl<S: Simd> Lanes<S> {
     pub fn value(self) -> S::f64s {
         self.value
     }
-
-    /// The instructions these lanes are computed with.
-    #[inline(always)]
-    pub fn simd(self) -> S {
-        self.simd
-    }
 }
 
 impl<S: Simd> Mask<S> {

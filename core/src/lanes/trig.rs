@@ -86,9 +86,3 @@ pub fn sin_cos<V: Real>(x: V) -> (V, V) {
 pub fn sin_cos1(x: f64) -> (f64, f64) {
     sin_cos(x)
 }
-
-/// sin x for one value (its cosine comes free, and is dropped).
-#[inline]
-pub fn sin1(x: f64) -> f64 {
-    sin_cos1(x).0
-}

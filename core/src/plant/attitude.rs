@@ -20,11 +20,6 @@ impl Attitude {
     pub fn of(x: &State) -> Self {
         Self::from_angles(x.angles())
     }
-
-    /// cos φ cos θ: how much of the thrust acts along the vertical.
-    pub fn tilt_cos(&self) -> f64 {
-        self.cos_phi * self.cos_theta
-    }
 }
 
 impl<V: Real> Attitude<V> {
