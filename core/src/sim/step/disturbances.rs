@@ -1,6 +1,6 @@
-//! The disturbances of the stepper's runs over the lanes: δ's deterministic parts at each RK4 stage
-//! point in lanes, as `DisturbanceSource::step` composes them for a run alone, plus each run's
-//! own noise, drawn per run from its own streams.
+//! The disturbances of the stepper's runs over the lanes: δ's deterministic parts (constant,
+//! sinusoid, gust) at each RK4 stage point in lanes, plus each run's own noise, drawn per run from
+//! its own streams and held over the step.
 
 use pulp::Simd;
 
