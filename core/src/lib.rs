@@ -9,7 +9,7 @@
 //! time ([`batch::simulate_all`]).
 //!
 //! The layers, each importing only those before it (a test holds the code to this line):
-//! `lanes` (arithmetic over SIMD lanes) → `channel` → `integrate`, `reference`, `motors` →
+//! `lanes` (arithmetic over SIMD lanes), `numbers` (numbers in messages) → `channel` → `integrate`, `reference`, `motors` →
 //! `plant`, `disturbance`, `trajectory` → `sensors` → `control` → `constraint` → `scenario` →
 //! `sim` → `summary` → `batch` (a campaign's runs, summarised in lanes).
 
@@ -56,6 +56,7 @@ pub mod disturbance;
 pub mod integrate;
 pub mod lanes;
 pub mod motors;
+pub mod numbers;
 pub mod plant;
 pub mod reference;
 pub mod scenario;

@@ -34,6 +34,7 @@ from . import summary
 from ._core import (
     DEFAULT_GRPC_PORT,
     DEFAULT_WEB_PORT,
+    LAWS,
     LEVELS,
     CampaignResult,
     ControllerError,
@@ -48,6 +49,7 @@ from ._core import run as _run
 from .summary import CampaignSummary, RunSummary
 
 __all__ = [
+    "LAWS",
     "LEVELS",
     "CampaignResult",
     "CampaignSummary",

@@ -10,6 +10,8 @@ import numpy.typing as npt
 import pyarrow as pa
 
 LEVELS: list[str]
+#: Every law a scenario's controller may name (``law = "…"``), from the registry (docs/laws.md).
+LAWS: list[str]
 __version__: str
 DEFAULT_WEB_PORT: int
 DEFAULT_GRPC_PORT: int

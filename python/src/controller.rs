@@ -7,64 +7,10 @@ use numpy::{AllowTypeChange, PyArrayLike1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use quadviz_core::channel::PerChannel;
-use quadviz_core::control::{Command, ControlFault, Controller, Decision, Observation as CoreObservation};
+use quadviz_core::control::{Command, ControlFault, Controller, Decision, Level, Observation as CoreObservation};
 
 use crate::observation::Observation;
-use quadviz_core::plant::Inputs;
 use quadviz_core::scenario::Scenario;
-
-/// The command levels a Python controller may choose, by the names its `level` gives.
-pub const LEVELS: [&str; 4] = ["wrench", "rotor_speeds", "thrust_rates", "thrust_attitude"];
-
-/// What a controller's 4 numbers are, by its level (docs/controllers.md#command-levels).
-#[derive(Clone, Copy)]
-pub enum Level {
-    /// U1 (N), U2, U3, U4 (N·m).
-    Wrench,
-    /// Ω1..Ω4, rad/s.
-    RotorSpeeds,
-    /// U1 (N) and φ̇_d, θ̇_d, ψ̇_d (rad/s), flown by the rate loop.
-    ThrustRates,
-    /// U1 (N) and φ_d, θ_d, ψ_d (rad), flown by the attitude loop.
-    ThrustAttitude,
-}
-
-impl Level {
-    pub fn named(name: &str) -> Option<Self> {
-        let levels = [
-            Level::Wrench,
-            Level::RotorSpeeds,
-            Level::ThrustRates,
-            Level::ThrustAttitude,
-        ];
-        LEVELS.iter().position(|l| *l == name).map(|k| levels[k])
-    }
-
-    /// What the 4 numbers are, for messages.
-    pub fn meaning(self) -> &'static str {
-        match self {
-            Level::Wrench => "U1 N, U2, U3, U4 N·m",
-            Level::RotorSpeeds => "Ω1..Ω4 rad/s",
-            Level::ThrustRates => "U1 N, then φ̇_d, θ̇_d, ψ̇_d rad/s",
-            Level::ThrustAttitude => "U1 N, then φ_d, θ_d, ψ_d rad",
-        }
-    }
-
-    pub fn command(self, [a, b, c, d]: [f64; 4]) -> Command {
-        match self {
-            Level::Wrench => Command::Inputs(Inputs::new(a, b, c, d)),
-            Level::RotorSpeeds => Command::RotorSpeeds([a, b, c, d]),
-            Level::ThrustRates => Command::ThrustRates {
-                thrust: a,
-                rates: [b, c, d],
-            },
-            Level::ThrustAttitude => Command::ThrustAttitude {
-                thrust: a,
-                attitude: [b, c, d],
-            },
-        }
-    }
-}
 
 /// The first exception a Python controller raised in a run.
 pub struct Raised {
@@ -90,14 +36,14 @@ pub fn add(scenario: &mut Scenario, object: &Bound<'_, PyAny>, failure: &RaisedS
     let Some(level) = Level::named(&level) else {
         return Err(PyValueError::new_err(format!(
             "controller {name:?}: level {level:?} is not supported; valid levels: {}",
-            LEVELS.map(|l| format!("{l:?}")).join(", ")
+            Level::NAMES.map(|l| format!("{l:?}")).join(", ")
         )));
     };
     let callable = object.getattr("command").map(|c| c.is_callable()).unwrap_or(false);
     if !callable {
         return Err(PyTypeError::new_err(format!(
             "controller {name:?}: needs a method `command(self, obs)` returning 4 numbers ({})",
-            level.meaning()
+            level.spec().numbers
         )));
     }
     let shared = Arc::new(object.clone().unbind());
@@ -131,14 +77,14 @@ impl PythonController {
             return Err(PyTypeError::new_err(format!(
                 "controller {:?}: command() must return 4 numbers ({}), not {kind}",
                 self.name,
-                self.level.meaning()
+                self.level.spec().numbers
             )));
         }
         let wrench: PyArrayLike1<'_, f64, AllowTypeChange> = answer.extract().map_err(|e: PyErr| {
             let message = format!(
                 "controller {:?}: command() must return 4 numbers ({}): {e}",
                 self.name,
-                self.level.meaning()
+                self.level.spec().numbers
             );
             let error = PyTypeError::new_err(message);
             error.set_cause(py, Some(e));
@@ -150,10 +96,12 @@ impl PythonController {
                 "controller {:?}: command() returned {} numbers, not 4 ({})",
                 self.name,
                 values.len(),
-                self.level.meaning()
+                self.level.spec().numbers
             )));
         }
-        Ok(self.level.command([values[0], values[1], values[2], values[3]]))
+        Ok((self.level.spec().command)([
+            values[0], values[1], values[2], values[3],
+        ]))
     }
 }
 

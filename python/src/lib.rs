@@ -274,7 +274,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(campaign::campaign, m)?)?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("ControllerError", py.get_type::<ControllerError>())?;
-    m.add("LEVELS", controller::LEVELS.to_vec())?;
+    m.add("LEVELS", quadviz_core::control::Level::NAMES.to_vec())?;
+    m.add("LAWS", quadviz_core::control::Law::NAMES.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_WEB_PORT", cli::DEFAULT_WEB_PORT)?;
     m.add("DEFAULT_GRPC_PORT", cli::DEFAULT_GRPC_PORT)?;

@@ -145,3 +145,17 @@ def test_arguments_at_fault_are_named_without_a_command_line(short):
 def test_the_version_is_the_crates():
     cargo = tomllib.loads((ROOT / "python" / "Cargo.toml").read_text())["package"]["version"]
     assert quadviz.__version__ == cargo == importlib.metadata.version("quadviz")
+
+
+def test_the_laws_and_levels_are_the_registrys():
+    import typing
+
+    assert typing.get_args(quadviz.Level) == tuple(quadviz.LEVELS)
+    assert quadviz.LEVELS == ["wrench", "rotor_speeds", "thrust_rates", "thrust_attitude"]
+    assert "smc-blf-rate" in quadviz.LAWS and "pid" in quadviz.LAWS and len(quadviz.LAWS) == 6
+    tree = tomllib.loads((ROOT / "scenarios" / "paper.toml").read_text())
+    tree["duration"] = 0.01
+    for law in quadviz.LAWS:
+        tree["controllers"][0]["law"] = law
+        summary = quadviz.run(quadviz.Scenario.from_dict(tree)).summary
+        assert summary.controllers["SMC"].law == law

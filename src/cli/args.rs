@@ -13,21 +13,9 @@ use rerun::external::re_uri::ProxyUri;
 #[command(
     name = "quadviz",
     version,
-    about = "Fly quadrotors under six control laws, a CBF safety filter or your own controller, side by side, \
+    about = "Fly quadrotors under sliding-mode and PID control laws, a CBF safety filter or your own controller, side by side, \
 and record them to Rerun",
-    long_about = "Simulate quadrotors side by side at 1 kHz, each on its own copy of the 12-state plant: \
-under six control laws (smc, smc-blf, smc-blf-rate, smc-sat, super-twisting, pid), any of them behind a \
-CBF safety filter, or a controller of your own through the library; on fixed or moving output \
-constraints, or flying a trajectory. Poses, constraint bands, the controllers' signals (σ, V, …), \
-inputs and rotor speeds stream to Rerun, live or to a file; `quadviz campaign` runs Monte Carlo \
-campaigns of a scenario into Parquet.\n\n\
-Examples:\n  quadviz scenarios/paper.toml --save paper.rrd   # headless: record to a file\n  \
-quadviz scenarios/paper.toml                     # live, in a spawned Rerun viewer\n  \
-quadviz scenarios/paper.toml --serve             # live, in a browser (on this or another machine)\n  \
-quadviz scenarios/paper.toml --spawn --save paper.rrd   # watch live, and keep every step\n  \
-quadviz check scenarios/paper.toml               # validate only\n\n\
-Exit codes: 0 success, 1 run failure, 2 invalid scenario or arguments, 130/143 stopped by SIGINT/SIGTERM \
-(the recording of what ran is kept and valid).",
+    long_about = long_about(),
     args_conflicts_with_subcommands = true,
     subcommand_negates_reqs = true
 )]
@@ -288,6 +276,27 @@ fn parse_memory_limit(text: &str) -> Result<String, String> {
 
 fn parse_viewer_url(text: &str) -> Result<ProxyUri, String> {
     ProxyUri::from_str(text).map_err(|e| format!("{e} (expected rerun+http://HOST:PORT/proxy)"))
+}
+
+/// The long help, naming the laws of the registry (docs/laws.md).
+fn long_about() -> String {
+    format!(
+        "Simulate quadrotors side by side at 1 kHz, each on its own copy of the 12-state plant: \
+under {} control laws ({}), any of them behind a \
+CBF safety filter, or a controller of your own through the library; on fixed or moving output \
+constraints, or flying a trajectory. Poses, constraint bands, the controllers' signals (σ, V, …), \
+inputs and rotor speeds stream to Rerun, live or to a file; `quadviz campaign` runs Monte Carlo \
+campaigns of a scenario into Parquet.\n\n\
+Examples:\n  quadviz scenarios/paper.toml --save paper.rrd   # headless: record to a file\n  \
+quadviz scenarios/paper.toml                     # live, in a spawned Rerun viewer\n  \
+quadviz scenarios/paper.toml --serve             # live, in a browser (on this or another machine)\n  \
+quadviz scenarios/paper.toml --spawn --save paper.rrd   # watch live, and keep every step\n  \
+quadviz check scenarios/paper.toml               # validate only\n\n\
+Exit codes: 0 success, 1 run failure, 2 invalid scenario or arguments, 130/143 stopped by SIGINT/SIGTERM \
+(the recording of what ran is kept and valid).",
+        crate::control::Law::ALL.len(),
+        crate::control::Law::NAMES.join(", ")
+    )
 }
 
 #[cfg(test)]

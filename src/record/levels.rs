@@ -9,7 +9,7 @@ use super::RecordResult;
 use super::columns::ScalarColumn;
 use super::layout;
 use crate::channel::Channel;
-use crate::control::Command;
+use crate::control::{Command, Level};
 use crate::scenario::Scenario;
 use crate::sim::{ControllerFrame, Frame};
 
@@ -76,9 +76,7 @@ impl LevelCommands {
 
 /// The rates or angles a command asks of roll, pitch and yaw, if it is at one of those levels.
 fn wanted(command: &Command) -> Option<[f64; 3]> {
-    match command {
-        Command::ThrustRates { rates, .. } => Some(*rates),
-        Command::ThrustAttitude { attitude, .. } => Some(*attitude),
-        _ => None,
-    }
+    let spec = Level::of(command).spec();
+    let [_, a, b, c] = (spec.numbers_of)(command)?;
+    spec.tracked.then_some([a, b, c])
 }

@@ -3,7 +3,7 @@
 //! returned as an error, and the others go on. The law of one run ([`SlidingLaw::input`],
 //! [`Errors::new`]) is this code at `V = f64`, so that its numbers are a lane's.
 
-use super::{Barrier, DisturbanceTerm, Errors, Gains, Law, SlidingLaw, Slope};
+use super::{Barrier, Errors, Gains, SlidingLaw, Slope};
 use crate::lanes::Real;
 
 impl<V: Real> Errors<V> {
@@ -41,37 +41,7 @@ impl<V: Real> SlidingLaw<V> {
     /// outside the barrier (the barrier laws only; their v there is meaningless).
     #[inline(always)]
     pub fn lane_robust_term(&self, e: &Errors<V>, barrier: &Barrier<V>) -> (V, V::Mask) {
-        let Gains {
-            kappa,
-            l_delta,
-            phi,
-            k1,
-            ..
-        } = self.gains;
-        let s = e.sigma.sgn();
-        let zero = s.splat(0.0);
-        // No lane outside: a mask false in every lane (0 < 0).
-        let none = zero.less_than(zero);
-        match self.law {
-            Law::Smc => (kappa * s, none),
-            Law::SmcSat => (kappa * (e.sigma / phi).sat(), none),
-            Law::SuperTwisting => (k1 * e.sigma.abs().sqrt() * s - self.twisting, none),
-            Law::Pid => (zero, none),
-            Law::SmcBlf | Law::SmcBlfRate => {
-                let k = barrier.lane_for_error(e.eta1);
-                let room = k * k - e.eta1 * e.eta1;
-                let outside = room.less_or_equal(zero);
-                let disturbance = match self.disturbance_term {
-                    DisturbanceTerm::Linear => l_delta * e.sigma,
-                    DisturbanceTerm::Sign => l_delta * s,
-                };
-                let eta1 = if self.signed_barrier_term { e.eta1 } else { e.eta1.abs() };
-                let barrier_term = e.eta1 * e.sigma / room;
-                let reaching = kappa * (e.sigma * 2.0).abs().sqrt();
-                let error_term = kappa * eta1 / room.sqrt();
-                (disturbance + (barrier_term + reaching + error_term) * s, outside)
-            }
-        }
+        self.law.robust_term(self, e, barrier)
     }
 
     /// u = (−λ η2 − f + ÿ_d − v − λ̇ η1) / g in each lane ([`SlidingLaw::input`]) for

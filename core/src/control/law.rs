@@ -2,62 +2,9 @@
 
 use serde::Deserialize;
 
-use super::Corridor;
+use super::{Corridor, Law};
 use crate::lanes::Real;
 use crate::reference::ReferenceSample;
-
-/// Which sliding law a controller uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Law {
-    /// Conventional finite-time SMC, eq. 24: v = κ sgn σ.
-    Smc,
-    /// SMC with a barrier Lyapunov function, eq. 31.
-    SmcBlf,
-    /// SMC-BLF on the rate-compensated surface σ = η2 + (c1 + k̄(t)) η1, which holds a barrier
-    /// closing at any rate (docs/time-varying-constraints.md §6).
-    SmcBlfRate,
-    /// Boundary-layer SMC: v = κ sat(σ/φ), continuous, ultimately |σ| ≤ φ L_δ/κ.
-    SmcSat,
-    /// The super-twisting algorithm: v = k1 |σ|^½ sgn σ − w, ẇ = −k2 sgn σ (w is state).
-    SuperTwisting,
-    /// A PID on each channel's error, through the model's f and g (not a sliding law).
-    Pid,
-}
-
-impl Law {
-    pub fn name(self) -> &'static str {
-        match self {
-            Law::Smc => "smc",
-            Law::SmcBlf => "smc-blf",
-            Law::SmcBlfRate => "smc-blf-rate",
-            Law::SmcSat => "smc-sat",
-            Law::SuperTwisting => "super-twisting",
-            Law::Pid => "pid",
-        }
-    }
-
-    /// Every law a scenario file can name, in the order its errors list them.
-    pub const ALL: [Law; 6] = [
-        Law::Smc,
-        Law::SmcBlf,
-        Law::SmcBlfRate,
-        Law::SmcSat,
-        Law::SuperTwisting,
-        Law::Pid,
-    ];
-
-    /// Whether this is one of the sliding laws [`SlidingLaw`] implements (all but `pid`).
-    pub fn is_sliding(self) -> bool {
-        self != Law::Pid
-    }
-
-    /// Whether the law keeps the error inside a barrier (smc-blf and smc-blf-rate): they share
-    /// eq. 31's robust term, V and eq. 46's bound, and need |η1(0)| inside the barrier.
-    pub fn has_barrier(self) -> bool {
-        matches!(self, Law::SmcBlf | Law::SmcBlfRate)
-    }
-}
 
 /// How the SMC-BLF law dominates the disturbance (docs/model.md, item 7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -117,12 +64,6 @@ impl Gains {
             l_rate: Self::DEFAULT_L_RATE,
             beta: Self::DEFAULT_BETA,
         }
-    }
-
-    /// The least k1 the super-twisting condition allows for k2 and L (k2 > L):
-    /// √(4 L (k2 + L)/(k2 − L)) (Levant 1998, the sufficient condition for |δ̇| ≤ L).
-    pub fn least_k1(&self) -> f64 {
-        (4.0 * self.l_rate * (self.k2 + self.l_rate) / (self.k2 - self.l_rate)).sqrt()
     }
 }
 
@@ -290,11 +231,8 @@ impl SlidingLaw {
         }
     }
 
-    /// The robust term v: κ sgn σ for SMC; κ sat(σ/φ) for smc-sat; k1 |σ|^½ sgn σ − w for
-    /// super-twisting (σ̇ = −k1 |σ|^½ sgn σ + w + δ); for SMC-BLF and smc-blf-rate (each on its own
-    /// surface), with k the barrier on η1's side,
-    /// L_δ σ (or L_δ sgn σ) + (η1 σ/(k² − η1²) + κ √|2σ| + κ |η1|/√(k² − η1²)) sgn σ. `pid` has
-    /// none (it is not a sliding law): 0.
+    /// The robust term v, as the law's file writes it (`control/laws/`): κ sgn σ for SMC, eq. 31's
+    /// for SMC-BLF, and so on.
     pub fn robust_term(&self, e: &Errors, barrier: &Barrier) -> Result<f64, OutsideBarrier> {
         let (v, outside) = self.lane_robust_term(e, barrier);
         inside(v, outside, e, barrier)
@@ -304,7 +242,7 @@ impl SlidingLaw {
     pub fn surface(&self) -> Surface {
         Surface {
             c1: self.gains.c1,
-            beta: (self.law == Law::SmcBlfRate).then_some(self.gains.beta),
+            beta: self.law.follows_barrier().then_some(self.gains.beta),
         }
     }
 
@@ -323,62 +261,19 @@ impl SlidingLaw {
         inside(u, outside, e, barrier)
     }
 
-    /// The rate of super-twisting's w at this sample: −k2 sgn σ, channel acceleration units per s.
-    pub fn twisting_rate(&self, e: &Errors) -> f64 {
-        -self.gains.k2 * sgn(e.sigma)
-    }
-
-    /// The Lyapunov function of the law's proof: σ²/2 for SMC and smc-sat (eq. 26; and, for the
-    /// others, σ²/2 all the same), eq. 33–35 for SMC-BLF and smc-blf-rate. Infinite outside the
-    /// barrier.
+    /// The Lyapunov function of the law's proof (σ²/2 but for the barrier laws, whose V is
+    /// infinite outside the barrier; σ²/2 for `pid`, which has no proof of this kind).
     pub fn lyapunov(&self, e: &Errors, barrier: &Barrier) -> f64 {
-        match self.law {
-            Law::Smc | Law::SmcSat | Law::SuperTwisting | Law::Pid => 0.5 * e.sigma * e.sigma,
-            Law::SmcBlf | Law::SmcBlfRate => e.sigma.abs() + barrier_potential(e.eta1, barrier),
+        match &self.law.spec().sliding {
+            Some(sliding) => (sliding.lyapunov)(e, barrier),
+            None => 0.5 * e.sigma * e.sigma,
         }
     }
 
-    /// The theorem's bound on the time to reach σ = 0 from `e0`, s: eq. 30 as docs/model.md states it
-    /// for SMC, √2|σ0|/(κ − L_δ); eq. 46 for SMC-BLF, (√2/κ) √(|σ0| + ½ ln(k²/(k² − η10²))), and
-    /// for smc-blf-rate with σ0 on its own surface.
-    /// None for the others: smc-sat need never reach σ = 0 (it reaches the layer |σ| ≤ φ within
-    /// (|σ0| − φ)⁺/(κ − L_δ), see [`Self::layer_reaching_bound`]), and super-twisting's
-    /// finite-time bound depends on constants its sufficient condition does not give.
+    /// The law's theorem's bound on the time to reach σ = 0 from `e0`, s, if it states one (each
+    /// law's file says which).
     pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> Option<f64> {
-        let Gains { kappa, l_delta, .. } = self.gains;
-        match self.law {
-            Law::Smc => Some(std::f64::consts::SQRT_2 * e0.sigma.abs() / (kappa - l_delta)),
-            Law::SmcBlf | Law::SmcBlfRate => {
-                Some(std::f64::consts::SQRT_2 / kappa * (e0.sigma.abs() + barrier_potential(e0.eta1, barrier)).sqrt())
-            }
-            Law::SmcSat | Law::SuperTwisting | Law::Pid => None,
-        }
-    }
-
-    /// smc-sat: outside the layer σ̇ = −κ sgn σ + δ, so d|σ|/dt ≤ −(κ − L_δ) and |σ| ≤ φ within
-    /// (|σ0| − φ)⁺/(κ − L_δ), s. Inside it σ̇ = −(κ/φ) σ + δ, so |σ| ends within φ L_δ/κ
-    /// ([`Self::layer_bound`]).
-    pub fn layer_reaching_bound(&self, e0: &Errors) -> f64 {
-        let Gains {
-            kappa, l_delta, phi, ..
-        } = self.gains;
-        (e0.sigma.abs() - phi).max(0.0) / (kappa - l_delta)
-    }
-
-    /// smc-sat's ultimate bound on |σ| for |δ| ≤ L_δ < κ: φ L_δ/κ, channel rate units.
-    pub fn layer_bound(&self) -> f64 {
-        self.gains.phi * self.gains.l_delta / self.gains.kappa
-    }
-}
-
-/// ½ ln(k² / (k² − η1²)), eq. 35, with k the barrier on η1's side; infinite outside it.
-fn barrier_potential(eta1: f64, barrier: &Barrier) -> f64 {
-    let k = barrier.for_error(eta1);
-    let k2 = k * k;
-    let room = k2 - eta1 * eta1;
-    if room <= 0.0 {
-        f64::INFINITY
-    } else {
-        0.5 * (k2 / room).ln()
+        let sliding = self.law.spec().sliding.as_ref()?;
+        (sliding.reaching_bound)(&self.gains, e0, barrier)
     }
 }

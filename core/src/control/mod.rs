@@ -9,15 +9,15 @@
 
 pub mod lanes;
 mod law;
-mod levels;
-mod pid;
+pub mod laws;
+pub mod levels;
 mod position;
 mod safety;
 mod sliding;
 
-pub use law::{Barrier, DisturbanceTerm, Errors, Gains, Law, OutsideBarrier, SlidingLaw, Slope, Surface, sat, sgn};
-pub use levels::{AttitudeLoop, InnerLoop, InnerLoops, LoopState, RateLoop};
-pub use pid::{PidController, PidGains};
+pub use law::{Barrier, DisturbanceTerm, Errors, Gains, OutsideBarrier, SlidingLaw, Slope, Surface, sat, sgn};
+pub use laws::{Law, PidController, PidGains};
+pub use levels::{AttitudeLoop, InnerLoop, InnerLoops, Level, LevelSpec, LoopState, RateLoop};
 pub use position::{CommandFilter, PositionLoop};
 pub use safety::{Cbf, FilterTotals, Filtering, SafetyFilter, band};
 pub use sliding::{Equations, SlidingController, model_terms, signal_values};

@@ -4,7 +4,8 @@
 
 use serde::Deserialize;
 
-use super::law::{DisturbanceTerm, Errors, Gains, Law, SlidingLaw, Surface};
+use super::Law;
+use super::law::{DisturbanceTerm, Errors, Gains, SlidingLaw, Surface};
 use super::{Barrier, BarrierFault, Command, ControlFault, Controller, Decision, Observation, Signal};
 use crate::channel::{Channel, PerChannel};
 use crate::lanes::Real;
@@ -115,69 +116,18 @@ pub fn model_terms<V: Real>(
     }
 }
 
-/// The signal values a sliding law of `law` records on one channel: σ, then V (w for
-/// super-twisting), and smc-blf-rate's k̄.
+/// The signal values a sliding law records on one channel, as its file declares them.
 pub fn signal_values(
     law: &SlidingLaw,
     errors: &Errors,
     slope: &super::Slope,
     barrier: &Barrier,
 ) -> super::SignalValues {
-    match law.law {
-        Law::SuperTwisting => [errors.sigma, law.twisting, 0.0, 0.0],
-        Law::SmcBlfRate => [errors.sigma, law.lyapunov(errors, barrier), slope.compensation, 0.0],
-        _ => [errors.sigma, law.lyapunov(errors, barrier), 0.0, 0.0],
+    match &law.law.spec().sliding {
+        Some(sliding) => (sliding.signal_values)(law, errors, slope, barrier),
+        None => [errors.sigma, 0.0, 0.0, 0.0],
     }
 }
-
-/// σ and V, with their units on roll, pitch, yaw and altitude.
-const SIGNALS: [Signal; 2] = [
-    Signal {
-        name: "sigma",
-        symbol: "σ",
-        units: PerChannel::new(["rad/s", "rad/s", "rad/s", "m/s"]),
-    },
-    Signal {
-        name: "lyapunov",
-        symbol: "V",
-        // V = σ²/2 (eq. 26; smc-sat and super-twisting too): σ's units squared. SMC-BLF's V is
-        // another function, in σ's units (BLF_SIGNALS).
-        units: PerChannel::new(["(rad/s)²", "(rad/s)²", "(rad/s)²", "(m/s)²"]),
-    },
-];
-
-/// SMC-BLF's V = |σ| + ½ ln(k²/(k² − η1²)) has σ's units: its barrier term is a number, and
-/// eq. 46's T ≤ (√2/κ) √V0 is in seconds with this law's κ (κ √(2|σ|) is an acceleration, so
-/// κ is in (rad/s)^½/s) only if V is in rad/s.
-const BLF_SIGNALS: [Signal; 2] = [
-    SIGNALS[0],
-    Signal {
-        name: "lyapunov",
-        symbol: "V",
-        units: PerChannel::new(["rad/s", "rad/s", "rad/s", "m/s"]),
-    },
-];
-
-/// smc-blf-rate's σ and V, and k̄, by how much its surface is steeper than c1's.
-const RATE_SIGNALS: [Signal; 3] = [
-    SIGNALS[0],
-    BLF_SIGNALS[1],
-    Signal {
-        name: "rate_compensation",
-        symbol: "k̄",
-        units: PerChannel::new(["1/s", "1/s", "1/s", "1/s"]),
-    },
-];
-
-/// Super-twisting's σ and its integral term w, in channel acceleration units.
-const TWISTING_SIGNALS: [Signal; 2] = [
-    SIGNALS[0],
-    Signal {
-        name: "twisting",
-        symbol: "w",
-        units: PerChannel::new(["rad/s²", "rad/s²", "rad/s²", "m/s²"]),
-    },
-];
 
 impl Controller for SlidingController {
     fn law(&self) -> &str {
@@ -185,12 +135,7 @@ impl Controller for SlidingController {
     }
 
     fn signals(&self) -> &[Signal] {
-        match self.law {
-            Law::SmcBlf => &BLF_SIGNALS,
-            Law::SmcBlfRate => &RATE_SIGNALS,
-            Law::SuperTwisting => &TWISTING_SIGNALS,
-            Law::Smc | Law::SmcSat | Law::Pid => &SIGNALS,
-        }
+        self.law.spec().signals
     }
 
     fn sliding_surface(&self) -> Option<PerChannel<Surface>> {
@@ -233,7 +178,7 @@ impl Controller for SlidingController {
             signals[channel] = signal_values(&law, &errors, &slope, barrier);
             rates[channel] = law.twisting_rate(&errors);
         }
-        if self.law == Law::SuperTwisting {
+        if self.law.integrates() {
             self.twisting.previous = Some((o.time, rates));
         }
         Ok(Decision {

@@ -8,7 +8,8 @@ use super::source::Source;
 use super::{ChannelReference, ChannelSpec, ControllerSpec, FieldPath, PositionSpec, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
-use crate::control::Law;
+#[cfg(doc)]
+use crate::control::laws::Sliding;
 use crate::reference::Reference;
 
 /// Where the channel is in the file, and what the run is.
@@ -286,8 +287,9 @@ fn symmetric_barrier(
     }
 }
 
-/// For each SMC-BLF controller, the corridor barrier closes no faster than e^(−c1 t) on `channel`.
-/// Not for smc-blf-rate, whose surface keeps c1 + k̄ + k̇/k ≥ c1 at any closing rate (its other
+/// For each controller of a law with a closing limit (smc-blf: [`Sliding::closing_limit`]), the
+/// corridor barrier closes no faster than e^(−c1 t) on `channel`. Not for smc-blf-rate, whose
+/// surface keeps c1 + k̄ + k̇/k ≥ c1 at any closing rate (its other
 /// conditions, the reference inside the bounds and |η1(0)| inside the barrier, are
 /// [`validate_channel`]'s, for every law).
 pub(super) fn check_closing(
@@ -299,9 +301,12 @@ pub(super) fn check_closing(
     if spec.constraint.barrier != BarrierSpec::Corridor {
         return Ok(());
     }
-    let barrier_laws = controllers
-        .iter()
-        .filter_map(|c| c.design.sliding().filter(|s| s.law == Law::SmcBlf).map(|s| (c, s)));
+    let barrier_laws = controllers.iter().filter_map(|c| {
+        c.design
+            .sliding()
+            .filter(|s| s.law.spec().sliding.as_ref().is_some_and(|l| l.closing_limit))
+            .map(|s| (c, s))
+    });
     for (controller, sliding) in barrier_laws {
         let c1 = sliding.gains[cx.channel].c1;
         // A validated channel has a source; a tilt's barrier is fixed (`check_tilt`).

@@ -1,10 +1,10 @@
-//! The located checks every part of a scenario file is validated with, and the number formats
-//! of their messages.
+//! The located checks every part of a scenario file is validated with.
 
 use toml_edit::{Item, Value};
 
 use super::diagnostics::{Locator, Segment};
 use super::{FieldPath, Problem, ScenarioError};
+pub(super) use crate::numbers::{number, round6};
 
 pub(super) type Checked<T> = Result<T, ScenarioError>;
 
@@ -37,21 +37,6 @@ impl Checks<'_> {
     /// `value` > 0, or "`what` must be > 0, got `value`".
     pub fn positive(&self, path: FieldPath, value: f64, what: &str) -> Checked<()> {
         self.ensure(value > 0.0, path, || format!("{what} must be > 0, got {value}"))
-    }
-}
-
-/// `v` with at most six decimals, for messages (0.30000000000000004 reads as 0.3).
-pub(super) fn round6(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
-}
-
-/// `v` for a message: in exponent form when very large or small, where `{}` would print hundreds
-/// of digits (1e300) or zeros.
-pub(super) fn number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-6..1e15).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
     }
 }
 

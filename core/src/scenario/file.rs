@@ -8,6 +8,7 @@ use serde::{Deserialize, de::value::MapAccessDeserializer};
 
 use super::{MetricsSettings, RecordSettings, Start};
 use crate::channel::PerChannel;
+use crate::control::laws::{self, ChannelGains};
 use crate::control::{DisturbanceTerm, Equations, Law};
 use crate::disturbance::Disturbance;
 use crate::motors::Motors;
@@ -234,48 +235,51 @@ pub(super) struct Initial {
     pub rate: f64,
 }
 
-/// A gains table: a channel's, where c1, kappa and l_delta are required and the rest default, or a
-/// controller's override of some of them (see `scenarios/reference.toml`).
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+/// A gains table: a channel's, where the gains no law gives a default are required and the rest
+/// default, or a controller's override of some of them. It takes the gains of every law in the
+/// registry (`control/laws/`) by name, each a number.
+#[derive(Default)]
 pub(super) struct GainTable {
-    pub c1: Option<f64>,
-    pub kappa: Option<f64>,
-    pub l_delta: Option<f64>,
-    /// smc-sat.
-    pub phi: Option<f64>,
-    /// super-twisting.
-    pub k1: Option<f64>,
-    pub k2: Option<f64>,
-    pub l_rate: Option<f64>,
-    /// smc-blf-rate.
-    pub beta: Option<f64>,
-    /// pid.
-    pub kp: Option<f64>,
-    pub ki: Option<f64>,
-    pub kd: Option<f64>,
-    pub i_limit: Option<f64>,
+    given: Vec<(&'static str, f64)>,
 }
 
 impl GainTable {
     /// The fields given, by name.
-    pub fn given(&self) -> impl Iterator<Item = &'static str> {
-        [
-            ("c1", self.c1),
-            ("kappa", self.kappa),
-            ("l_delta", self.l_delta),
-            ("phi", self.phi),
-            ("k1", self.k1),
-            ("k2", self.k2),
-            ("l_rate", self.l_rate),
-            ("beta", self.beta),
-            ("kp", self.kp),
-            ("ki", self.ki),
-            ("kd", self.kd),
-            ("i_limit", self.i_limit),
-        ]
-        .into_iter()
-        .filter_map(|(name, value)| value.map(|_| name))
+    pub fn given(&self) -> impl Iterator<Item = &'static str> + '_ {
+        self.given.iter().map(|(name, _)| *name)
+    }
+
+    /// `base` with the values this table gives: a channel's table over the laws' defaults, a
+    /// controller's override over its channel's gains.
+    pub fn over(&self, mut base: ChannelGains) -> ChannelGains {
+        for (name, value) in &self.given {
+            let gain = laws::gain_named(name).expect("a table holds only the registry's gains");
+            *(gain.slot)(&mut base) = *value;
+        }
+        base
+    }
+}
+
+impl<'de> Deserialize<'de> for GainTable {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Table;
+        impl<'de> Visitor<'de> for Table {
+            type Value = GainTable;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table of gains")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<GainTable, A::Error> {
+                let mut given = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    let Some(gain) = laws::gain_named(&key) else {
+                        return Err(de::Error::unknown_field(&key, laws::gain_names()));
+                    };
+                    given.push((gain.name, map.next_value::<f64>()?));
+                }
+                Ok(GainTable { given })
+            }
+        }
+        d.deserialize_map(Table)
     }
 }
 

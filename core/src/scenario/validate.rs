@@ -9,12 +9,13 @@ use super::diagnostics::Locator;
 use super::file::{RawController, RawInnerLoops, RawScenario};
 use super::filter::validate_filter;
 use super::flight::{check_attitude_loop, check_command_filter, check_hover, check_rate_loop};
-use super::gains::{check_fields, check_pid, check_sliding, gains_path, pid_gains, sliding_gains, sliding_warnings};
+use super::gains::{bound_warning, check_fields, check_law, gains_over, gains_path};
 use super::names::check_name;
 use super::position::{check_references, validate_position};
 use super::{ChannelSpec, ControllerSpec, FieldPath, MAX_DURATION, MAX_STEPS, PositionSpec, Scenario};
 use crate::channel::PerChannel;
-use crate::control::{AttitudeLoop, Design, Equations, InnerLoops, PidController, RateLoop, SlidingController};
+use crate::control::laws::Options;
+use crate::control::{AttitudeLoop, Equations, InnerLoops, RateLoop};
 use crate::motors::Motors;
 use crate::plant::Vehicle;
 
@@ -325,29 +326,25 @@ fn validate_controller(
             check_fields(checks, rc.law, over, &path.clone().key("gains").key(channel.name()))?;
         }
     }
-    let design = if rc.law.is_sliding() {
-        let gains = PerChannel::try_from_fn(|channel| {
-            let over = overrides[channel].as_ref();
-            let gains = sliding_gains(&channels[channel], over);
-            check_sliding(checks, &gains, rc.law, &gains_path(&path, channel, over))?;
-            warnings.extend(sliding_warnings(&rc.name, rc.law, &channels[channel], &gains, channel));
-            Ok(gains)
-        })?;
-        Design::Sliding(SlidingController::new(
+    let gains = PerChannel::try_from_fn(|channel| {
+        let over = overrides[channel].as_ref();
+        let gains = gains_over(&channels[channel], over);
+        check_law(checks, &gains, rc.law, &gains_path(&path, channel, over))?;
+        warnings.extend(bound_warning(
+            &rc.name,
             rc.law,
-            rc.disturbance_term.unwrap_or_default(),
-            rc.equations,
-            gains,
-        ))
-    } else {
-        let gains = PerChannel::try_from_fn(|channel| {
-            let over = overrides[channel].as_ref();
-            let gains = pid_gains(&channels[channel], over);
-            check_pid(checks, &gains, &gains_path(&path, channel, over))?;
-            Ok(gains)
-        })?;
-        Design::Pid(PidController::new(gains))
-    };
+            &channels[channel],
+            &gains.sliding,
+            channel,
+        ));
+        Ok(gains)
+    })?;
+    let design = (rc.law.spec().build)(&Options {
+        law: rc.law,
+        disturbance_term: rc.disturbance_term.unwrap_or_default(),
+        equations: rc.equations,
+        gains,
+    });
     let safety_filter = rc
         .safety_filter
         .map(|raw| {

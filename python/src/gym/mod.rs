@@ -11,18 +11,17 @@ use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use quadviz_core::channel::PerChannel;
-use quadviz_core::control::{ControlFault, Controller, Decision, Observation as CoreObservation};
+use quadviz_core::control::{ControlFault, Controller, Decision, Level, Observation as CoreObservation};
 use quadviz_core::plant::Vehicle;
 use quadviz_core::sim::Simulation;
 
-use crate::controller::Level;
 use crate::scenario::Scenario;
 
 mod reward;
 mod spaces;
 
 use reward::{Reward, constraints};
-use spaces::{CONSTRAINTS, OBSERVATION, action_box, observe};
+use spaces::{CONSTRAINTS, OBSERVATION, observe};
 
 /// A numpy vector, matrix and vector of flags, as the steps return them.
 type Vector<'py> = Bound<'py, PyArray1<f64>>;
@@ -46,7 +45,7 @@ impl Controller for Agent {
             .lock()
             .map_err(|_| ControlFault::Other("the action was poisoned".into()))?;
         Ok(Decision {
-            command: self.level.command(action),
+            command: (self.level.spec().command)(action),
             signals: PerChannel::default(),
         })
     }
@@ -112,10 +111,11 @@ impl Batch {
         let Some(level) = Level::named(level) else {
             return Err(PyValueError::new_err(format!(
                 "level {level:?} is not valid; valid levels: {}",
-                crate::controller::LEVELS.map(|l| format!("{l:?}")).join(", ")
+                Level::NAMES.map(|l| format!("{l:?}")).join(", ")
             )));
         };
-        let (low, high) = action_box(level, &scenario.get().inner);
+        let inner = &scenario.get().inner;
+        let (low, high) = level.action_box(&inner.vehicle, &inner.motors);
         Ok(Self {
             level,
             name: name.to_owned(),

@@ -7,7 +7,7 @@ use pulp::Simd;
 
 use super::{ChannelLanes, Run};
 use crate::channel::{Channel, PerChannel};
-use crate::control::{Equations, Errors, Law, PidGains, SignalValues, SlidingLaw, Slope, model_terms, signal_values};
+use crate::control::{Equations, Errors, PidGains, SignalValues, SlidingLaw, Slope, model_terms, signal_values};
 use crate::lanes::{Gather, Lanes, Mask, Real};
 use crate::plant::{Attitude, Coefficients};
 use crate::sim::controller_run::BuiltIn;
@@ -79,7 +79,7 @@ impl<S: Simd> LaneController<S> {
                         SlidingLaw::gather(simd, |lane| sliding(lane).sliding_law(channel))
                     }),
                     equations: first.equations,
-                    twisting: (first.law == Law::SuperTwisting).then(|| PerChannel::from_fn(|_| zero)),
+                    twisting: first.law.integrates().then(|| PerChannel::from_fn(|_| zero)),
                 }
             }
             BuiltIn::Pid(_) => {
@@ -212,7 +212,7 @@ impl<S: Simd> LaneLaw<S> {
     pub fn slope(&self, channel: Channel, now: &ChannelLanes<S>) -> Slope<Lanes<S>> {
         let zero = now.lower.splat(0.0);
         let c1 = match &self.kind {
-            Kind::Sliding { laws, .. } if laws[channel].law == Law::SmcBlfRate => {
+            Kind::Sliding { laws, .. } if laws[channel].law.follows_barrier() => {
                 let gains = &laws[channel].gains;
                 return Slope::following(gains.c1, gains.beta, &now.barriers);
             }

@@ -1,66 +1,13 @@
-//! The inner loops behind the command levels above the wrench: a controller may command collective
-//! thrust with the rates of roll, pitch and yaw, or with their angles, and the run turns it into
-//! the wrench U1..U4 at every simulation step, as a flight controller's inner loop does on its
-//! IMU at a rate above the outer loop's.
-//!
-//! The states here are the Euler angles and their rates (docs/model.md), so the "body rates" of
-//! [`super::Command::ThrustRates`] are φ̇, θ̇, ψ̇. Each loop asks for an angular acceleration a per
-//! attitude channel and gets it through the controller's model: u = (a − f)/g, which makes it
+//! The inner loops behind the command levels above the wrench: the run turns a rates or attitude
+//! command into the wrench U1..U4 at every simulation step, as a flight controller's inner loop
+//! does on its IMU at a rate above the outer loop's. Each loop asks for an angular acceleration a
+//! per attitude channel and gets it through the controller's model: u = (a − f)/g, which makes it
 //! exact on the model (the disturbance δ and any model mismatch are left to the outer loop).
 
-use super::Command;
+use super::{AttitudeLoop, InnerLoop, RateLoop};
 use crate::channel::Channel;
+use crate::control::Command;
 use crate::plant::{Attitude, Coefficients, Inputs, State};
-
-/// The rate loop: a = k_rate (ω_d − ω), so each rate settles as a first-order lag of time
-/// constant 1/k_rate.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RateLoop {
-    /// k_rate, 1/s. Default 50: a 20 ms lag, ten times faster than the paper's outer loops
-    /// (their surfaces' slope c1 = 2 1/s and κ ≤ 5 1/s) and still 20 steps of the paper's 1 ms dt.
-    pub gain: f64,
-}
-
-impl Default for RateLoop {
-    fn default() -> Self {
-        Self { gain: 50.0 }
-    }
-}
-
-/// An inner loop's law on one attitude channel: the angular acceleration (rad/s²) it asks for
-/// towards `wanted` (its level's unit) at `angle` (rad) and `rate` (rad/s).
-pub trait InnerLoop {
-    fn acceleration(&self, wanted: f64, angle: f64, rate: f64) -> f64;
-}
-
-impl InnerLoop for RateLoop {
-    fn acceleration(&self, wanted: f64, _angle: f64, rate: f64) -> f64 {
-        self.gain * (wanted - rate)
-    }
-}
-
-/// The attitude loop: a PD, a = kp (θ_d − θ) − kd θ̇, so each angle obeys
-/// θ̈ + kd θ̇ + kp θ = kp θ_d.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttitudeLoop {
-    /// kp, 1/s². Default 400 = ω², with ω = 20 rad/s (ten times the paper's c1 = 2 1/s).
-    pub kp: f64,
-    /// kd, 1/s. Default 40 = 2ω: critically damped, no overshoot towards a held angle.
-    pub kd: f64,
-}
-
-impl Default for AttitudeLoop {
-    fn default() -> Self {
-        Self { kp: 400.0, kd: 40.0 }
-    }
-}
-
-/// The yaw error is not wrapped, like the outer laws' errors.
-impl InnerLoop for AttitudeLoop {
-    fn acceleration(&self, wanted: f64, angle: f64, rate: f64) -> f64 {
-        self.kp * (wanted - angle) - self.kd * rate
-    }
-}
 
 /// Both inner loops' gains: what a run flies a rates or attitude command with.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

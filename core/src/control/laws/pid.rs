@@ -1,10 +1,117 @@
 //! `law = "pid"`: a PID on each channel's error, through the controller's model of f and g. Not a
 //! sliding law: it has no surface, and its own state (the integrators).
 
-use super::{Command, ControlFault, Controller, Decision, Observation, Signal};
+use super::{Assumes, ChannelGains, Condition, GainSpec, LawKind, LawSpec, Options};
 use crate::channel::{Channel, PerChannel};
+use crate::control::{Barrier, Command, ControlFault, Controller, Decision, Design, Errors, Observation, Signal};
+use crate::control::SlidingLaw;
 use crate::lanes::Real;
+use crate::numbers::{number, round6};
 use crate::plant::Inputs;
+
+pub struct Pid;
+
+impl LawKind for Pid {
+    const SPEC: LawSpec = LawSpec {
+        name: "pid",
+        summary: "u = (ÿ_d − f − kp η1 − ki ∫η1 − kd (ẏ − ẏ_d))/g, ∫η1 clamped to ±i_limit: not a sliding law",
+        gains: &[KP, KI, KD, I_LIMIT],
+        conditions: &[KP_POSITIVE, KD_POSITIVE, KI_BOUND, I_LIMIT_BOUND, HURWITZ],
+        signals: &SIGNALS,
+        assumes: Assumes::Nothing,
+        sliding: None,
+        build,
+    };
+
+    /// None: the PID is not a sliding law, and its input is [`PidGains::wanted`]'s.
+    #[inline(always)]
+    fn robust_term<V: Real>(_law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
+        let zero = e.sigma.splat(0.0);
+        (zero, zero.less_than(zero))
+    }
+}
+
+fn build(o: &Options) -> Design {
+    Design::Pid(PidController::new(o.gains.map(|g| g.pid)))
+}
+
+const KP: GainSpec = GainSpec {
+    name: "kp",
+    unit: "1/s²",
+    default: Some(PidGains::DEFAULT_KP),
+    meaning: "the gain on η1",
+    slot: |g| &mut g.pid.kp,
+};
+
+const KI: GainSpec = GainSpec {
+    name: "ki",
+    unit: "1/s³",
+    default: Some(PidGains::DEFAULT_KI),
+    meaning: "the gain on ∫η1 dt",
+    slot: |g| &mut g.pid.ki,
+};
+
+const KD: GainSpec = GainSpec {
+    name: "kd",
+    unit: "1/s",
+    default: Some(PidGains::DEFAULT_KD),
+    meaning: "the gain on η2 = ẏ − ẏ_d",
+    slot: |g| &mut g.pid.kd,
+};
+
+const I_LIMIT: GainSpec = GainSpec {
+    name: "i_limit",
+    unit: "rad·s or m·s",
+    default: Some(PidGains::DEFAULT_I_LIMIT),
+    meaning: "the anti-windup clamp on |∫η1 dt|",
+    slot: |g| &mut g.pid.i_limit,
+};
+
+/// kp, kd > 0, ki ≥ 0, i_limit ≥ 0, and kd kp > ki, so that the error's s³ + kd s² + kp s + ki
+/// is Hurwitz (Routh).
+const KP_POSITIVE: Condition = Condition {
+    fields: &["kp"],
+    holds: |g| g.pid.kp > 0.0,
+    why: |g| format!("kp (1/s²) must be > 0, got {}", g.pid.kp),
+};
+
+const KD_POSITIVE: Condition = Condition {
+    fields: &["kd"],
+    holds: |g| g.pid.kd > 0.0,
+    why: |g| format!("kd (1/s) must be > 0, got {}", g.pid.kd),
+};
+
+const KI_BOUND: Condition = Condition {
+    fields: &["ki"],
+    holds: |g| g.pid.ki >= 0.0,
+    why: |g| format!("ki must be ≥ 0 1/s³, got {}", number(g.pid.ki)),
+};
+
+const I_LIMIT_BOUND: Condition = Condition {
+    fields: &["i_limit"],
+    holds: |g| g.pid.i_limit >= 0.0,
+    why: |g| {
+        format!(
+            "i_limit bounds |∫η1 dt| and must be ≥ 0 (rad·s or m·s), got {}",
+            number(g.pid.i_limit)
+        )
+    },
+};
+
+const HURWITZ: Condition = Condition {
+    fields: &["ki", "kp", "kd"],
+    holds: |g: &ChannelGains| g.pid.kd * g.pid.kp > g.pid.ki,
+    why: |g| {
+        let PidGains { kp, ki, kd, .. } = g.pid;
+        format!(
+            "ki = {} must be below kd × kp = {} × {} = {} for the error's s³ + kd s² + kp s + ki to be stable (Routh–Hurwitz): lower ki, or raise kp or kd",
+            number(ki),
+            number(kd),
+            number(kp),
+            number(round6(kd * kp))
+        )
+    },
+};
 
 /// One channel's PID gains. `V`: one run's `f64`, or W runs' lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,7 +216,7 @@ const SIGNALS: [Signal; 1] = [Signal {
 
 impl Controller for PidController {
     fn law(&self) -> &str {
-        "pid"
+        Pid::SPEC.name
     }
 
     fn signals(&self) -> &[Signal] {

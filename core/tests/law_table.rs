@@ -1,0 +1,63 @@
+//! The docs' law table is the registry's: `docs/laws.md` holds [`laws::table`] between its
+//! markers, so that a law's name, gains, units, defaults and signals are written once, in its
+//! file. `QUADVIZ_BLESS=1` writes the table afresh after a law changes.
+
+use std::path::Path;
+
+use quadviz_core::control::Law;
+use quadviz_core::control::laws;
+
+const START: &str =
+    "<!-- the law table: written from core/src/control/laws/ (QUADVIZ_BLESS=1 cargo test --test law_table) -->\n";
+const END: &str = "<!-- end of the law table -->";
+
+#[test]
+fn the_docs_law_table_is_the_registrys() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/laws.md");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find(START).expect("docs/laws.md marks its table") + START.len();
+    let end = start + text[start..].find(END).expect("docs/laws.md ends its table");
+    let table = laws::table();
+    if std::env::var_os("QUADVIZ_BLESS").is_some() {
+        std::fs::write(&path, format!("{}{table}{}", &text[..start], &text[end..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        text[start..end],
+        table,
+        "docs/laws.md's table is not the registry's: bless it with QUADVIZ_BLESS=1"
+    );
+}
+
+#[test]
+fn the_tables_have_a_row_per_law_and_per_gain() {
+    let table = laws::table();
+    for law in Law::ALL {
+        let row = table
+            .lines()
+            .find(|line| line.starts_with(&format!("| `{}` |", law.name())))
+            .unwrap_or_else(|| panic!("no row for {}", law.name()));
+        for gain in law.spec().gains {
+            assert!(
+                row.contains(&format!("`{}`", gain.name)),
+                "{}: {}",
+                law.name(),
+                gain.name
+            );
+            let read = table.lines().any(|line| {
+                line.starts_with(&format!("| `{}` |", gain.name))
+                    && line.contains(&format!("| {} |", gain.unit))
+                    && line.contains(&format!("`{}`", law.name()))
+            });
+            assert!(read, "{}: {} has no row with its unit", law.name(), gain.name);
+        }
+        for signal in law.spec().signals {
+            assert!(
+                row.contains(&format!("`{}`", signal.name)),
+                "{}: {}",
+                law.name(),
+                signal.name
+            );
+        }
+    }
+}
