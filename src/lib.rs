@@ -21,9 +21,9 @@ pub mod output;
 pub mod record;
 pub mod session;
 
-// The simulation core, under the names it always had here.
+// The simulation core, re-exported.
 pub use quadviz_core::{
-    batch, channel, constraint, control, disturbance, integrate, motors, plant, reference, scenario, sensors, sim,
+    channel, constraint, control, disturbance, integrate, motors, plant, reference, runs, scenario, sensors, sim,
     simulate, summary, trajectory,
 };
 

@@ -12,7 +12,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use quadviz_core::batch::{simulate_all_at, width};
+use quadviz_core::runs::{simulate_all_at, width};
 use quadviz_core::scenario::Scenario;
 use quadviz_core::simulate;
 

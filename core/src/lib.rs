@@ -6,12 +6,12 @@
 //! [`sim::Simulation`], which produces [`sim::Frame`]s and knows nothing of who reads them; a
 //! [`summary::SummaryBuilder`] fed every frame finishes into the [`summary::Summary`] table. A
 //! simulation is the one-lane case of the stepper (`sim::step`) that steps a campaign's runs W at a
-//! time ([`batch::simulate_all`]).
+//! time ([`runs::simulate_all`]).
 //!
 //! The layers, each importing only those before it (a test holds the code to this line):
 //! `lanes` (arithmetic over SIMD lanes), `numbers` (numbers in messages) → `channel` → `integrate`, `reference`, `motors` →
 //! `plant`, `disturbance`, `trajectory` → `sensors` → `control` → `constraint` → `scenario` →
-//! `sim` → `summary` → `batch` (a campaign's runs, summarised in lanes).
+//! `sim` → `summary` → `runs` (a campaign's runs, summarised in lanes).
 
 //! # Glossary
 //!
@@ -26,6 +26,10 @@
 //! - **law**: what a controller computes, by its short name (`smc`, `smc-blf`, `pid`):
 //!   [`control::Controller::law`].
 //! - **plant**: the simulated vehicle, the 12-state model of eq. 12 ([`plant`]).
+//! - **vehicle**: one controller's copy of the plant in a run, with its rotors and sensors
+//!   (`sim::FlyingVehicle`), and its part of each frame ([`sim::VehicleFrame`], in
+//!   `Frame::controllers`, one per controller). [`plant::Vehicle`] is a vehicle's description,
+//!   a scenario's `[vehicle]` table or a preset.
 //! - **model**: only ever a controller's belief about the vehicle ([`control::Observation::model`],
 //!   a scenario's `model` override), which may differ from the plant.
 //! - **sensors**: what stands between the plant's state and what a controller sees
@@ -39,7 +43,8 @@
 //!   table `TV(u)/s`, a campaign's summary `tv_median` (its median over the runs). The keys stay
 //!   as they are, for the programs that read them.
 //! - **metrics**: the `--summary` JSON's name for the run's [`summary::Summary`] (a stable key).
-//! - **run**: one simulation of a scenario (every controller, lockstep); a campaign has many.
+//! - **run**: one simulation of a scenario (every controller, lockstep); a campaign has many
+//!   ([`runs`] steps them W at a time). A Gymnasium environment's run is an episode.
 //! - **lane**: one run's place in the stepper, which steps W runs at once in SIMD lanes (W = 1 for
 //!   a run alone; 4 or 8 for a campaign's) with the same numbers in every lane
 //!   ([`lanes::Lanes`]).
@@ -48,7 +53,6 @@
 //! - **frame**: everything that happened at one step of a run ([`sim::Frame`]); a **block** is
 //!   frames handed over together ([`sim::FrameStream`]).
 
-pub mod batch;
 pub mod channel;
 pub mod constraint;
 pub mod control;
@@ -59,6 +63,7 @@ pub mod motors;
 pub mod numbers;
 pub mod plant;
 pub mod reference;
+pub mod runs;
 pub mod scenario;
 pub mod sensors;
 pub mod sim;

@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
-use quadviz_core::batch::{simulate_all_at, width};
 use quadviz_core::channel::Channel;
+use quadviz_core::runs::{simulate_all_at, width};
 use quadviz_core::scenario::Scenario;
 use quadviz_core::simulate;
 

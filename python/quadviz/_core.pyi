@@ -152,7 +152,7 @@ class ArrowStream:
 
     def __arrow_c_stream__(self, requested_schema: object | None = None) -> object: ...
 
-class Batch:
+class Lockstep:
     """N episodes stepped together inside Rust (what ``quadviz.gym`` wraps)."""
 
     def __init__(

@@ -21,7 +21,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import Level
-from ._core import Batch, Scenario
+from ._core import Lockstep, Scenario
 
 CHANNELS = ("roll", "pitch", "yaw", "altitude")
 
@@ -50,7 +50,7 @@ def _scenario(scenario: Scenario | str | os.PathLike, control_rate: float | None
 
 
 class _Episodes:
-    """What both environments share: the scenario, its randomisation and the Rust batch."""
+    """What both environments share: the scenario, its randomisation and the Rust lockstep."""
 
     def __init__(
         self,
@@ -83,11 +83,11 @@ class _Episodes:
                     self.draw(np.random.default_rng(0), middle=True, at={path: end})
                 except ValueError as error:
                     raise ValueError(f"randomize[{path!r}] = ({lo}, {hi}): its end {end} is not valid: {error}") from error
-        self.batch = Batch(self.scenario, count, level, name, reward, terminate_on_violation, with_controllers)
+        self.lockstep = Lockstep(self.scenario, count, level, name, reward, terminate_on_violation, with_controllers)
         self.level = level
-        self.low, self.high = self.batch.action_bounds()
+        self.low, self.high = self.lockstep.action_bounds()
         self.normalize_actions = normalize_actions
-        self.vehicle = self.batch.vehicle()
+        self.vehicle = self.lockstep.vehicle()
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(OBSERVATION_NAMES),), dtype=np.float64)
 
     def action_space(self) -> spaces.Box:
@@ -130,7 +130,7 @@ class _Episodes:
     def reset(self, index: int, rng: np.random.Generator):
         """Start episode ``index``: its scenario drawn, and its seed (the disturbance, motor and
         sensor noise) from ``rng``."""
-        return self.batch.reset(index, self.draw(rng), int(rng.integers(0, 2**63)))
+        return self.lockstep.reset(index, self.draw(rng), int(rng.integers(0, 2**63)))
 
 
 class QuadvizEnv(gymnasium.Env):
@@ -185,7 +185,7 @@ class QuadvizEnv(gymnasium.Env):
         if self._over:
             raise RuntimeError("the episode is over (terminated or truncated): call reset() before step()")
         action = self._episodes.actions(action, self.action_space.shape)
-        observations, rewards, terminated, truncated, values = self._episodes.batch.step(action)
+        observations, rewards, terminated, truncated, values = self._episodes.lockstep.step(action)
         self._over = bool(terminated[0] or truncated[0])
         info = _info(values[0])
         reward = self.reward(observations[0], action[0], info, float(rewards[0]))
@@ -244,7 +244,7 @@ class QuadvizVectorEnv(VectorEnv):
         ended = np.flatnonzero(self._ended)
         # An episode that is over does not move in Rust's step; it is reset after it, so that
         # this step returns its first observation, as next-step autoreset has it.
-        observations, rewards, terminated, truncated, values = self._episodes.batch.step(actions)
+        observations, rewards, terminated, truncated, values = self._episodes.lockstep.step(actions)
         for i in ended:
             observations[i], values[i] = self._reset_one(i)
             rewards[i], terminated[i], truncated[i] = 0.0, False, False

@@ -270,7 +270,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Observation>()?;
     m.add_class::<ArrowStream>()?;
     m.add_class::<campaign::CampaignResult>()?;
-    m.add_class::<gym::Batch>()?;
+    m.add_class::<gym::Lockstep>()?;
     m.add_function(wrap_pyfunction!(campaign::campaign, m)?)?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("ControllerError", py.get_type::<ControllerError>())?;

@@ -9,8 +9,8 @@ use rerun::external::re_sdk_types::datatypes::Range2D;
 use rerun::{BarChart, Color, Points2D};
 
 use super::picture_axes as axes;
+use super::reservoir::Reservoir;
 use super::results::Row;
-use super::sample::Sample;
 use crate::output::Output;
 use crate::record::viewport::{self, Container, Node, View};
 use crate::scenario::Scenario;
@@ -21,11 +21,11 @@ const APPLICATION: &str = "quadviz-campaign";
 const BINS: usize = 40;
 
 /// Each run's varied values and each controller's least margin over its channels: of every run
-/// up to [`super::sample::SAMPLE`], of a uniform sample of that many beyond (so that memory stays bounded).
+/// up to [`super::reservoir::RESERVOIR`], of a uniform sample of that many beyond (so that memory stays bounded).
 pub struct Picture {
     columns: Vec<String>,
     controllers: Vec<(String, Color)>,
-    runs: Sample<(Vec<f64>, Vec<Option<f64>>)>,
+    runs: Reservoir<(Vec<f64>, Vec<Option<f64>>)>,
 }
 
 impl Picture {
@@ -38,7 +38,7 @@ impl Picture {
         Self {
             columns,
             controllers,
-            runs: Sample::default(),
+            runs: Reservoir::default(),
         }
     }
 

@@ -11,7 +11,7 @@ use toml_edit::DocumentMut;
 
 use super::distribution::Distribution;
 use super::spec::Campaign;
-use crate::batch;
+use crate::runs;
 use crate::scenario::Scenario;
 use crate::scenario::fields;
 use crate::simulate;
@@ -99,7 +99,7 @@ impl Campaign {
     }
 
     /// Runs `indices`, the runs SIMD lanes cover stepped side by side
-    /// ([`quadviz_core::batch`]): each result the one [`Self::simulate`] gives it alone.
+    /// ([`quadviz_core::runs`]): each result the one [`Self::simulate`] gives it alone.
     pub fn simulate_many(&self, indices: Range<u64>) -> Vec<RunResult> {
         let runs: Vec<(RunSpec, Result<Scenario, String>)> = indices
             .map(|index| {
@@ -109,7 +109,7 @@ impl Campaign {
             })
             .collect();
         let valid: Vec<&Scenario> = runs.iter().filter_map(|(_, s)| s.as_ref().ok()).collect();
-        let mut summaries = batch::simulate_all(&valid).into_iter();
+        let mut summaries = runs::simulate_all(&valid).into_iter();
         runs.into_iter()
             .map(|(spec, scenario)| RunResult {
                 spec,

@@ -8,8 +8,8 @@ use std::fmt::Write as _;
 
 use serde::{Serialize, Serializer};
 
+use super::reservoir::{RESERVOIR, Reservoir};
 use super::results::Row;
-use super::sample::{SAMPLE, Sample};
 use crate::channel::Channel;
 use crate::control::Law;
 
@@ -85,7 +85,7 @@ struct RunSoFar {
 }
 
 /// What the summary keeps of one controller's rows: counters, the worst run, and the settling
-/// times and TVs for their quantiles (16 bytes per run and channel, up to [`SAMPLE`] runs), so
+/// times and TVs for their quantiles (16 bytes per run and channel, up to [`RESERVOIR`] runs), so
 /// that a campaign's memory is bounded whatever its runs. A run's rows come together (one process writes them so, and a
 /// merge sorts by run).
 struct Gathered {
@@ -129,9 +129,9 @@ impl Gathered {
 }
 
 /// One channel's rows: each run's settling time (∞ for never) and TV, sampled beyond
-/// [`SAMPLE`] runs, and the exact count of runs that never settled.
+/// [`RESERVOIR`] runs, and the exact count of runs that never settled.
 struct ChannelGathered {
-    runs: Sample<(f64, f64)>,
+    runs: Reservoir<(f64, f64)>,
     never_settled: u64,
 }
 
@@ -188,7 +188,7 @@ impl StatsBuilder {
             (current.margin, current.channel) = (m.margin, row.channel);
         }
         let channel = g.channels.entry(row.channel).or_insert_with(|| ChannelGathered {
-            runs: Sample::default(),
+            runs: Reservoir::default(),
             never_settled: 0,
         });
         // A run cut short by a fault did not settle, whatever it did before.
@@ -237,7 +237,7 @@ impl StatsBuilder {
                                 never_settled: channel.never_settled,
                                 tv_median: quantile(&tv, 0.5),
                                 tv_p95: quantile(&tv, 0.95),
-                                sampled: (channel.runs.seen() > SAMPLE as u64).then_some(SAMPLE as u64),
+                                sampled: (channel.runs.seen() > RESERVOIR as u64).then_some(RESERVOIR as u64),
                             }
                         })
                         .collect(),

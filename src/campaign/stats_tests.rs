@@ -13,7 +13,7 @@ fn wilson_intervals_match_known_values() {
 
 #[test]
 fn memory_is_bounded_whatever_the_runs() {
-    let runs = 3 * SAMPLE as u64;
+    let runs = 3 * RESERVOIR as u64;
     let mut builder = StatsBuilder::default();
     for run in 0..runs {
         builder.observe(&Row {
@@ -50,14 +50,14 @@ fn memory_is_bounded_whatever_the_runs() {
     let channel = &builder.gathered["SMC"].channels[&Channel::Roll];
     assert_eq!(
         channel.runs.values().count(),
-        SAMPLE,
-        "the sample holds at most SAMPLE runs"
+        RESERVOIR,
+        "the sample holds at most RESERVOIR runs"
     );
     let summary = builder.finish("c", false, None);
     let roll = &summary.controllers[0].channels[0];
     assert_eq!(summary.runs, runs);
     assert_eq!(roll.never_settled, runs / 2, "counted exactly, not from the sample");
-    assert_eq!(roll.sampled, Some(SAMPLE as u64));
+    assert_eq!(roll.sampled, Some(RESERVOIR as u64));
     // A uniform sample's median TV is near the middle of 0..runs.
     assert!((roll.tv_median / runs as f64 - 0.5).abs() < 0.01, "{}", roll.tv_median);
 }

@@ -41,7 +41,7 @@ impl Extras {
 
     /// One row of each stream, NaN for a controller that has stopped.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let active = |v: &crate::sim::ControllerFrame, value: f64| if v.active { value } else { f64::NAN };
+        let active = |v: &crate::sim::VehicleFrame, value: f64| if v.active { value } else { f64::NAN };
         if let Some(column) = &mut self.actual_rotors {
             row.clear();
             for v in &frame.controllers {

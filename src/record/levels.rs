@@ -11,7 +11,7 @@ use super::layout;
 use crate::channel::Channel;
 use crate::control::{Command, Level};
 use crate::scenario::Scenario;
-use crate::sim::{ControllerFrame, Frame};
+use crate::sim::{Frame, VehicleFrame};
 
 pub(super) struct LevelCommands {
     names: Vec<String>,
@@ -34,7 +34,7 @@ impl LevelCommands {
     /// One row per attitude channel: each controller's commanded rate (rad/s) or angle (rad),
     /// NaN for one that commands neither or has stopped.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let wanted = |v: &ControllerFrame| wanted(&v.level_command).filter(|_| v.active);
+        let wanted = |v: &VehicleFrame| wanted(&v.level_command).filter(|_| v.active);
         if self.columns.is_none() {
             if !frame.controllers.iter().any(|v| wanted(v).is_some()) {
                 return;

@@ -5,7 +5,7 @@ use super::columns::ScalarColumn;
 use super::layout::{self, Quantity, SignalPlot};
 use crate::channel::{Channel, PerChannel};
 use crate::scenario::{ChannelReference, Scenario};
-use crate::sim::{ControllerFrame, Frame};
+use crate::sim::{Frame, VehicleFrame};
 
 pub(super) struct ChannelPlots {
     /// Per channel, per [`Quantity`].
@@ -62,7 +62,7 @@ impl ChannelPlots {
     /// NaN, which the viewer leaves out: its state from the step after it stopped
     /// ([`Frame::shows_state`]), its command and signals from that step.
     pub fn push(&mut self, frame: &Frame, time: i64, row: &mut Vec<f64>) {
-        let per_controller = |row: &mut Vec<f64>, of_state: bool, value: &dyn Fn(&ControllerFrame) -> f64| {
+        let per_controller = |row: &mut Vec<f64>, of_state: bool, value: &dyn Fn(&VehicleFrame) -> f64| {
             row.extend(frame.controllers.iter().enumerate().map(|(i, v)| {
                 let shown = if of_state { frame.shows_state(i) } else { v.active };
                 if shown { value(v) } else { f64::NAN }

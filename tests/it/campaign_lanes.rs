@@ -1,10 +1,10 @@
-//! Campaign runs stepped in SIMD lanes (`quadviz_core::batch`): every run's result is the
+//! Campaign runs stepped in SIMD lanes (`quadviz_core::runs`): every run's result is the
 //! one it has stepped alone, and the results are the same at any thread count. The runs differ
 //! in vehicle, gains, disturbance, rotor lag and SMC-BLF's model of the vehicle, and some fault
 //! (a disturbance beyond κ).
 
-use quadviz::batch::laws_in_lanes;
 use quadviz::campaign::{Campaign, CampaignOptions, Shard, execute};
+use quadviz::runs::laws_in_lanes;
 
 use crate::common::{scenario, write_campaign};
 

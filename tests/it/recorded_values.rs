@@ -38,7 +38,7 @@ fn simulated_frames(scenario: &Scenario) -> BTreeMap<u64, Frame> {
 /// What each plot entity should hold at a frame, as docs/watching.md's recording table says, built
 /// from the frame's own fields (not through the recorder).
 fn expected_rows(frame: &Frame) -> Vec<(String, Vec<f64>)> {
-    let per_vehicle = |value: &dyn Fn(&quadviz::sim::ControllerFrame) -> f64| -> Vec<f64> {
+    let per_vehicle = |value: &dyn Fn(&quadviz::sim::VehicleFrame) -> f64| -> Vec<f64> {
         frame.controllers.iter().map(value).collect()
     };
     let mut rows = Vec::new();

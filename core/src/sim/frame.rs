@@ -1,4 +1,4 @@
-//! What the simulation produces at each instant: a [`Frame`], with a [`ControllerFrame`] per
+//! What the simulation produces at each instant: a [`Frame`], with a [`VehicleFrame`] per
 //! vehicle, and how frame 0 and each frame's channels are made.
 
 use crate::channel::{Channel, PerChannel};
@@ -13,7 +13,7 @@ use super::{Fault, Release};
 
 /// One controller's vehicle at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ControllerFrame {
+pub struct VehicleFrame {
     /// Plant state at the frame's time.
     pub state: State,
     /// The wrench U1..U4 flown: the controller's command (after its safety filter) held until
@@ -66,7 +66,7 @@ pub struct Frame {
     /// δ per channel at this instant.
     pub disturbance: PerChannel<f64>,
     /// One per controller, in scenario order.
-    pub controllers: Vec<ControllerFrame>,
+    pub controllers: Vec<VehicleFrame>,
     /// A controller that stopped at this instant, with the cause.
     pub faults: Vec<(usize, Fault)>,
     /// How the wall clock kept up with this step, in a real-time run.
@@ -109,7 +109,7 @@ impl Clone for Frame {
 impl Frame {
     /// Frame 0 of `controllers` vehicles at `x0`, before anything is sensed or decided.
     pub(crate) fn initial(x0: State, controllers: usize) -> Self {
-        let vehicle = ControllerFrame {
+        let vehicle = VehicleFrame {
             state: x0,
             command: Inputs::zeros(),
             level_command: Command::Inputs(Inputs::zeros()),

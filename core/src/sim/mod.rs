@@ -2,7 +2,6 @@
 //! the same initial state, under the same disturbance, one step at a time. The simulation only
 //! produces [`Frame`]s; whoever drives it hands them to the consumers (recorder, summary).
 
-mod controller_run;
 mod fault;
 mod frame;
 mod guidance;
@@ -10,13 +9,14 @@ mod pacing;
 mod rotors;
 pub(crate) mod step;
 mod thread;
+mod vehicle;
 
-pub(crate) use controller_run::check;
 pub use fault::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
 pub(crate) use frame::initial_state;
-pub use frame::{ControllerFrame, Frame};
+pub use frame::{Frame, VehicleFrame};
 pub use pacing::{Pacer, Pacing, PacingStats, Release};
 pub use thread::{FrameStream, Panicked, StreamOutcome, inline, spawn};
+pub(crate) use vehicle::check;
 
 use pulp::Scalar;
 

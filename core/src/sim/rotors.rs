@@ -3,7 +3,7 @@
 //! rotors are ideal), the input held over each step. Shared by a run alone and by runs in lanes,
 //! so that both realise a command the same way.
 
-use super::ControllerFrame;
+use super::VehicleFrame;
 use crate::motors::Motors;
 use crate::plant::{Inputs, RotorSpeeds, Vehicle};
 
@@ -43,14 +43,7 @@ impl Rotors {
     /// limits, held until the next sample; with `exact`, the input the plant feels (`plant`'s
     /// mixer of the speeds where a rotor was clamped).
     #[inline(always)]
-    pub fn apply(
-        &mut self,
-        model: &Vehicle,
-        plant: &Vehicle,
-        exact: bool,
-        inputs: &Inputs,
-        frame: &mut ControllerFrame,
-    ) {
+    pub fn apply(&mut self, model: &Vehicle, plant: &Vehicle, exact: bool, inputs: &Inputs, frame: &mut VehicleFrame) {
         let rotors = model.rotor_speeds(inputs);
         frame.clamped = rotors.clamped;
         self.limit(&rotors, frame);
@@ -73,7 +66,7 @@ impl Rotors {
         plant: &Vehicle,
         exact: bool,
         speeds: &[f64; 4],
-        frame: &mut ControllerFrame,
+        frame: &mut VehicleFrame,
     ) -> Inputs {
         frame.clamped = 0;
         let limited = self.limit(
@@ -98,7 +91,7 @@ impl Rotors {
 
     /// Command `rotors` within the limits (marking the rotors that saturate) and return what
     /// was commanded.
-    pub fn limit(&mut self, rotors: &RotorSpeeds, frame: &mut ControllerFrame) -> RotorSpeeds {
+    pub fn limit(&mut self, rotors: &RotorSpeeds, frame: &mut VehicleFrame) -> RotorSpeeds {
         let mut limited = *rotors;
         for k in 0..4 {
             let (speed, clipped) = self.motors.clip(rotors.speeds[k]);
@@ -155,7 +148,7 @@ impl Rotors {
     }
 
     /// The speeds, the input the rotors realise now, into the vehicle's frame.
-    pub fn report(&self, plant: &Vehicle, exact: bool, frame: &mut ControllerFrame) {
+    pub fn report(&self, plant: &Vehicle, exact: bool, frame: &mut VehicleFrame) {
         frame.rotor_speeds = self.commanded;
         frame.actual_rotor_speeds = self.actual;
         frame.realised = if exact {

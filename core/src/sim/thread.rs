@@ -93,7 +93,7 @@ impl Stepper {
 }
 
 /// Where the frames come from.
-enum Source {
+enum Producer {
     /// The simulation thread; the block being read, and the way back for blocks read, so that
     /// their memory is reused.
     Thread {
@@ -113,7 +113,7 @@ enum Source {
 
 /// The frames of a run, in order.
 pub struct FrameStream {
-    source: Source,
+    producer: Producer,
 }
 
 impl FrameStream {
@@ -121,8 +121,8 @@ impl FrameStream {
     /// (the block before goes back to it for reuse); stepped here, the simulation's own frame,
     /// uncopied.
     pub fn next_frames(&mut self) -> Option<&[Frame]> {
-        match &mut self.source {
-            Source::Thread {
+        match &mut self.producer {
+            Producer::Thread {
                 blocks,
                 recycle,
                 current,
@@ -135,7 +135,7 @@ impl FrameStream {
                 *current = blocks.recv().ok();
                 current.as_deref()
             }
-            Source::Inline {
+            Producer::Inline {
                 stepper,
                 started,
                 ended,
@@ -166,12 +166,12 @@ impl FrameStream {
     /// Stop taking frames (a thread blocked on a full channel then ends), and say how the
     /// simulation ended.
     pub fn finish(self) -> Result<StreamOutcome, Panicked> {
-        match self.source {
-            Source::Thread { blocks, handle, .. } => {
+        match self.producer {
+            Producer::Thread { blocks, handle, .. } => {
                 drop(blocks);
                 handle.join().map_err(|_| Panicked)
             }
-            Source::Inline { stepper, ended, .. } => stepper.map(|s| s.outcome(!ended)).ok_or(Panicked),
+            Producer::Inline { stepper, ended, .. } => stepper.map(|s| s.outcome(!ended)).ok_or(Panicked),
         }
     }
 }
@@ -202,7 +202,7 @@ pub fn spawn(
         }
     })?;
     Ok(FrameStream {
-        source: Source::Thread {
+        producer: Producer::Thread {
             blocks,
             recycle,
             handle,
@@ -219,7 +219,7 @@ pub fn inline(scenario: &Scenario, stop: Arc<AtomicBool>) -> FrameStream {
         Box::new(Stepper::new(scenario, Pacing::AsFastAsPossible, stop))
     }));
     FrameStream {
-        source: Source::Inline {
+        producer: Producer::Inline {
             stepper: stepper.ok(),
             started: false,
             ended: false,

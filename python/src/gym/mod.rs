@@ -61,8 +61,8 @@ struct Episode {
 }
 
 /// N episodes stepped together (`quadviz.gym` wraps this).
-#[pyclass(name = "Batch", module = "quadviz")]
-pub struct Batch {
+#[pyclass(name = "Lockstep", module = "quadviz")]
+pub struct Lockstep {
     level: Level,
     name: String,
     reward: Reward,
@@ -75,11 +75,11 @@ pub struct Batch {
     /// The base scenario's vehicle.
     vehicle: Vehicle,
     /// Behind a lock because a Python class must be shareable between threads; a step holds it
-    /// with the interpreter released, so a second thread never waits for it ([`Batch::episodes`]).
+    /// with the interpreter released, so a second thread never waits for it ([`Lockstep::episodes`]).
     episodes: Mutex<Vec<Option<Episode>>>,
 }
 
-impl Batch {
+impl Lockstep {
     /// The episodes, or an error if another thread is stepping or resetting them. Waiting would
     /// deadlock: that thread, its step done, waits for the interpreter this one would hold.
     fn episodes(&self) -> PyResult<std::sync::MutexGuard<'_, Vec<Option<Episode>>>> {
@@ -94,7 +94,7 @@ impl Batch {
 }
 
 #[pymethods]
-impl Batch {
+impl Lockstep {
     /// `count` episodes whose agent, named `name`, commands at `level`, within the action box
     /// of `scenario`'s vehicle; alone, or beside the scenario's own controllers.
     #[new]

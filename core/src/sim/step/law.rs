@@ -10,7 +10,7 @@ use crate::channel::{Channel, PerChannel};
 use crate::control::{Equations, Errors, PidGains, SignalValues, SlidingLaw, Slope, model_terms, signal_values};
 use crate::lanes::{Gather, Lanes, Mask, Real};
 use crate::plant::{Attitude, Coefficients};
-use crate::sim::controller_run::BuiltIn;
+use crate::sim::vehicle::BuiltIn;
 
 /// A built-in law over the lanes, with the coefficients of the vehicle it believes in.
 pub(crate) struct LaneLaw<S: Simd> {

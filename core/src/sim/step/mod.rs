@@ -19,7 +19,7 @@ mod vectors;
 
 use pulp::Simd;
 
-pub(crate) use crate::sim::controller_run::BuiltIn;
+pub(crate) use crate::sim::vehicle::BuiltIn;
 pub(crate) use channels::{ChannelLanes, Channels};
 pub(crate) use exact::ExactRotors;
 pub(crate) use law::LaneController;

@@ -7,8 +7,8 @@ use crate::disturbance::DisturbanceSource;
 use crate::motors::MotorNoise;
 use crate::scenario::{ChannelReference, Scenario};
 use crate::sensors::{Reading, Sensors};
-use crate::sim::controller_run::{ControlSample, ControllerRun, Plant};
-use crate::sim::{ControllerFrame, Fault, Frame};
+use crate::sim::vehicle::{ControlSample, FlyingVehicle, Plant};
+use crate::sim::{Fault, Frame, VehicleFrame};
 use crate::trajectory::Trajectory;
 
 pub(crate) struct Run {
@@ -25,7 +25,7 @@ pub(crate) struct Run {
     pub offsets: Option<PerChannel<Reading>>,
     /// None for rotors without speed noise.
     pub motor_noise: Option<MotorNoise>,
-    pub vehicles: Vec<ControllerRun>,
+    pub vehicles: Vec<FlyingVehicle>,
     pub frame: Frame,
     /// The run has ended: its last frame is observed.
     pub done: bool,
@@ -44,7 +44,7 @@ impl Run {
         let longest_delay = sensors.as_ref().map_or(0, Sensors::longest_delay);
         let position = scenario.position.as_ref();
         let vehicles = (scenario.controllers.iter())
-            .map(|spec| ControllerRun::new(spec, &plant, &x0, longest_delay, position, scenario.inner_loops))
+            .map(|spec| FlyingVehicle::new(spec, &plant, &x0, longest_delay, position, scenario.inner_loops))
             .collect();
         Run {
             steps: scenario.steps,
@@ -101,7 +101,7 @@ impl Run {
     pub fn fly<R>(
         &mut self,
         c: usize,
-        f: impl FnOnce(&mut ControllerRun, &Plant, &mut ControllerFrame, &ControlSample) -> R,
+        f: impl FnOnce(&mut FlyingVehicle, &Plant, &mut VehicleFrame, &ControlSample) -> R,
     ) -> R {
         let Run {
             plant, vehicles, frame, ..

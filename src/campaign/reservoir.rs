@@ -1,17 +1,17 @@
-//! A uniform sample of at most [`SAMPLE`] runs, the same whatever order the runs come in and
+//! A reservoir: a uniform sample of at most [`RESERVOIR`] runs, the same whatever order the runs come in and
 //! however they are sharded: the runs with the least hash of their index (a bottom-k sample).
-//! The campaign's quantiles are exact up to [`SAMPLE`] runs, and its memory bounded beyond.
+//! The campaign's quantiles are exact up to [`RESERVOIR`] runs, and its memory bounded beyond.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-/// The most runs a sample keeps: exact quantiles for every campaign up to this size, and for
-/// larger ones a rank error of √(p(1 − p) / SAMPLE), at most 0.2 % (one standard deviation).
-pub const SAMPLE: usize = 1 << 16;
+/// The most runs a reservoir keeps: exact quantiles for every campaign up to this size, and for
+/// larger ones a rank error of √(p(1 − p) / RESERVOIR), at most 0.2 % (one standard deviation).
+pub const RESERVOIR: usize = 1 << 16;
 
 /// Values of type `T`, one per run.
 #[derive(Debug, Clone, Default)]
-pub struct Sample<T> {
+pub struct Reservoir<T> {
     kept: BinaryHeap<Keyed<T>>,
     seen: u64,
 }
@@ -47,12 +47,12 @@ fn mix(run: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-impl<T> Sample<T> {
+impl<T> Reservoir<T> {
     /// Run `run`'s value (each run once).
     pub fn offer(&mut self, run: u64, value: T) {
         self.seen += 1;
         let key = mix(run);
-        if self.kept.len() < SAMPLE {
+        if self.kept.len() < RESERVOIR {
             self.kept.push(Keyed { key, value });
         } else if self.kept.peek().is_some_and(|top| key < top.key) {
             self.kept.pop();
@@ -77,29 +77,29 @@ mod tests {
 
     #[test]
     fn the_sample_does_not_depend_on_the_order_of_the_runs() {
-        let runs = SAMPLE as u64 + 5000;
-        let mut forward = Sample::default();
-        let mut backward = Sample::default();
+        let runs = RESERVOIR as u64 + 5000;
+        let mut forward = Reservoir::default();
+        let mut backward = Reservoir::default();
         for run in 0..runs {
             forward.offer(run, run);
             backward.offer(runs - 1 - run, runs - 1 - run);
         }
-        let sorted = |s: &Sample<u64>| {
+        let sorted = |s: &Reservoir<u64>| {
             let mut v: Vec<u64> = s.values().copied().collect();
             v.sort_unstable();
             v
         };
         assert_eq!(forward.seen(), runs);
-        assert_eq!(sorted(&forward).len(), SAMPLE);
+        assert_eq!(sorted(&forward).len(), RESERVOIR);
         assert_eq!(sorted(&forward), sorted(&backward));
         // Uniform: the kept median is near the middle of all runs.
-        let median = sorted(&forward)[SAMPLE / 2] as f64 / runs as f64;
+        let median = sorted(&forward)[RESERVOIR / 2] as f64 / runs as f64;
         assert!((median - 0.5).abs() < 0.01, "{median}");
     }
 
     #[test]
     fn small_campaigns_keep_every_run() {
-        let mut sample = Sample::default();
+        let mut sample = Reservoir::default();
         for run in 0..1000u64 {
             sample.offer(run, run);
         }

@@ -5,7 +5,7 @@
 
 use super::guidance::Guidance;
 use super::rotors::Rotors;
-use super::{ControllerFrame, DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault};
+use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
     BarrierFault, Command, ControlFault, Controller, Corridor, Decision, DisturbanceTerm, Equations, InnerLoops, Law,
@@ -33,7 +33,7 @@ pub(crate) struct ControlSample<'a> {
     pub corridors: &'a PerChannel<Corridor>,
 }
 
-pub(crate) struct ControllerRun {
+pub(crate) struct FlyingVehicle {
     controller: Box<dyn Controller>,
     /// The CBF filter between the controller and its rotors, if it has one.
     filter: Option<SafetyFilter>,
@@ -63,7 +63,7 @@ pub(crate) struct ControllerRun {
     pub lane_law: Option<BuiltIn>,
 }
 
-impl ControllerRun {
+impl FlyingVehicle {
     /// `ideal`: this vehicle has ideal rotors and perfect sensors whatever the scenario's.
     pub fn new(
         spec: &ControllerSpec,
@@ -105,7 +105,7 @@ impl ControllerRun {
         &mut self,
         x: &State,
         attitude: Attitude,
-        frame: &mut ControllerFrame,
+        frame: &mut VehicleFrame,
         sample: bool,
         trajectory: Option<&[ReferenceSample; 3]>,
         sensors: Option<(&Sensors, &PerChannel<Reading>)>,
@@ -127,7 +127,7 @@ impl ControllerRun {
     pub fn decide(
         &mut self,
         plant: &Plant,
-        frame: &mut ControllerFrame,
+        frame: &mut VehicleFrame,
         control: Option<&ControlSample>,
     ) -> Result<(), Fault> {
         if let Some(sample) = control {
@@ -165,7 +165,7 @@ impl ControllerRun {
     pub fn fly_inputs(
         &mut self,
         plant: &Plant,
-        frame: &mut ControllerFrame,
+        frame: &mut VehicleFrame,
         sample: &ControlSample,
         seen: &Attitude,
         eta1: PerChannel<f64>,
@@ -231,7 +231,7 @@ impl ControllerRun {
     }
 
     /// The rotors' speeds and the input they realise now, into the frame (a recording's).
-    pub fn report(&self, plant: &Plant, frame: &mut ControllerFrame) {
+    pub fn report(&self, plant: &Plant, frame: &mut VehicleFrame) {
         self.rotors.report(&plant.vehicle, self.exact, frame);
     }
 
@@ -240,7 +240,7 @@ impl ControllerRun {
     /// state, as a flight controller's does on its IMU, and the Ωr of the speeds last
     /// commanded). Kept out of line, off the wrench's path.
     #[inline(never)]
-    fn fly(&mut self, plant: &Plant, frame: &mut ControllerFrame, sample: bool) -> Option<Inputs> {
+    fn fly(&mut self, plant: &Plant, frame: &mut VehicleFrame, sample: bool) -> Option<Inputs> {
         let inputs = match self.held {
             Command::RotorSpeeds(speeds) if sample => {
                 return Some(
@@ -269,7 +269,7 @@ impl ControllerRun {
         seen: &State,
         attitude: &Attitude,
         sample: &ControlSample,
-        frame: &mut ControllerFrame,
+        frame: &mut VehicleFrame,
     ) -> Result<(Command, Decision), Fault> {
         let references = own_references(frame, sample);
         let observation = Observation {
@@ -304,7 +304,7 @@ impl ControllerRun {
 
     /// The rotor speeds that realise `inputs`, within the limits, held until the next sample.
     #[inline(always)]
-    fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut ControllerFrame) {
+    fn apply(&mut self, plant: &Plant, inputs: &Inputs, frame: &mut VehicleFrame) {
         self.rotors
             .apply(&self.model, &plant.vehicle, self.exact, inputs, frame);
     }
@@ -338,7 +338,7 @@ impl BuiltIn {
 
 /// The references a vehicle's controller follows at `sample`: under `[position]`, roll and pitch
 /// follow its own tilt references.
-fn own_references(frame: &ControllerFrame, sample: &ControlSample) -> PerChannel<ReferenceSample> {
+fn own_references(frame: &VehicleFrame, sample: &ControlSample) -> PerChannel<ReferenceSample> {
     let mut own = *sample.references;
     if let Some([roll, pitch]) = frame.tilt {
         own[Channel::Roll] = roll;
@@ -371,7 +371,7 @@ fn see(
     x: &State,
     sensors: Option<(&Sensors, &PerChannel<Reading>)>,
     history: &mut DelayLine,
-    frame: &mut ControllerFrame,
+    frame: &mut VehicleFrame,
 ) -> Option<State> {
     let Some((model, offsets)) = sensors else {
         frame.measured = PerChannel::from_fn(|c| [x.output(c), x.rate(c)]);
