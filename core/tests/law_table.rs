@@ -61,3 +61,26 @@ fn the_tables_have_a_row_per_law_and_per_gain() {
         }
     }
 }
+
+/// `scenarios/reference.toml` documents every law by name and every gain with a default at that
+/// default (`#   phi = 0.1 …`), so that the file a user copies from says what the registry does.
+#[test]
+fn the_reference_scenario_documents_every_law_and_default() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/reference.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    for law in Law::ALL {
+        assert!(text.contains(&format!("law = \"{}\"", law.name())), "{}", law.name());
+        for gain in law.spec().gains {
+            let Some(default) = gain.default else { continue };
+            let documented = text.lines().any(|line| {
+                let line = line.trim_start_matches('#').trim_start();
+                line.strip_prefix(gain.name)
+                    .and_then(|rest| rest.trim_start().strip_prefix('='))
+                    .and_then(|rest| rest.split_whitespace().next())
+                    .and_then(|value| value.parse::<f64>().ok())
+                    == Some(default)
+            });
+            assert!(documented, "reference.toml gives no `{} = {default}`", gain.name);
+        }
+    }
+}
