@@ -19,7 +19,7 @@ pub use state::{Inputs, State};
 use crate::channel::{Channel, PerChannel};
 
 /// Physical parameters of the vehicle. Defaults: the OS4 quadrotor of Bouabdallah & Siegwart
-/// (ICRA 2005), the paper's reference [35], as fixed by docs/model.md; a scenario's `[vehicle]`
+/// (ICRA 2005), the paper's reference \[35\], as fixed by docs/model.md; a scenario's `[vehicle]`
 /// gives them over a [`Preset`] (the OS4 without one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vehicle {

@@ -54,7 +54,7 @@ fn key(scenario: &Scenario) -> (u64, u64, Vec<Option<LaneLawKey>>) {
 }
 
 /// Every scenario's summary, in order, stepped side by side at [`width`] (consecutive runs that
-/// can share lanes, [`key`]).
+/// can share lanes, `key`).
 pub fn simulate_all(scenarios: &[&Scenario]) -> Vec<Summary> {
     // The lanes are there: `width` found them.
     simulate_all_at(scenarios, width()).unwrap_or_else(|| scenarios.iter().map(|s| crate::simulate(s)).collect())

@@ -1,6 +1,6 @@
 //! The laws a scenario file can name, each declared in its own file here: its name, its gains
 //! with their units and defaults, the conditions they must meet, its signals, the bound on δ it
-//! assumes, its robust term and how it is built. The [`registry!`] line below lists them, one
+//! assumes, its robust term and how it is built. The `registry!` line below lists them, one
 //! each. The scenario file and its validation, the summary, the campaigns, the docs' law table
 //! (`docs/laws.md`, [`table`]) and Python read [`Law::spec`], so that a new law is its file and
 //! its line.
@@ -305,6 +305,18 @@ fn kappa_above(law: &str, why: &str, g: &ChannelGains) -> String {
         number(g.sliding.l_delta + 1.0)
     )
 }
+
+/// A surface of constant slope c1 with no barrier, V = σ²/2 and no reaching bound: what a sliding
+/// law declares unless it says otherwise.
+const PLAIN: Sliding = Sliding {
+    barrier: false,
+    follows_barrier: false,
+    closing_limit: false,
+    integral: false,
+    lyapunov: quadratic,
+    reaching_bound: no_bound,
+    signal_values: sigma_and_lyapunov,
+};
 
 /// V = σ²/2 (eq. 26), whatever the barrier.
 fn quadratic(e: &Errors, _barrier: &Barrier) -> f64 {

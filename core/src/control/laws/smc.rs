@@ -1,7 +1,7 @@
 //! `law = "smc"`: the paper's finite-time sliding mode control, v = κ sgn σ (eq. 24).
 
 use super::{Assumes, C1, C1_POSITIVE, Condition, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND, LawKind, LawSpec};
-use super::{QUADRATIC, SIGMA, Sliding, build_sliding, kappa_above, quadratic, sigma_and_lyapunov};
+use super::{PLAIN, QUADRATIC, SIGMA, Sliding, build_sliding, kappa_above};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw};
 use crate::lanes::Real;
 
@@ -16,13 +16,8 @@ impl LawKind for Smc {
         signals: &[SIGMA, QUADRATIC],
         assumes: Assumes::Bound,
         sliding: Some(Sliding {
-            barrier: false,
-            follows_barrier: false,
-            closing_limit: false,
-            integral: false,
-            lyapunov: quadratic,
             reaching_bound,
-            signal_values: sigma_and_lyapunov,
+            ..PLAIN
         }),
         build: build_sliding,
     };

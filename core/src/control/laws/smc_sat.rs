@@ -2,8 +2,7 @@
 //! |σ| ≤ φ L_δ/κ.
 
 use super::{Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
-use super::{LawKind, LawSpec, QUADRATIC, SIGMA, Sliding, build_sliding, kappa_above, no_bound, quadratic};
-use super::sigma_and_lyapunov;
+use super::{LawKind, LawSpec, PLAIN, QUADRATIC, SIGMA, build_sliding, kappa_above};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw};
 use crate::lanes::Real;
 use crate::numbers::number;
@@ -18,16 +17,8 @@ impl LawKind for SmcSat {
         conditions: &[C1_POSITIVE, L_DELTA_BOUND, KAPPA_POSITIVE, KAPPA_ABOVE_L_DELTA, PHI_POSITIVE],
         signals: &[SIGMA, QUADRATIC],
         assumes: Assumes::Bound,
-        sliding: Some(Sliding {
-            barrier: false,
-            follows_barrier: false,
-            closing_limit: false,
-            integral: false,
-            lyapunov: quadratic,
-            // It need never reach σ = 0: see [`SlidingLaw::layer_reaching_bound`].
-            reaching_bound: no_bound,
-            signal_values: sigma_and_lyapunov,
-        }),
+        // It need never reach σ = 0: see [`SlidingLaw::layer_reaching_bound`].
+        sliding: Some(PLAIN),
         build: build_sliding,
     };
 

@@ -3,7 +3,7 @@
 //! disturbance of bounded rate |δ̇| ≤ L.
 
 use super::{Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
-use super::{LawKind, LawSpec, SIGMA, Sliding, build_sliding, no_bound, quadratic};
+use super::{LawKind, LawSpec, PLAIN, SIGMA, Sliding, build_sliding};
 use crate::channel::PerChannel;
 use crate::control::{Barrier, Errors, Gains, Signal, SignalValues, SlidingLaw, Slope, sgn};
 use crate::lanes::Real;
@@ -19,16 +19,8 @@ impl LawKind for SuperTwisting {
         conditions: &[C1_POSITIVE, L_DELTA_BOUND, KAPPA_POSITIVE, L_RATE_BOUND, K1_POSITIVE, K2_ABOVE_L, K1_LEAST],
         signals: &[SIGMA, TWISTING],
         assumes: Assumes::RateBound,
-        sliding: Some(Sliding {
-            barrier: false,
-            follows_barrier: false,
-            closing_limit: false,
-            integral: true,
-            lyapunov: quadratic,
-            // Its finite-time bound depends on constants its sufficient condition does not give.
-            reaching_bound: no_bound,
-            signal_values,
-        }),
+        // Its finite-time bound depends on constants its sufficient condition does not give.
+        sliding: Some(Sliding { integral: true, signal_values, ..PLAIN }),
         build: build_sliding,
     };
 

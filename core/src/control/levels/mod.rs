@@ -1,6 +1,6 @@
 //! The command levels a controller may fly at, each declared in its own file here: its name, what
 //! its four numbers are and their units, how they make a [`Command`], the box an agent's action
-//! is drawn from, and the inner loop that flies it, if it needs one. The [`registry!`] line below
+//! is drawn from, and the inner loop that flies it, if it needs one. The `registry!` line below
 //! lists them. The core, the recorder, Python (`quadviz.LEVELS`) and the Gymnasium action spaces
 //! read [`Level::spec`].
 
