@@ -264,16 +264,12 @@ impl SlidingLaw {
     /// The Lyapunov function of the law's proof (σ²/2 but for the barrier laws, whose V is
     /// infinite outside the barrier; σ²/2 for `pid`, which has no proof of this kind).
     pub fn lyapunov(&self, e: &Errors, barrier: &Barrier) -> f64 {
-        match &self.law.spec().sliding {
-            Some(sliding) => (sliding.lyapunov)(e, barrier),
-            None => 0.5 * e.sigma * e.sigma,
-        }
+        self.law.lyapunov(e, barrier)
     }
 
     /// The law's theorem's bound on the time to reach σ = 0 from `e0`, s, if it states one (each
     /// law's file says which).
     pub fn reaching_bound(&self, e0: &Errors, barrier: &Barrier) -> Option<f64> {
-        let sliding = self.law.spec().sliding.as_ref()?;
-        (sliding.reaching_bound)(&self.gains, e0, barrier)
+        self.law.reaching_bound(&self.gains, e0, barrier)
     }
 }

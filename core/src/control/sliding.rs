@@ -123,10 +123,7 @@ pub fn signal_values(
     slope: &super::Slope,
     barrier: &Barrier,
 ) -> super::SignalValues {
-    match &law.law.spec().sliding {
-        Some(sliding) => (sliding.signal_values)(law, errors, slope, barrier),
-        None => [errors.sigma, 0.0, 0.0, 0.0],
-    }
+    law.law.signal_values(law, errors, slope, barrier)
 }
 
 impl Controller for SlidingController {

@@ -48,6 +48,30 @@ macro_rules! registry {
                 }
             }
 
+            /// Its [`LawKind::lyapunov`].
+            #[inline(always)]
+            pub fn lyapunov(self, e: &Errors, barrier: &Barrier) -> f64 {
+                match self {
+                    $(Law::$variant => <$module::$kind as LawKind>::lyapunov(e, barrier)),+
+                }
+            }
+
+            /// Its [`LawKind::reaching_bound`].
+            #[inline(always)]
+            pub fn reaching_bound(self, gains: &Gains, e0: &Errors, barrier: &Barrier) -> Option<f64> {
+                match self {
+                    $(Law::$variant => <$module::$kind as LawKind>::reaching_bound(gains, e0, barrier)),+
+                }
+            }
+
+            /// Its [`LawKind::signal_values`].
+            #[inline(always)]
+            pub fn signal_values(self, law: &SlidingLaw, e: &Errors, slope: &Slope, barrier: &Barrier) -> SignalValues {
+                match self {
+                    $(Law::$variant => <$module::$kind as LawKind>::signal_values(law, e, slope, barrier)),+
+                }
+            }
+
             /// The robust term v of `law` in each lane, and the lanes outside its barrier.
             #[inline(always)]
             pub fn robust_term<V: Real>(self, law: &SlidingLaw<V>, e: &Errors<V>, barrier: &Barrier<V>) -> (V, V::Mask) {
@@ -68,13 +92,33 @@ registry! {
     Pid => pid::Pid,
 }
 
-/// A law's file: its declaration, and its robust term over lanes (the one thing a declaration
-/// cannot hold as data, being generic over `f64` and the lanes).
+/// A law's file: its declaration, its robust term over lanes (generic over `f64` and the lanes,
+/// so no data can hold it), and what its proof says of σ, called where they inline.
 pub trait LawKind {
     const SPEC: LawSpec;
 
     /// v in each lane for the errors `e` within `barrier`, and the lanes outside the barrier.
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, barrier: &Barrier<V>) -> (V, V::Mask);
+
+    /// The Lyapunov function of its proof, infinite outside the barrier: V = σ²/2 (eq. 26) unless
+    /// it says otherwise.
+    #[inline(always)]
+    fn lyapunov(e: &Errors, _barrier: &Barrier) -> f64 {
+        0.5 * e.sigma * e.sigma
+    }
+
+    /// Its theorem's bound on the time to reach σ = 0 from `e0`, s: none unless it states one.
+    #[inline(always)]
+    fn reaching_bound(_gains: &Gains, _e0: &Errors, _barrier: &Barrier) -> Option<f64> {
+        None
+    }
+
+    /// Its signals' values on one channel, in the order of [`LawSpec::signals`]: σ and V unless it
+    /// says otherwise.
+    #[inline(always)]
+    fn signal_values(law: &SlidingLaw, e: &Errors, _slope: &Slope, barrier: &Barrier) -> SignalValues {
+        [e.sigma, law.lyapunov(e, barrier), 0.0, 0.0]
+    }
 }
 
 /// What a law declares.
@@ -109,12 +153,6 @@ pub struct Sliding {
     pub closing_limit: bool,
     /// Whether it keeps an integral term w, ẇ = −k2 sgn σ.
     pub integral: bool,
-    /// The Lyapunov function of its proof, infinite outside the barrier.
-    pub lyapunov: fn(&Errors, &Barrier) -> f64,
-    /// Its theorem's bound on the time to reach σ = 0 from `e0`, s, if it has one.
-    pub reaching_bound: fn(&Gains, &Errors, &Barrier) -> Option<f64>,
-    /// Its signals' values on one channel, in the order of [`LawSpec::signals`].
-    pub signal_values: fn(&SlidingLaw, &Errors, &Slope, &Barrier) -> SignalValues,
 }
 
 /// The bound on δ a law's guarantee assumes.
@@ -306,32 +344,14 @@ fn kappa_above(law: &str, why: &str, g: &ChannelGains) -> String {
     )
 }
 
-/// A surface of constant slope c1 with no barrier, V = σ²/2 and no reaching bound: what a sliding
-/// law declares unless it says otherwise.
+/// A surface of constant slope c1 with no barrier and no integral term: what a sliding law
+/// declares unless it says otherwise.
 const PLAIN: Sliding = Sliding {
     barrier: false,
     follows_barrier: false,
     closing_limit: false,
     integral: false,
-    lyapunov: quadratic,
-    reaching_bound: no_bound,
-    signal_values: sigma_and_lyapunov,
 };
-
-/// V = σ²/2 (eq. 26), whatever the barrier.
-fn quadratic(e: &Errors, _barrier: &Barrier) -> f64 {
-    0.5 * e.sigma * e.sigma
-}
-
-/// No reaching bound.
-fn no_bound(_gains: &Gains, _e0: &Errors, _barrier: &Barrier) -> Option<f64> {
-    None
-}
-
-/// σ and V, the signals of most sliding laws.
-fn sigma_and_lyapunov(law: &SlidingLaw, e: &Errors, _slope: &Slope, barrier: &Barrier) -> SignalValues {
-    [e.sigma, law.lyapunov(e, barrier), 0.0, 0.0]
-}
 
 /// σ, with its units on roll, pitch, yaw and altitude.
 const SIGMA: Signal = Signal {

@@ -1,7 +1,7 @@
 //! `law = "smc"`: the paper's finite-time sliding mode control, v = κ sgn σ (eq. 24).
 
 use super::{Assumes, C1, C1_POSITIVE, Condition, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND, LawKind, LawSpec};
-use super::{PLAIN, QUADRATIC, SIGMA, Sliding, build_sliding, kappa_above};
+use super::{PLAIN, QUADRATIC, SIGMA, build_sliding, kappa_above};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw};
 use crate::lanes::Real;
 
@@ -15,10 +15,7 @@ impl LawKind for Smc {
         conditions: &[C1_POSITIVE, L_DELTA_BOUND, KAPPA_POSITIVE, KAPPA_ABOVE_L_DELTA],
         signals: &[SIGMA, QUADRATIC],
         assumes: Assumes::Bound,
-        sliding: Some(Sliding {
-            reaching_bound,
-            ..PLAIN
-        }),
+        sliding: Some(PLAIN),
         build: build_sliding,
     };
 
@@ -26,6 +23,11 @@ impl LawKind for Smc {
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
         let zero = e.sigma.splat(0.0);
         (law.gains.kappa * e.sigma.sgn(), zero.less_than(zero))
+    }
+
+    /// Eq. 30 as docs/model.md states it: √2 |σ0|/(κ − L_δ), s.
+    fn reaching_bound(gains: &Gains, e0: &Errors, _barrier: &Barrier) -> Option<f64> {
+        Some(std::f64::consts::SQRT_2 * e0.sigma.abs() / (gains.kappa - gains.l_delta))
     }
 }
 
@@ -35,8 +37,3 @@ const KAPPA_ABOVE_L_DELTA: Condition = Condition {
     holds: |g| g.sliding.kappa > g.sliding.l_delta,
     why: |g| kappa_above("smc", "eq. 28: κ > L_δ", g),
 };
-
-/// Eq. 30 as docs/model.md states it: √2 |σ0|/(κ − L_δ), s.
-fn reaching_bound(gains: &Gains, e0: &Errors, _barrier: &Barrier) -> Option<f64> {
-    Some(std::f64::consts::SQRT_2 * e0.sigma.abs() / (gains.kappa - gains.l_delta))
-}

@@ -2,7 +2,7 @@
 //! barrier k for |δ| ≤ L_δ.
 
 use super::{Assumes, C1, C1_POSITIVE, GainSpec, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND, LawKind, LawSpec};
-use super::{SIGMA, Sliding, build_sliding, sigma_and_lyapunov};
+use super::{SIGMA, Sliding, build_sliding};
 use crate::channel::PerChannel;
 use crate::control::{Barrier, DisturbanceTerm, Errors, Gains, Signal, SlidingLaw};
 use crate::lanes::Real;
@@ -22,9 +22,6 @@ impl LawKind for SmcBlf {
             follows_barrier: false,
             closing_limit: true,
             integral: false,
-            lyapunov,
-            reaching_bound,
-            signal_values: sigma_and_lyapunov,
         }),
         build: build_sliding,
     };
@@ -32,6 +29,14 @@ impl LawKind for SmcBlf {
     #[inline(always)]
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, barrier: &Barrier<V>) -> (V, V::Mask) {
         barrier_term(law, e, barrier)
+    }
+
+    fn lyapunov(e: &Errors, barrier: &Barrier) -> f64 {
+        lyapunov(e, barrier)
+    }
+
+    fn reaching_bound(gains: &Gains, e0: &Errors, barrier: &Barrier) -> Option<f64> {
+        reaching_bound(gains, e0, barrier)
     }
 }
 

@@ -26,9 +26,6 @@ impl LawKind for SmcBlfRate {
             follows_barrier: true,
             closing_limit: false,
             integral: false,
-            lyapunov: smc_blf::lyapunov,
-            reaching_bound: smc_blf::reaching_bound,
-            signal_values,
         }),
         build: build_sliding,
     };
@@ -36,6 +33,19 @@ impl LawKind for SmcBlfRate {
     #[inline(always)]
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, barrier: &Barrier<V>) -> (V, V::Mask) {
         smc_blf::barrier_term(law, e, barrier)
+    }
+
+    fn lyapunov(e: &Errors, barrier: &Barrier) -> f64 {
+        smc_blf::lyapunov(e, barrier)
+    }
+
+    fn reaching_bound(gains: &Gains, e0: &Errors, barrier: &Barrier) -> Option<f64> {
+        smc_blf::reaching_bound(gains, e0, barrier)
+    }
+
+    /// σ, V and k̄.
+    fn signal_values(law: &SlidingLaw, e: &Errors, slope: &Slope, barrier: &Barrier) -> SignalValues {
+        [e.sigma, law.lyapunov(e, barrier), slope.compensation, 0.0]
     }
 }
 
@@ -66,8 +76,3 @@ const COMPENSATION: Signal = Signal {
     symbol: "k̄",
     units: PerChannel::new(["1/s", "1/s", "1/s", "1/s"]),
 };
-
-/// σ, V and k̄.
-fn signal_values(law: &SlidingLaw, e: &Errors, slope: &Slope, barrier: &Barrier) -> SignalValues {
-    [e.sigma, law.lyapunov(e, barrier), slope.compensation, 0.0]
-}

@@ -20,7 +20,7 @@ impl LawKind for SuperTwisting {
         signals: &[SIGMA, TWISTING],
         assumes: Assumes::RateBound,
         // Its finite-time bound depends on constants its sufficient condition does not give.
-        sliding: Some(Sliding { integral: true, signal_values, ..PLAIN }),
+        sliding: Some(Sliding { integral: true, ..PLAIN }),
         build: build_sliding,
     };
 
@@ -29,6 +29,11 @@ impl LawKind for SuperTwisting {
         let zero = e.sigma.splat(0.0);
         let v = law.gains.k1 * e.sigma.abs().sqrt() * e.sigma.sgn() - law.twisting;
         (v, zero.less_than(zero))
+    }
+
+    /// σ and w.
+    fn signal_values(law: &SlidingLaw, e: &Errors, _slope: &Slope, _barrier: &Barrier) -> SignalValues {
+        [e.sigma, law.twisting, 0.0, 0.0]
     }
 }
 
@@ -127,8 +132,3 @@ const TWISTING: Signal = Signal {
     symbol: "w",
     units: PerChannel::new(["rad/s²", "rad/s²", "rad/s²", "m/s²"]),
 };
-
-/// σ and w.
-fn signal_values(law: &SlidingLaw, e: &Errors, _slope: &Slope, _barrier: &Barrier) -> SignalValues {
-    [e.sigma, law.twisting, 0.0, 0.0]
-}
