@@ -1,9 +1,9 @@
-//! The lanes' sin and cos: within about 1 ulp of libm's, and the same bits at every lane width
+//! The lanes' sin, cos and atan: within about 1 ulp of libm's, and the same bits at every lane width
 //! (one value at a time, AVX2's 4 and AVX-512's 8), so that a run's numbers do not depend on the
 //! width it was stepped at.
 
 use pulp::{Simd, WithSimd};
-use quadviz_core::lanes::{Lanes, sin_cos, sin_cos1};
+use quadviz_core::lanes::{Lanes, atan, sin_cos, sin_cos1};
 
 #[path = "support/widths.rs"]
 mod widths;
@@ -111,4 +111,60 @@ fn every_lane_width_gives_the_same_bits() {
         widths.push(width);
     }
     eprintln!("lane widths compared with one lane: {widths:?}");
+}
+
+/// Values atan meets: tilts' tangents, and either side of Cephes's reduction points 0.66 and
+/// tan(3π/8), out to 10³⁰⁰.
+fn tangents() -> Vec<f64> {
+    let mut values: Vec<f64> = samples().into_iter().filter(|x| x.is_finite()).collect();
+    for edge in [0.66, 2.414_213_562_373_095, 1.0] {
+        for x in [edge, -edge] {
+            values.extend([x, f64::next_up(x), f64::next_down(x)]);
+        }
+    }
+    values.extend([1e30, -1e30, 1e300, f64::MAX, f64::INFINITY, f64::NEG_INFINITY]);
+    values
+}
+
+#[test]
+fn atan_is_within_about_an_ulp_of_libm() {
+    let mut worst = 0.0_f64;
+    for x in tangents() {
+        let (ours, libm) = (atan(x), x.atan());
+        worst = worst.max(ulps(ours, libm));
+    }
+    eprintln!("worst: atan {worst:.3} ulp");
+    assert!(worst <= 1.0, "atan: {worst} ulp");
+    assert!(atan(f64::NAN).is_nan());
+}
+
+/// Every value of `values` through `atan` at the width of `S`, lane by lane.
+struct AtanAtWidth<'a>(&'a [f64]);
+
+impl WithSimd for AtanAtWidth<'_> {
+    type Output = Vec<f64>;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let (head, tail) = S::as_simd_f64s(self.0);
+        let mut out = Vec::with_capacity(self.0.len());
+        for lanes in head {
+            let y = atan(Lanes::new(simd, *lanes)).value();
+            out.extend_from_slice(bytemuck::cast_slice(std::slice::from_ref(&y)));
+        }
+        out.extend(tail.iter().map(|x| atan(*x)));
+        out
+    }
+}
+
+#[test]
+fn atan_gives_the_same_bits_at_every_lane_width() {
+    let values = tangents();
+    let one: Vec<u64> = values.iter().map(|x| atan(*x).to_bits()).collect();
+    for (width, got) in at_every_width(|| AtanAtWidth(&values)) {
+        assert!(
+            got.iter().map(|y| y.to_bits()).eq(one.iter().copied()),
+            "{width} lanes differ from one value at a time"
+        );
+    }
 }

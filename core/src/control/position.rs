@@ -10,23 +10,31 @@
 //! a_l = −T sinφ to the left, with T cosφ cosθ = g − z̈_d from the altitude channel, so
 //! θ_c = atan(−a_f / (g − z̈_d)) and φ_c = atan(−a_l cosθ_c / (g − z̈_d)).
 
+use crate::lanes::{Real, atan, sin_cos};
 use crate::plant::State;
 use crate::reference::ReferenceSample;
 
 /// The position loop's parameters. In a scenario: `[position]`'s `gains`, `max_tilt` and
-/// `filter`.
+/// `filter`. `V`: one run's `f64`, or W runs' lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PositionLoop {
+pub struct PositionLoop<V = f64> {
     /// kp, 1/s², on x and y. Default 4: ω = 2 rad/s, a tenth of the command filter's.
-    pub kp: f64,
+    pub kp: V,
     /// kd, 1/s, on x and y. Default 4 = 2√kp: critically damped.
-    pub kd: f64,
+    pub kd: V,
     /// The largest roll or pitch reference the loop asks for, rad. Default 0.3 (17°). It must
     /// lie inside the roll and pitch constraints: it is their sup|y_d|.
-    pub max_tilt: f64,
+    pub max_tilt: V,
     /// The command filter's natural frequency ω_f, rad/s (critically damped). Default 20.
-    pub filter: f64,
+    pub filter: V,
 }
+
+crate::lanewise!(PositionLoop {
+    kp,
+    kd,
+    max_tilt,
+    filter
+});
 
 impl Default for PositionLoop {
     fn default() -> Self {
@@ -43,67 +51,96 @@ impl PositionLoop {
     /// The roll and pitch commands (φ_c, θ_c), rad, that fly `x` towards `path` = (x, y, z)
     /// references, under gravity `g` (m/s²; the controller's model's): within ±max_tilt.
     pub fn tilt(&self, x: &State, path: &[ReferenceSample; 3], g: f64) -> [f64; 2] {
-        let [px, py, vx, vy] = x.horizontal();
-        let wanted =
-            |r: &ReferenceSample, p: f64, v: f64| r.acceleration + self.kp * (r.value - p) + self.kd * (r.rate - v);
-        let (ax, ay) = (wanted(&path[0], px, vx), wanted(&path[1], py, vy));
-        let (sin_psi, cos_psi) = x.angles()[2].sin_cos();
+        let path = path.map(|r| [r.value, r.rate, r.acceleration]);
+        self.lane_tilt(x.horizontal(), sin_cos(x.angles()[2]), &path, g)
+    }
+}
+
+impl<V: Real> PositionLoop<V> {
+    /// [`PositionLoop::tilt`] in each lane, from `[x, y, ẋ, ẏ]` (m, m/s), (sin ψ, cos ψ) and the
+    /// path's `[value, rate, acceleration]` in x, y and z.
+    #[inline(always)]
+    pub fn lane_tilt(&self, [px, py, vx, vy]: [V; 4], (sin_psi, cos_psi): (V, V), path: &[[V; 3]; 3], g: V) -> [V; 2] {
+        let wanted = |[value, rate, acceleration]: [V; 3], p: V, v: V| {
+            acceleration + self.kp * (value - p) + self.kd * (rate - v)
+        };
+        let (ax, ay) = (wanted(path[0], px, vx), wanted(path[1], py, vy));
         let forward = ax * cos_psi + ay * sin_psi;
         let left = ax * sin_psi - ay * cos_psi;
         // The thrust's vertical share; a path that asks to fall faster than g gets none.
-        let lift = (g - path[2].acceleration).max(0.1 * g);
-        let pitch = (-forward / lift).atan().clamp(-self.max_tilt, self.max_tilt);
-        let roll = (-left * pitch.cos() / lift).atan().clamp(-self.max_tilt, self.max_tilt);
+        let lift = (g - path[2][2]).larger(g * 0.1);
+        let (low, high) = (-self.max_tilt, self.max_tilt);
+        let pitch = atan(-forward / lift).clamp_to(low, high);
+        let roll = atan(-left * sin_cos(pitch).1 / lift).clamp_to(low, high);
         [roll, pitch]
     }
 }
 
 /// A critically damped second-order command filter, ÿ_d = ω² (y_c − y_d) − 2ω ẏ_d: it turns a
 /// command held between samples into a reference with a continuous rate and a bounded
-/// acceleration, advanced exactly (no integration error) over each step.
+/// acceleration, advanced exactly (no integration error) over each step. `V`: one run's `f64`,
+/// or W runs' lanes.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CommandFilter {
+pub struct CommandFilter<V = f64> {
     /// ω_f, rad/s.
-    omega: f64,
+    omega: V,
     /// y_d and ẏ_d now.
-    value: f64,
-    rate: f64,
+    value: V,
+    rate: V,
 }
 
+crate::lanewise!(CommandFilter { omega, value, rate });
+
 impl CommandFilter {
-    /// At rest at `value`.
-    pub fn new(omega: f64, value: f64) -> Self {
-        Self {
-            omega,
-            value,
-            rate: 0.0,
-        }
-    }
-
-    /// y_d, ẏ_d and ÿ_d now, under command `command`.
-    pub fn sample(&self, command: f64) -> ReferenceSample {
-        let w = self.omega;
-        ReferenceSample {
-            value: self.value,
-            rate: self.rate,
-            acceleration: w * w * (command - self.value) - 2.0 * w * self.rate,
-        }
-    }
-
     /// e^(−ω_f dt), the step's decay, for [`Self::advance`]: one `exp` serves every filter of the
     /// same ω_f over the same step.
     pub fn decay(&self, dt: f64) -> f64 {
         (-self.omega * dt).exp()
     }
+}
 
-    /// Advance by `dt` (s) with `command` held, `decay` being [`Self::decay`] of `dt`:
+impl<V: Real> CommandFilter<V> {
+    /// At rest at `value`.
+    pub fn new(omega: V, value: V) -> Self {
+        Self {
+            omega,
+            value,
+            rate: value.splat(0.0),
+        }
+    }
+
+    /// y_d, ẏ_d and ÿ_d now, under command `command`, as `[value, rate, acceleration]`.
+    #[inline(always)]
+    pub fn lane_sample(&self, command: V) -> [V; 3] {
+        let w = self.omega;
+        [
+            self.value,
+            self.rate,
+            w * w * (command - self.value) - w * 2.0 * self.rate,
+        ]
+    }
+
+    /// Advance by `dt` (s) with `command` held, `decay` being [`CommandFilter::decay`] of `dt`:
     /// e = y_d − y_c obeys ë + 2ω ė + ω² e = 0, whose solution is e(t) = (e0 + (ė0 + ω e0) t) e^(−ωt).
-    pub fn advance(&mut self, command: f64, dt: f64, decay: f64) {
+    #[inline(always)]
+    pub fn advance(&mut self, command: V, dt: V, decay: V) {
         let w = self.omega;
         let (e0, de0) = (self.value - command, self.rate);
         let slope = de0 + w * e0;
         self.value = command + (e0 + slope * dt) * decay;
         self.rate = (slope - w * (e0 + slope * dt)) * decay;
+    }
+}
+
+impl CommandFilter {
+    /// y_d, ẏ_d and ÿ_d now, under command `command`.
+    pub fn sample(&self, command: f64) -> ReferenceSample {
+        let [value, rate, acceleration] = self.lane_sample(command);
+        ReferenceSample {
+            value,
+            rate,
+            acceleration,
+        }
     }
 }
 

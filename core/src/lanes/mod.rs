@@ -19,4 +19,4 @@ mod trig;
 
 pub use gather::{Each, Gather, MAX, each_lane};
 pub use real::{Lanes, Mask, Real};
-pub use trig::{sin_cos, sin_cos1};
+pub use trig::{atan, sin_cos, sin_cos1};

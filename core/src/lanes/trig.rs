@@ -1,4 +1,4 @@
-//! sin and cos over lanes. libm's exist only for one value at a time, so these are computed from
+//! sin, cos and atan over lanes. libm's exist only for one value at a time, so these are computed from
 //! operations that round the same at every width: no fused multiply-add, no table, and no branch
 //! (a lane's quadrant is chosen by a select). One run uses the same function at `V = f64`.
 
@@ -50,7 +50,7 @@ fn round<V: Real>(v: V) -> V {
 
 /// A polynomial by Horner's rule, highest power first.
 #[inline(always)]
-fn horner<V: Real>(coefficients: &[f64; 6], v: V) -> V {
+fn horner<V: Real>(coefficients: &[f64], v: V) -> V {
     let mut sum = v.splat(coefficients[0]);
     for c in &coefficients[1..] {
         sum = sum * v + *c;
@@ -79,6 +79,59 @@ pub fn sin_cos<V: Real>(x: V) -> (V, V) {
     let sin = V::select(swap, c, s);
     let cos = V::select(swap, s, c);
     (V::select(sin_negative, -sin, sin), V::select(cos_negative, -cos, cos))
+}
+
+/// tan(3π/8), above which atan reduces x to −1/x.
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
+const TAN_3PI_8: f64 = 2.414_213_562_373_095_048_80;
+
+/// π/2's and π/4's bits beyond an f64 (Cephes `MOREBITS`, and half of it).
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
+const MOREBITS: f64 = 6.123_233_995_736_765_886_130e-17;
+
+/// atan z = z + z³ P(z²)/Q(z²) on |z| ≤ 0.66 (Cephes `atan.c`, highest power first; Q's leading
+/// coefficient is 1).
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
+const ATAN_P: [f64; 5] = [
+    -8.750_608_600_031_904_122_785e-1,
+    -1.615_753_718_733_365_076_637e1,
+    -7.500_855_792_314_704_667_340e1,
+    -1.228_866_684_490_136_173_410e2,
+    -6.485_021_904_942_025_371_773e1,
+];
+#[expect(clippy::excessive_precision, reason = "Cephes's digits, as published")]
+const ATAN_Q: [f64; 6] = [
+    1.0,
+    2.485_846_490_142_306_297_962e1,
+    1.650_270_098_316_988_542_046e2,
+    4.328_810_604_912_902_668_951e2,
+    4.853_903_996_359_136_964_868e2,
+    1.945_506_571_482_613_964_425e2,
+];
+
+/// atan x of each lane, rad, within about 1 ulp (tested against libm), with Cephes's reduction
+/// chosen per lane by a select: |x| > tan(3π/8) as π/2 + atan(−1/|x|), |x| > 0.66 as
+/// π/4 + atan((|x| − 1)/(|x| + 1)).
+#[inline(always)]
+pub fn atan<V: Real>(x: V) -> V {
+    let a = x.abs();
+    let one = x.splat(1.0);
+    let far = a.greater_than(x.splat(TAN_3PI_8));
+    let middle = !far & a.greater_than(x.splat(0.66));
+    let z = V::select(far, -(one / a), V::select(middle, (a - one) / (a + one), a));
+    let base = V::select(
+        far,
+        x.splat(std::f64::consts::FRAC_PI_2),
+        V::select(middle, x.splat(std::f64::consts::FRAC_PI_4), x.splat(0.0)),
+    );
+    let extra = V::select(
+        far,
+        x.splat(MOREBITS),
+        V::select(middle, x.splat(0.5 * MOREBITS), x.splat(0.0)),
+    );
+    let zz = z * z;
+    let y = base + (z * (zz * horner(&ATAN_P, zz) / horner(&ATAN_Q, zz)) + z + extra);
+    V::select(x.less_than(x.splat(0.0)), -y, y)
 }
 
 /// (sin x, cos x) for one value: [`sin_cos`] at `V = f64`.

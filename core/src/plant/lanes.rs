@@ -101,3 +101,10 @@ pub fn output<V: Copy>(x: &[V; 12], channel: Channel) -> [V; 2] {
     let i = output_index(channel);
     [x[i], x[i + 1]]
 }
+
+/// The horizontal motion `[x, y, ẋ, ẏ]` (m, m/s) of W states, as `State::horizontal` orders it.
+#[inline(always)]
+pub fn horizontal<V: Copy>(x: &[V; 12]) -> [V; 4] {
+    let h = HORIZONTAL;
+    [x[h], x[h + 2], x[h + 1], x[h + 3]]
+}

@@ -4,7 +4,6 @@
 
 mod fault;
 mod frame;
-mod guidance;
 mod pacing;
 mod rotors;
 pub(crate) mod step;

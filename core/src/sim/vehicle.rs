@@ -3,13 +3,12 @@
 //! is here is per lane: the controllers that are not built-in laws in lanes (a user's, Python's),
 //! the safety filter, the inner loops of the command levels, the rotors that lag, the sensors.
 
-use super::guidance::Guidance;
 use super::rotors::Rotors;
 use super::{DIVERGENCE_LIMIT, FLIP_TILT_COS, Fault, VehicleFrame};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{
     BarrierFault, Command, ControlFault, Controller, Corridor, Decision, DisturbanceTerm, Equations, InnerLoops, Law,
-    LoopState, Observation, OutsideBarrier, PidController, SafetyFilter, SlidingController,
+    LoopState, Observation, OutsideBarrier, PidController, PositionLoop, SafetyFilter, SlidingController,
 };
 use crate::motors::Motors;
 use crate::plant::{Attitude, Coefficients, Inputs, State, Vehicle};
@@ -50,8 +49,9 @@ pub(crate) struct FlyingVehicle {
     held: Command,
     /// What flies a rates or attitude command at every step.
     loops: InnerLoops,
-    /// The position loop that sets this vehicle's roll and pitch references, under `[position]`.
-    guidance: Option<Guidance>,
+    /// The position loop that sets this vehicle's roll and pitch references, under `[position]`
+    /// (the stepper flies it in lanes).
+    pub outer_loop: Option<PositionLoop>,
     /// Trigonometry of the true attitude at the current state, for the controller and the inner
     /// loops (the stepper computes it in lanes).
     attitude: Attitude,
@@ -88,7 +88,7 @@ impl FlyingVehicle {
             exact: model == plant.vehicle && motors.is_ideal(),
             held: Command::Inputs(Inputs::zeros()),
             loops,
-            guidance: position.map(|p| Guidance::new(p.outer_loop, x0)),
+            outer_loop: position.map(|p| p.outer_loop),
             attitude: Attitude::of(x0),
             history: DelayLine::new(longest_delay),
             seen: None,
@@ -96,9 +96,7 @@ impl FlyingVehicle {
         }
     }
 
-    /// What the vehicle does at true state `x` with its `attitude` now: under `[position]`, its
-    /// position loop steers at a control sample towards the `trajectory` (read on the true state,
-    /// as from motion capture), and sets its roll and pitch references; at a control sample
+    /// What the vehicle does at true state `x` with its `attitude` now: at a control sample
     /// (`sensors` the scenario's and this sample's offsets), what the controller sees, into
     /// `frame.measured`.
     pub fn sense(
@@ -107,16 +105,9 @@ impl FlyingVehicle {
         attitude: Attitude,
         frame: &mut VehicleFrame,
         sample: bool,
-        trajectory: Option<&[ReferenceSample; 3]>,
         sensors: Option<(&Sensors, &PerChannel<Reading>)>,
     ) {
         self.attitude = attitude;
-        if let Some(guidance) = &mut self.guidance {
-            if let Some(trajectory) = trajectory.filter(|_| sample) {
-                guidance.steer(x, trajectory, self.model.gravity);
-            }
-            frame.tilt = Some(guidance.references());
-        }
         if sample {
             self.seen = see(x, sensors.filter(|_| self.sensed), &mut self.history, frame);
         }
@@ -216,18 +207,6 @@ impl FlyingVehicle {
             .as_ref()
             .map(SafetyFilter::totals)
             .filter(|totals| totals.samples > 0)
-    }
-
-    /// Over a step of `dt` (s): the position loop's references move on under its held command.
-    pub fn advance(&mut self, dt: f64) {
-        if let Some(guidance) = &mut self.guidance {
-            guidance.advance(dt);
-        }
-    }
-
-    /// Whether a position loop sets this vehicle's roll and pitch references.
-    pub fn is_guided(&self) -> bool {
-        self.guidance.is_some()
     }
 
     /// The rotors' speeds and the input they realise now, into the frame (a recording's).

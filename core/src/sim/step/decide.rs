@@ -51,7 +51,7 @@ impl<S: Simd> Stepper<S> {
             Some(exact) => exact.controller_omega_r,
             None => f64::gather(simd, |lane| runs[lane].vehicles[c].rotors.controller_omega_r),
         };
-        let guided = runs.iter().any(|run| run.vehicles[c].is_guided());
+        let guided = slot.guidance.is_some();
         let zero = time.splat(0.0);
         let rates = [Channel::Roll, Channel::Pitch, Channel::Yaw].map(|ch| lanes::output(&x, ch)[1]);
         let mut commands = [zero; 4];

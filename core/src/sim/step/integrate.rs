@@ -40,8 +40,8 @@ impl<S: Simd> Stepper<S> {
             for (v, next) in slot.states.iter_mut().zip(next.0) {
                 *v = Lanes::select(flying, next, *v);
             }
-            for run in self.runs.iter_mut().filter(|run| !run.done && run.flies(c)) {
-                run.vehicles[c].advance(dt);
+            if let Some(guidance) = &mut slot.guidance {
+                guidance.advance();
             }
         }
         for run in self.runs.iter_mut().filter(|run| !run.done) {

@@ -2,15 +2,16 @@
 //! and a Gymnasium environment fly; 4 or 8 for a campaign's runs), through one lifecycle: sense
 //! (`sense.rs`), decide (`decide.rs`) and integrate (`integrate.rs`). Each vehicle's state, its
 //! attitude, checks, plant and RK4 steps, the references, corridors and disturbances are in
-//! lanes, and so is every built-in law; what cannot be in lanes (a user's or Python's
-//! controller, the safety filter, the inner loops, lagging rotors, sensors, the position loop)
-//! is called per lane inside the same step. Every lane's arithmetic is the one its run does
+//! lanes, and so are every built-in law and the position loop; what cannot be in lanes (a user's
+//! or Python's controller, the safety filter, the inner loops, lagging rotors, sensors) is called
+//! per lane inside the same step. Every lane's arithmetic is the one its run does
 //! alone, operation for operation, so a run's numbers do not depend on its lane or on W.
 
 mod channels;
 mod decide;
 mod disturbances;
 mod exact;
+mod guidance;
 mod integrate;
 mod law;
 mod run;
@@ -29,6 +30,7 @@ pub(crate) use vectors::States;
 use crate::lanes::{Gather, Lanes, MAX};
 use crate::plant::{Attitude, Coefficients, Inputs, State};
 use disturbances::Disturbances;
+use guidance::Guidance;
 use vectors::lanes_of;
 
 /// W runs stepped together, one per lane.
@@ -63,6 +65,8 @@ pub(crate) struct Slot<S: Simd> {
     pub exact: Option<ExactRotors<S>>,
     /// Its built-in law in lanes, if every lane's controller is one.
     pub law: Option<LaneController<S>>,
+    /// Its vehicles' position loops in lanes, under `[position]`.
+    pub guidance: Option<Guidance<S>>,
 }
 
 impl<S: Simd> Stepper<S> {
@@ -87,6 +91,7 @@ impl<S: Simd> Stepper<S> {
                     attitude: Attitude::from_angles([zero; 3]),
                     exact,
                     law,
+                    guidance: Guidance::new(simd, &runs, c),
                 }
             })
             .collect();

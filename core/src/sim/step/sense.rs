@@ -1,6 +1,5 @@
 //! What the stepper's runs sense at each step: their trajectories and channels, their vehicles'
-//! checks and attitudes over the lanes, and, per lane, each position loop and what each
-//! controller sees.
+//! checks, attitudes and position loops over the lanes, and, per lane, what each controller sees.
 
 use pulp::Simd;
 
@@ -39,6 +38,18 @@ impl<S: Simd> Stepper<S> {
         for (c, slot) in self.slots.iter_mut().enumerate() {
             let x = &slot.states;
             slot.attitude = Attitude::from_angles(lanes::angles(x));
+            if let Some(guidance) = &mut slot.guidance {
+                let runs = &self.runs;
+                let sampled = bool::gather(simd, |lane| {
+                    let run = &runs[lane];
+                    !run.done && run.is_control_sample() && run.frame.trajectory.is_some()
+                });
+                let path = <[[f64; 3]; 3]>::gather(simd, |lane| {
+                    (runs[lane].frame.trajectory)
+                        .map_or([[0.0; 3]; 3], |p| p.map(|r| [r.value, r.rate, r.acceleration]))
+                });
+                guidance.steer(sampled, x, &slot.attitude, &path);
+            }
             let tilt_cos = slot.attitude.cos_phi * slot.attitude.cos_theta;
             // `check`'s happy path in each lane: every component within the limit (NaN is
             // not), and not flipped; a lane that fails it is checked alone for its cause.
@@ -49,7 +60,7 @@ impl<S: Simd> Stepper<S> {
             let sound = bool::scatter::<S>(&sound);
             let sensing = (self.runs.iter()).any(|run| run.sensors.is_some() && run.vehicles[c].sensed);
             let unsound = self.runs.iter().zip(sound).any(|(run, sound)| !sound && !run.done);
-            if !(refresh || sensing || unsound) {
+            if !(refresh || sensing || unsound || slot.guidance.is_some()) {
                 continue;
             }
             let each = Each::<[f64; 12], S>::new(x);
@@ -69,9 +80,11 @@ impl<S: Simd> Stepper<S> {
                 }
                 let sample = run.is_control_sample();
                 let sensors = run.sensors.as_ref().zip(run.offsets.as_ref());
-                let trajectory = run.frame.trajectory.as_ref();
                 let frame = &mut run.frame.controllers[c];
-                run.vehicles[c].sense(&x, attitudes.get(lane), frame, sample, trajectory, sensors);
+                if let Some(guidance) = slot.guidance.as_ref().filter(|g| g.guided[lane]) {
+                    frame.tilt = Some(guidance.references(lane));
+                }
+                run.vehicles[c].sense(&x, attitudes.get(lane), frame, sample, sensors);
             }
         }
     }
