@@ -5,7 +5,7 @@ use pulp::Simd;
 
 use super::Stepper;
 use super::vectors::States;
-use crate::lanes::{Each, Gather, Lanes, Real};
+use crate::lanes::{Each, Gather, Lanes, MAX, Real};
 use crate::plant::{Attitude, State, lanes};
 use crate::sensors::Sensors;
 use crate::sim::{DIVERGENCE_LIMIT, FLIP_TILT_COS, check};
@@ -40,15 +40,18 @@ impl<S: Simd> Stepper<S> {
             slot.attitude = Attitude::from_angles(lanes::angles(x));
             if let Some(guidance) = &mut slot.guidance {
                 let runs = &self.runs;
-                let sampled = bool::gather(simd, |lane| {
-                    let run = &runs[lane];
-                    !run.done && run.is_control_sample() && run.frame.trajectory.is_some()
+                let sampling: [bool; MAX] = std::array::from_fn(|lane| {
+                    (runs.get(lane))
+                        .is_some_and(|run| !run.done && run.is_control_sample() && run.frame.trajectory.is_some())
                 });
-                let path = <[[f64; 3]; 3]>::gather(simd, |lane| {
-                    (runs[lane].frame.trajectory)
-                        .map_or([[0.0; 3]; 3], |p| p.map(|r| [r.value, r.rate, r.acceleration]))
-                });
-                guidance.steer(sampled, x, &slot.attitude, &path);
+                if sampling.iter().any(|s| *s) {
+                    let path = <[[f64; 3]; 3]>::gather(simd, |lane| {
+                        (runs[lane].frame.trajectory)
+                            .map_or([[0.0; 3]; 3], |p| p.map(|r| [r.value, r.rate, r.acceleration]))
+                    });
+                    let sampled = bool::gather(simd, |lane| sampling[lane]);
+                    guidance.steer(sampled, x, &slot.attitude, &path);
+                }
             }
             let tilt_cos = slot.attitude.cos_phi * slot.attitude.cos_theta;
             // `check`'s happy path in each lane: every component within the limit (NaN is
