@@ -245,6 +245,14 @@ impl<'de> Deserialize<'de> for Law {
     }
 }
 
+/// No lane outside a barrier: what a law without one returns beside its v (`like` gives the
+/// lanes' type).
+#[inline(always)]
+fn nowhere<V: Real>(like: V) -> V::Mask {
+    let zero = like.splat(0.0);
+    zero.less_than(zero)
+}
+
 /// The gain of any law named `name`.
 pub fn gain_named(name: &str) -> Option<&'static GainSpec> {
     Law::ALL

@@ -1,7 +1,7 @@
 //! `law = "pid"`: a PID on each channel's error, through the controller's model of f and g. Not a
 //! sliding law: it has no surface, and its own state (the integrators).
 
-use super::{Assumes, ChannelGains, Condition, GainSpec, LawKind, LawSpec, Options};
+use super::{nowhere, Assumes, ChannelGains, Condition, GainSpec, LawKind, LawSpec, Options};
 use crate::channel::{Channel, PerChannel};
 use crate::control::{Barrier, Command, ControlFault, Controller, Decision, Design, Errors, Observation, Signal};
 use crate::control::SlidingLaw;
@@ -26,8 +26,7 @@ impl LawKind for Pid {
     /// None: the PID is not a sliding law, and its input is [`PidGains::wanted`]'s.
     #[inline(always)]
     fn robust_term<V: Real>(_law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
-        let zero = e.sigma.splat(0.0);
-        (zero, zero.less_than(zero))
+        (e.sigma.splat(0.0), nowhere(e.sigma))
     }
 }
 

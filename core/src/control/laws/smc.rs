@@ -1,6 +1,6 @@
 //! `law = "smc"`: the paper's finite-time sliding mode control, v = κ sgn σ (eq. 24).
 
-use super::{Assumes, C1, C1_POSITIVE, Condition, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND, LawKind, LawSpec};
+use super::{nowhere, Assumes, C1, C1_POSITIVE, Condition, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND, LawKind, LawSpec};
 use super::{PLAIN, QUADRATIC, SIGMA, build_sliding, kappa_above};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw};
 use crate::lanes::Real;
@@ -21,8 +21,7 @@ impl LawKind for Smc {
 
     #[inline(always)]
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
-        let zero = e.sigma.splat(0.0);
-        (law.gains.kappa * e.sigma.sgn(), zero.less_than(zero))
+        (law.gains.kappa * e.sigma.sgn(), nowhere(e.sigma))
     }
 
     /// Eq. 30 as docs/model.md states it: √2 |σ0|/(κ − L_δ), s.

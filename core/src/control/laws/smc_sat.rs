@@ -1,7 +1,7 @@
 //! `law = "smc-sat"`: boundary-layer SMC, v = κ sat(σ/φ): continuous, and ultimately
 //! |σ| ≤ φ L_δ/κ.
 
-use super::{Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
+use super::{nowhere, Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
 use super::{LawKind, LawSpec, PLAIN, QUADRATIC, SIGMA, build_sliding, kappa_above};
 use crate::control::{Barrier, Errors, Gains, SlidingLaw};
 use crate::lanes::Real;
@@ -24,8 +24,7 @@ impl LawKind for SmcSat {
 
     #[inline(always)]
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
-        let zero = e.sigma.splat(0.0);
-        (law.gains.kappa * (e.sigma / law.gains.phi).sat(), zero.less_than(zero))
+        (law.gains.kappa * (e.sigma / law.gains.phi).sat(), nowhere(e.sigma))
     }
 }
 

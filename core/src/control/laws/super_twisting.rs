@@ -2,7 +2,7 @@
 //! ẇ = −k2 sgn σ (w is the law's state): a continuous input that brings σ to 0 under a
 //! disturbance of bounded rate |δ̇| ≤ L.
 
-use super::{Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
+use super::{nowhere, Assumes, C1, C1_POSITIVE, Condition, GainSpec, KAPPA, KAPPA_POSITIVE, L_DELTA, L_DELTA_BOUND};
 use super::{LawKind, LawSpec, PLAIN, SIGMA, Sliding, build_sliding};
 use crate::channel::PerChannel;
 use crate::control::{Barrier, Errors, Gains, Signal, SignalValues, SlidingLaw, Slope, sgn};
@@ -26,9 +26,8 @@ impl LawKind for SuperTwisting {
 
     #[inline(always)]
     fn robust_term<V: Real>(law: &SlidingLaw<V>, e: &Errors<V>, _barrier: &Barrier<V>) -> (V, V::Mask) {
-        let zero = e.sigma.splat(0.0);
         let v = law.gains.k1 * e.sigma.abs().sqrt() * e.sigma.sgn() - law.twisting;
-        (v, zero.less_than(zero))
+        (v, nowhere(e.sigma))
     }
 
     /// σ and w.
