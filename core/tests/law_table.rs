@@ -1,11 +1,12 @@
-//! The docs' law table is the registry's: `docs/laws.md` holds [`laws::table`] between its
-//! markers, so that a law's name, gains, units, defaults and signals are written once, in its
-//! file. `QUADVIZ_BLESS=1` writes the table afresh after a law changes.
+//! The registry and what is written from it: every law is named once and every gain name has
+//! one slot; `docs/laws.md` holds [`laws::table`] between its markers, so that a law's name,
+//! gains, units, defaults and signals are written once, in its file (`QUADVIZ_BLESS=1` writes
+//! the table afresh after a law changes); `scenarios/reference.toml` names every law and default.
 
 use std::path::Path;
 
-use quadviz_core::control::Law;
-use quadviz_core::control::laws;
+use quadviz_core::control::laws::{self, ChannelGains, gain_named};
+use quadviz_core::control::{Gains, Law, PidGains};
 
 const START: &str =
     "<!-- the law table: written from core/src/control/laws/ (QUADVIZ_BLESS=1 cargo test --test law_table) -->\n";
@@ -81,6 +82,27 @@ fn the_reference_scenario_documents_every_law_and_default() {
                     == Some(default)
             });
             assert!(documented, "reference.toml gives no `{} = {default}`", gain.name);
+        }
+    }
+}
+
+#[test]
+fn every_law_is_named_once_and_every_gain_name_has_one_slot() {
+    let mut names = Law::NAMES.to_vec();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), Law::ALL.len());
+    let start = ChannelGains {
+        sliding: Gains::paper(2.0, 5.0, 1.0),
+        pid: PidGains::default(),
+    };
+    for law in Law::ALL {
+        for gain in law.spec().gains {
+            let (mut mine, mut first) = (start, start);
+            *(gain.slot)(&mut mine) = 123.0;
+            *(gain_named(gain.name).unwrap().slot)(&mut first) = 123.0;
+            assert_eq!(mine, first, "{}'s {}", law.name(), gain.name);
+            assert_ne!(mine, start, "{}'s {} moves a gain", law.name(), gain.name);
         }
     }
 }

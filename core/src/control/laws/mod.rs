@@ -374,29 +374,3 @@ const QUADRATIC: Signal = Signal {
     symbol: "V",
     units: PerChannel::new(["(rad/s)²", "(rad/s)²", "(rad/s)²", "(m/s)²"]),
 };
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_law_is_named_once_and_every_gain_name_has_one_slot() {
-        let mut names = Law::NAMES.to_vec();
-        names.sort();
-        names.dedup();
-        assert_eq!(names.len(), Law::ALL.len());
-        let start = ChannelGains {
-            sliding: Gains::paper(2.0, 5.0, 1.0),
-            pid: PidGains::default(),
-        };
-        for law in Law::ALL {
-            for gain in law.spec().gains {
-                let (mut mine, mut first) = (start, start);
-                *(gain.slot)(&mut mine) = 123.0;
-                *(gain_named(gain.name).unwrap().slot)(&mut first) = 123.0;
-                assert_eq!(mine, first, "{}'s {}", law.name(), gain.name);
-                assert_ne!(mine, start, "{}'s {} moves a gain", law.name(), gain.name);
-            }
-        }
-    }
-}
