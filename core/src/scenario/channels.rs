@@ -8,8 +8,6 @@ use super::source::Source;
 use super::{ChannelReference, ChannelSpec, ControllerSpec, FieldPath, PositionSpec, Problem};
 use crate::channel::Channel;
 use crate::constraint::{self, BarrierSpec, Bounds, ConditionFailure, Constraint, Side};
-#[cfg(doc)]
-use crate::control::laws::Sliding;
 use crate::reference::Reference;
 
 /// Where the channel is in the file, and what the run is.
@@ -287,7 +285,7 @@ fn symmetric_barrier(
     }
 }
 
-/// For each controller of a law with a closing limit (smc-blf: [`Sliding::closing_limit`]), the
+/// For each controller of a law with a closing limit (smc-blf: [`Sliding::closing_limit`](crate::control::laws::Sliding::closing_limit)), the
 /// corridor barrier closes no faster than e^(−c1 t) on `channel`. Not for smc-blf-rate, whose
 /// surface keeps c1 + k̄ + k̇/k ≥ c1 at any closing rate (its other
 /// conditions, the reference inside the bounds and |η1(0)| inside the barrier, are

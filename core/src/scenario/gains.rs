@@ -6,7 +6,7 @@ use super::checks::{Checked, Checks};
 use super::file::GainTable;
 use super::{ChannelSpec, FieldPath};
 use crate::channel::Channel;
-use crate::control::laws::{Assumes, ChannelGains, gain_named, gain_names};
+use crate::control::laws::{Assumes, ChannelGains, GainSpec, gain_named, gain_names};
 use crate::control::{Gains, Law, PidGains};
 
 /// Where a controller's gains on one channel are reported, field by field.
@@ -50,11 +50,8 @@ pub(super) fn gains_path<'a>(controller: &FieldPath, channel: Channel, over: Opt
 /// A channel's gains table: the gains no law gives a default required (at `path`), every law's
 /// other gains at their defaults where it gives none.
 pub(super) fn channel_gains(checks: &Checks, raw: &GainTable, path: &FieldPath) -> Checked<(Gains, PidGains)> {
-    let required: Vec<&str> = gain_names()
-        .iter()
-        .copied()
-        .filter(|name| gain_named(name).is_some_and(|g| g.default.is_none()))
-        .collect();
+    let gains: Vec<&GainSpec> = gain_names().iter().filter_map(|name| gain_named(name)).collect();
+    let required: Vec<&str> = gains.iter().filter(|g| g.default.is_none()).map(|g| g.name).collect();
     let mut base = ChannelGains {
         sliding: Gains::paper(f64::NAN, f64::NAN, f64::NAN),
         pid: PidGains::default(),
@@ -71,9 +68,9 @@ pub(super) fn channel_gains(checks: &Checks, raw: &GainTable, path: &FieldPath) 
             );
         }
     }
-    for name in gain_names() {
-        if let Some(default) = gain_named(name).and_then(|g| g.default) {
-            *(gain_named(name).expect("a gain").slot)(&mut base) = default;
+    for gain in gains {
+        if let Some(default) = gain.default {
+            *(gain.slot)(&mut base) = default;
         }
     }
     let gains = raw.over(base);
